@@ -1,0 +1,9 @@
+add_executable(horti-bench main.cc scene_commands.cc bench_commands.cc)
+target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
+target_link_libraries(horti-bench PRIVATE horti_sim horti_scenes horti_core CLI11::CLI11 mujoco::mujoco)
+target_compile_definitions(horti-bench PRIVATE HORTI_VERSION="${PROJECT_VERSION}")
+
+if(HORTI_BUILD_TESTS)
+  add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/cli_test.sh $<TARGET_FILE:horti-bench>)
+  set_tests_properties(cli_test PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,26 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "scenes/scene.h"
+
+namespace horti::cli {
+
+// Where a command's scene comes from: a built-in env or a user's YAML file (exactly one).
+struct SceneSource {
+  std::string env;
+  std::string scene_file;
+  std::string default_env;  // used when neither is given; empty makes one of them required
+};
+
+// Adds --env and --scene to a command.
+void AddSceneSourceOptions(CLI::App& cmd, SceneSource& source, const std::string& default_env);
+
+// Parses and validates the scene (InputError on bad input).
+scenes::SceneSpec LoadSceneSpec(const SceneSource& source);
+
+void RegisterSceneCommands(CLI::App& app);
+void RegisterBenchCommands(CLI::App& app);
+
+}  // namespace horti::cli

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# End-to-end checks of the horti-bench executable: what a user types, the exit codes and messages
+# they get, and that a failing command leaves no file behind.
+# Usage: cli_test.sh PATH/TO/horti-bench
+set -u
+BIN=$1
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+passed=0
+failed=0
+
+check() {  # check NAME EXPECTED_RC PATTERN -- command...
+  local name=$1 want_rc=$2 pattern=$3
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [[ $rc -ne $want_rc ]]; then
+    echo "FAIL $name: exit $rc, expected $want_rc"; echo "$out" | head -5; failed=$((failed + 1)); return
+  fi
+  if [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL $name: output lacks /$pattern/"; echo "$out" | head -5; failed=$((failed + 1)); return
+  fi
+  echo "ok   $name"
+  passed=$((passed + 1))
+}
+
+absent() {  # absent NAME FILE
+  if [[ -e $2 ]]; then echo "FAIL $1: $2 was written"; failed=$((failed + 1)); else echo "ok   $1"; passed=$((passed + 1)); fi
+}
+
+check "help" 0 "scene" -- "$BIN" --help
+check "scene render help" 0 "--camera" -- "$BIN" scene render --help
+check "scene list" 0 "complex_poly .*mono|mono" -- "$BIN" scene list
+check "scene info" 0 "plants +44: tomato 44" -- "$BIN" scene info --env mono
+check "unknown env" 2 "unknown environment 'jungle'" -- "$BIN" scene info --env jungle
+check "no scene given" 2 "give a built-in environment" -- "$BIN" scene info
+
+check "render overview" 0 "wrote" -- "$BIN" scene render --env complex_poly --camera overview --out "$TMP/gh.png"
+check "png signature" 0 "PNG image data, 640 x 480" -- file "$TMP/gh.png"
+check "render rgbd+seg" 0 "wrote" -- "$BIN" scene render --env mono --camera tip --arm scanning --pose -3.3,0.25,0 \
+  --out "$TMP/rgb.png" --depth "$TMP/depth.png" --seg "$TMP/seg.png" --width 320 --height 240
+check "depth is 16-bit" 0 "320 x 240, 16-bit grayscale" -- file "$TMP/depth.png"
+check "seg written" 0 "320 x 240" -- file "$TMP/seg.png"
+
+check "pose inside plant" 2 "--pose: .* is inside plant tomato" -- "$BIN" scene render --env mono --pose -2.5,-2,0 --out "$TMP/bad1.png"
+absent "no file after bad pose" "$TMP/bad1.png"
+check "pose outside" 2 "outside the greenhouse" -- "$BIN" scene render --env mono --pose 9,0,0 --out "$TMP/bad2.png"
+check "pose malformed" 2 "expected x,y,yaw_deg" -- "$BIN" scene render --env mono --pose 1,2 --out "$TMP/bad3.png"
+check "bad camera" 2 "camera" -- "$BIN" scene render --env mono --camera side --out "$TMP/bad4.png"
+absent "no file after bad camera" "$TMP/bad4.png"
+check "bad arm" 2 "unknown arm configuration 'dancing'" -- "$BIN" scene render --env mono --arm dancing --out "$TMP/bad5.png"
+check "bad size" 2 "image size must be between" -- "$BIN" scene render --env mono --width 5000 --out "$TMP/bad6.png"
+absent "no file after bad size" "$TMP/bad6.png"
+check "missing out dir" 2 "does not exist" -- "$BIN" scene render --env mono --out "$TMP/nodir/x.png"
+
+cat >"$TMP/bad.yaml" <<'YAML'
+name: broken
+walls:
+  - {name: north, center: [0, 2], length_m: 4}
+rows:
+  - {name: r1, crop: tomato, start: [0, 0], spacing_m: -1.5, count: 3}
+YAML
+check "bad scene file" 2 "bad.yaml: rows\[0\].spacing_m: must be > 0, got -1.5" -- "$BIN" scene info --scene "$TMP/bad.yaml"
+echo "name: [unclosed" >"$TMP/malformed.yaml"
+check "malformed yaml" 2 "malformed.yaml: malformed YAML" -- "$BIN" scene info --scene "$TMP/malformed.yaml"
+check "missing scene file" 2 "cannot read scene file" -- "$BIN" scene info --scene "$TMP/none.yaml"
+
+check "export" 0 "wrote" -- "$BIN" scene export --env simple_poly --out "$TMP/scene.xml"
+check "export json" 0 "horti-bench scene metadata" -- cat "$TMP/scene.json"
+check "export deterministic" 0 "" -- bash -c "'$BIN' scene export --env simple_poly --out '$TMP/again.xml' >/dev/null && cmp '$TMP/scene.xml' '$TMP/again.xml' && cmp '$TMP/scene.json' '$TMP/again.json'"
+# A failed export must not replace files from an earlier run.
+cp "$TMP/scene.xml" "$TMP/keep.xml"
+check "export bad scene" 2 "spacing_m" -- "$BIN" scene export --scene "$TMP/bad.yaml" --out "$TMP/scene.xml"
+check "earlier export intact" 0 "" -- cmp "$TMP/scene.xml" "$TMP/keep.xml"
+
+check "render deterministic" 0 "" -- bash -c "'$BIN' scene render --env complex_poly --camera front --out '$TMP/a.png' >/dev/null && '$BIN' scene render --env complex_poly --camera front --out '$TMP/b.png' >/dev/null && cmp '$TMP/a.png' '$TMP/b.png'"
+
+echo "$passed passed, $failed failed"
+[[ $failed -eq 0 ]]

@@ -1,0 +1,168 @@
+#include "harness/sim/world.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "harness/sim/internal/mujoco_guard.h"
+
+namespace horti::sim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct CompileArgs {
+  const std::string* xml;
+  mjModel* model;
+  char error[1024];
+};
+
+void CompileFromMemory(void* p) {
+  auto* args = static_cast<CompileArgs*>(p);
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const int size = static_cast<int>(args->xml->size());
+  if (mj_makeEmptyFileVFS(&vfs, "scene.xml", size) == 0) {
+    std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "scene.xml")], args->xml->data(), size);
+    args->model = mj_loadXML("scene.xml", &vfs, args->error, sizeof(args->error));
+  }
+  mj_deleteVFS(&vfs);
+}
+
+struct ForwardArgs {
+  const mjModel* m;
+  mjData* d;
+};
+
+void RunKinematics(void* p) {
+  auto* args = static_cast<ForwardArgs*>(p);
+  // Kinematics and camera/light poses are all that rendering and the tools need; there is no
+  // dynamics in this world.
+  mj_kinematics(args->m, args->d);
+  mj_comPos(args->m, args->d);
+  mj_camlight(args->m, args->d);
+}
+
+}  // namespace
+
+void World::ModelDeleter::operator()(mjModel_* m) const { mj_deleteModel(m); }
+void World::DataDeleter::operator()(mjData_* d) const { mj_deleteData(d); }
+
+World::World(scenes::Scene scene) : scene_(std::move(scene)) {
+  internal::InstallMujocoHooks();
+  CompileArgs args{&scene_.mjcf, nullptr, {0}};
+  internal::GuardedMujocoCall(CompileFromMemory, &args, "compiling scene");
+  if (args.model == nullptr) {
+    throw InternalError("scene '" + scene_.spec.name + "' does not compile: " + args.error);
+  }
+  model_.reset(args.model);
+  data_.reset(mj_makeData(model_.get()));
+  if (!data_) throw InternalError("MuJoCo could not allocate data for scene '" + scene_.spec.name + "'");
+
+  std::unordered_map<std::string, int> by_name;
+  const auto& geoms = scene_.metadata.geoms;
+  for (size_t i = 0; i < geoms.size(); ++i) by_name.emplace(geoms[i].name, static_cast<int>(i));
+  geom_semantics_.assign(model_->ngeom, -1);
+  for (int g = 0; g < model_->ngeom; ++g) {
+    const char* name = mj_id2name(model_.get(), mjOBJ_GEOM, g);
+    auto it = name ? by_name.find(name) : by_name.end();
+    HORTI_CHECK(it != by_name.end(), std::string("geom without metadata: ") + (name ? name : "(unnamed)"));
+    geom_semantics_[g] = it->second;
+  }
+  const char* base_joints[3] = {"base_x", "base_y", "base_yaw"};
+  for (int i = 0; i < 3; ++i) {
+    const int j = mj_name2id(model_.get(), mjOBJ_JOINT, base_joints[i]);
+    HORTI_CHECK(j >= 0, std::string("robot joint missing: ") + base_joints[i]);
+    base_qpos_[i] = model_->jnt_qposadr[j];
+  }
+  for (int i = 0; i < 6; ++i) {
+    const int j = mj_name2id(model_.get(), mjOBJ_JOINT, scenes::kArmJointNames[i]);
+    HORTI_CHECK(j >= 0, std::string("robot joint missing: ") + scenes::kArmJointNames[i]);
+    arm_joint_ids_[i] = j;
+    arm_qpos_[i] = model_->jnt_qposadr[j];
+  }
+  SetArmConfiguration("home");
+}
+
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+void World::Forward() {
+  ForwardArgs args{model_.get(), data_.get()};
+  internal::GuardedMujocoCall(RunKinematics, &args, "kinematics");
+}
+
+void World::SetBasePose(const BasePose& pose) {
+  data_->qpos[base_qpos_[0]] = pose.x_m;
+  data_->qpos[base_qpos_[1]] = pose.y_m;
+  data_->qpos[base_qpos_[2]] = pose.yaw_deg * kDeg;
+  Forward();
+}
+
+BasePose World::base_pose() const {
+  return {data_->qpos[base_qpos_[0]], data_->qpos[base_qpos_[1]], data_->qpos[base_qpos_[2]] / kDeg};
+}
+
+void World::SetArmJoints(const std::array<double, 6>& q) {
+  for (int i = 0; i < 6; ++i) {
+    const double* range = model_->jnt_range + 2 * arm_joint_ids_[i];
+    data_->qpos[arm_qpos_[i]] = std::clamp(q[i], range[0], range[1]);
+  }
+  Forward();
+}
+
+std::array<double, 6> World::arm_joints() const {
+  std::array<double, 6> q{};
+  for (int i = 0; i < 6; ++i) q[i] = data_->qpos[arm_qpos_[i]];
+  return q;
+}
+
+void World::SetArmConfiguration(const std::string& name) {
+  SetArmJoints(scenes::FindArmConfiguration(name, "--arm").joints);
+}
+
+const scenes::GeomInfo& World::GeomSemantics(int geom_id) const {
+  HORTI_CHECK(geom_id >= 0 && geom_id < model_->ngeom, "geom id out of range");
+  return scene_.metadata.geoms[geom_semantics_[geom_id]];
+}
+
+int World::geom_count() const { return model_->ngeom; }
+
+int World::GeomId(const std::string& name) const { return mj_name2id(model_.get(), mjOBJ_GEOM, name.c_str()); }
+
+int World::CameraId(const std::string& name) const {
+  return mj_name2id(model_.get(), mjOBJ_CAMERA, name.c_str());
+}
+
+Eigen::Isometry3d World::CameraPose(int camera_id) const {
+  HORTI_CHECK(camera_id >= 0 && camera_id < model_->ncam, "camera id out of range");
+  Eigen::Matrix3d R_WM;  // MuJoCo camera frame: x right, y up, z backward
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R_WM(r, c) = data_->cam_xmat[9 * camera_id + 3 * r + c];
+  Eigen::Matrix3d R_MC;  // optical frame C: x right, y down, z forward
+  R_MC << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = R_WM * R_MC;
+  X_WC.translation() = Eigen::Vector3d(data_->cam_xpos[3 * camera_id], data_->cam_xpos[3 * camera_id + 1],
+                                       data_->cam_xpos[3 * camera_id + 2]);
+  return X_WC;
+}
+
+double World::CameraFovyDeg(int camera_id) const {
+  HORTI_CHECK(camera_id >= 0 && camera_id < model_->ncam, "camera id out of range");
+  return model_->cam_fovy[camera_id];
+}
+
+std::vector<std::string> World::TakeWarnings() {
+  // The hook receives each warning's text on its first occurrence; reset the counters so a repeat
+  // is reported again.
+  for (int i = 0; i < mjNWARNING; ++i) data_->warning[i].number = 0;
+  return internal::TakeThreadWarnings();
+}
+
+}  // namespace horti::sim

@@ -1,0 +1,84 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scenes/scene.h"
+
+struct mjModel_;
+struct mjData_;
+
+namespace horti::sim {
+
+// Planar pose of the robot base in the world: position (m) and heading (degrees, 0 = +x/east,
+// counter-clockwise positive).
+struct BasePose {
+  double x_m = 0, y_m = 0, yaw_deg = 0;
+};
+
+// The simulated greenhouse: a compiled MuJoCo model of a Scene plus its mutable state (robot base
+// pose and arm joints). The robot moves kinematically: setters write joint positions and recompute
+// kinematics; there is no dynamics stepping. Not thread-safe; one World per thread.
+class World {
+ public:
+  // Compiles scene.mjcf. Throws InternalError with MuJoCo's message if it does not compile.
+  explicit World(scenes::Scene scene);
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const scenes::Scene& scene() const { return scene_; }
+
+  void SetBasePose(const BasePose& pose);
+  BasePose base_pose() const;
+
+  // Joint angles (rad) for arm_j1..arm_j6, clamped to the joint limits.
+  void SetArmJoints(const std::array<double, 6>& q);
+  std::array<double, 6> arm_joints() const;
+  // Sets a named configuration ("home", "scanning"); throws InputError for an unknown name.
+  void SetArmConfiguration(const std::string& name);
+
+  // Semantics of a MuJoCo geom id (every geom has some). Precondition: 0 <= geom_id < geom_count().
+  const scenes::GeomInfo& GeomSemantics(int geom_id) const;
+  int geom_count() const;
+  // MuJoCo id of a named geom or camera, -1 when absent.
+  int GeomId(const std::string& name) const;
+  int CameraId(const std::string& name) const;
+
+  // World pose of a MuJoCo camera in its OpenCV optical frame C (x right, y down, z forward).
+  Eigen::Isometry3d CameraPose(int camera_id) const;
+  // Vertical field of view of a camera (degrees).
+  double CameraFovyDeg(int camera_id) const;
+
+  // Warnings MuJoCo raised since the last call (e.g. a buffer that overflowed), oldest first.
+  std::vector<std::string> TakeWarnings();
+
+  // Direct access for the sim adapter's own renderer and for control code that needs Jacobians.
+  const mjModel_* model() const { return model_.get(); }
+  mjData_* data() const { return data_.get(); }
+
+ private:
+  struct ModelDeleter {
+    void operator()(mjModel_* m) const;
+  };
+  struct DataDeleter {
+    void operator()(mjData_* d) const;
+  };
+
+  void Forward();
+
+  scenes::Scene scene_;
+  std::unique_ptr<mjModel_, ModelDeleter> model_;
+  std::unique_ptr<mjData_, DataDeleter> data_;
+  std::vector<int> geom_semantics_;  // MuJoCo geom id -> index into scene_.metadata.geoms
+  std::array<int, 3> base_qpos_{};
+  std::array<int, 6> arm_qpos_{};
+  std::array<int, 6> arm_joint_ids_{};
+};
+
+}  // namespace horti::sim

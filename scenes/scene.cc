@@ -1,0 +1,468 @@
+#include "scenes/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "core/text_format.h"
+#include "scenes/plant_generator.h"
+
+namespace horti::scenes {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::string N(double v) { return FormatNumber(v, 5); }
+
+std::string Vec(const Eigen::Vector3d& v) { return N(v.x()) + " " + N(v.y()) + " " + N(v.z()); }
+
+std::string Quat(const Eigen::Quaterniond& q) {
+  // Canonical sign (w >= 0) so equal rotations print identically.
+  Eigen::Quaterniond c = q.w() < 0 ? Eigen::Quaterniond(-q.w(), -q.x(), -q.y(), -q.z()) : q;
+  return N(c.w()) + " " + N(c.x()) + " " + N(c.y()) + " " + N(c.z());
+}
+
+std::string Rgba(const std::array<double, 4>& c) {
+  return FormatNumber(c[0], 3) + " " + FormatNumber(c[1], 3) + " " + FormatNumber(c[2], 3) + " " +
+         FormatNumber(c[3], 3);
+}
+
+// Materials shared by all geoms; per-geom rgba overrides their colour. Low specularity everywhere
+// except fruit skin, so the single light does not wash colours out.
+constexpr const char* kAssets = R"(    <texture name="floor_tex" type="2d" builtin="checker" rgb1="0.56 0.54 0.50" rgb2="0.50 0.48 0.45" width="64" height="64"/>
+    <material name="floor" texture="floor_tex" texrepeat="1 1" texuniform="true" specular="0.05" shininess="0.1"/>
+    <material name="wall" specular="0.05" shininess="0.1" rgba="0.80 0.82 0.84 1"/>
+    <material name="table" specular="0.2" shininess="0.3" rgba="0.72 0.73 0.75 1"/>
+    <material name="soil" specular="0" shininess="0" rgba="0.26 0.18 0.11 1"/>
+    <material name="stem" specular="0.05" shininess="0.1"/>
+    <material name="leaf" specular="0.08" shininess="0.15"/>
+    <material name="fruit" specular="0.35" shininess="0.5"/>
+    <material name="glossy" specular="0.55" shininess="0.7"/>
+    <material name="robot" specular="0.3" shininess="0.4" rgba="0.90 0.45 0.08 1"/>
+    <material name="robot_dark" specular="0.2" shininess="0.3" rgba="0.18 0.18 0.20 1"/>
+    <material name="tyre" specular="0.05" shininess="0.1" rgba="0.08 0.08 0.08 1"/>
+    <material name="arm" specular="0.3" shininess="0.4" rgba="0.78 0.80 0.84 1"/>
+    <material name="arm_joint" specular="0.3" shininess="0.4" rgba="0.25 0.38 0.62 1"/>
+)";
+
+// Leaf blades share mesh assets, one per size quantised to 5 mm (and 0.5 mm thickness).
+struct LeafMeshKey {
+  int length_mm, width_mm, thickness_tenth_mm;
+  auto operator<=>(const LeafMeshKey&) const = default;
+  std::string Name() const {
+    return "leaf_" + std::to_string(length_mm) + "x" + std::to_string(width_mm) + "x" + std::to_string(thickness_tenth_mm);
+  }
+};
+
+LeafMeshKey LeafKey(const Eigen::Vector3d& size) {
+  auto q = [](double v, double step) { return std::max(1, static_cast<int>(std::lround(v / step))); };
+  return {5 * q(size.x() * 1000, 5), 5 * q(size.y() * 1000, 5), 5 * q(size.z() * 10000, 5)};
+}
+
+// A lens-shaped blade: a pointed outline of kRim vertices at z = 0 and two centre vertices at
+// +-thickness, fanned into 2 * kRim triangles. Convex, so MuJoCo's hull is the mesh itself.
+std::string LeafMeshAsset(const LeafMeshKey& key) {
+  constexpr int kRim = 10;
+  const double l = key.length_mm / 1000.0, w = key.width_mm / 1000.0, h = key.thickness_tenth_mm / 10000.0;
+  std::ostringstream v, f;
+  for (int i = 0; i < kRim; ++i) {
+    const double t = 2 * M_PI * i / kRim;
+    // Narrowing the width near the tips gives the blade its pointed ends.
+    const double y = w * std::sin(t) * (0.75 + 0.25 * std::abs(std::sin(t)));
+    v << N(l * std::cos(t)) << " " << N(y) << " 0  ";
+  }
+  v << "0 0 " << N(h) << "  0 0 " << N(-h);
+  for (int i = 0; i < kRim; ++i) {
+    const int j = (i + 1) % kRim;
+    f << i << " " << j << " " << kRim << "  " << j << " " << i << " " << kRim + 1 << (i + 1 < kRim ? "  " : "");
+  }
+  return "    <mesh name=\"" + key.Name() + "\" vertex=\"" + v.str() + "\" face=\"" + f.str() + "\"/>\n";
+}
+
+class MjcfBuilder {
+ public:
+  void Geom(const GeomInfo& info, const GeomSpec& g, int indent) {
+    out_ << std::string(indent, ' ') << "<geom name=\"" << info.name << "\" type=\"" << ShapeName(g.shape) << "\"";
+    switch (g.shape) {
+      case Shape::kSphere: out_ << " size=\"" << N(g.size.x()) << "\""; break;
+      case Shape::kCapsule:
+      case Shape::kCylinder: out_ << " size=\"" << N(g.size.x()) << " " << N(g.size.y()) << "\""; break;
+      case Shape::kLeaf: {
+        const LeafMeshKey key = LeafKey(g.size);
+        leaf_meshes_.insert(key);
+        out_ << " mesh=\"" << key.Name() << "\"";
+        break;
+      }
+      default: out_ << " size=\"" << Vec(g.size) << "\""; break;
+    }
+    out_ << " pos=\"" << Vec(g.pos) << "\"";
+    if (!g.quat.isApprox(Eigen::Quaterniond::Identity(), 1e-12)) out_ << " quat=\"" << Quat(g.quat) << "\"";
+    if (!g.material.empty()) out_ << " material=\"" << g.material << "\"";
+    if (g.material != "floor" && g.material != "wall" && g.material != "table" && g.material != "soil") {
+      out_ << " rgba=\"" << Rgba(g.rgba) << "\"";
+    }
+    out_ << "/>\n";
+  }
+  std::ostringstream& out() { return out_; }
+  const std::set<LeafMeshKey>& leaf_meshes() const { return leaf_meshes_; }
+
+ private:
+  std::ostringstream out_;
+  std::set<LeafMeshKey> leaf_meshes_;
+};
+
+Eigen::Vector3d ToWorld(const Eigen::Vector3d& p_local, const Eigen::Vector3d& origin, double yaw_rad) {
+  return origin + Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) * p_local;
+}
+
+GeomSpec BoxGeom(const Eigen::Vector3d& half, const Eigen::Vector3d& pos, double yaw_rad, const char* material) {
+  GeomSpec g;
+  g.shape = Shape::kBox;
+  g.size = half;
+  g.pos = pos;
+  g.quat = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()));
+  g.material = material;
+  return g;
+}
+
+struct Rect {
+  Eigen::Vector2d center;
+  double half_x, half_y, yaw_rad;
+};
+
+// Separating-axis overlap test between two oriented rectangles.
+bool RectsOverlap(const Rect& a, const Rect& b) {
+  const Eigen::Vector2d axes[4] = {{std::cos(a.yaw_rad), std::sin(a.yaw_rad)},
+                                   {-std::sin(a.yaw_rad), std::cos(a.yaw_rad)},
+                                   {std::cos(b.yaw_rad), std::sin(b.yaw_rad)},
+                                   {-std::sin(b.yaw_rad), std::cos(b.yaw_rad)}};
+  const Eigen::Vector2d d = b.center - a.center;
+  for (const Eigen::Vector2d& axis : axes) {
+    auto extent = [&](const Rect& r) {
+      const Eigen::Vector2d ux(std::cos(r.yaw_rad), std::sin(r.yaw_rad)), uy(-std::sin(r.yaw_rad), std::cos(r.yaw_rad));
+      return r.half_x * std::abs(ux.dot(axis)) + r.half_y * std::abs(uy.dot(axis));
+    };
+    if (std::abs(d.dot(axis)) > extent(a) + extent(b)) return false;
+  }
+  return true;
+}
+
+bool RectCircleOverlap(const Rect& r, const Eigen::Vector2d& c, double radius) {
+  const Eigen::Vector2d d = c - r.center;
+  const double lx = std::cos(r.yaw_rad) * d.x() + std::sin(r.yaw_rad) * d.y();
+  const double ly = -std::sin(r.yaw_rad) * d.x() + std::cos(r.yaw_rad) * d.y();
+  const double qx = std::clamp(lx, -r.half_x, r.half_x), qy = std::clamp(ly, -r.half_y, r.half_y);
+  return std::hypot(lx - qx, ly - qy) < radius;
+}
+
+// Stem zone: the part of a plant that a robot base can never occupy.
+constexpr double kStemZoneRadius = 0.15;
+
+}  // namespace
+
+Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
+  const RobotSpec& robot = options.robot;
+  const bool fast = options.visual == VisualProfile::kFast;
+  Scene scene;
+  scene.spec = spec;
+  scene.robot = robot;
+  SceneMetadata& meta = scene.metadata;
+  meta.scene = spec.name;
+  meta.seed = spec.seed;
+
+  // Bounds from the walls' boxes.
+  double max_thickness = 0;
+  bool first = true;
+  for (const WallSpec& w : spec.walls) {
+    const double yaw = w.yaw_deg * kDeg;
+    const double hx = w.length_m / 2, hy = w.thickness_m / 2;
+    for (int sx = -1; sx <= 1; sx += 2) {
+      for (int sy = -1; sy <= 1; sy += 2) {
+        const double x = w.x_m + std::cos(yaw) * sx * hx - std::sin(yaw) * sy * hy;
+        const double y = w.y_m + std::sin(yaw) * sx * hx + std::cos(yaw) * sy * hy;
+        if (first) {
+          meta.bounds = {x, x, y, y};
+          first = false;
+        }
+        meta.bounds.min_x = std::min(meta.bounds.min_x, x);
+        meta.bounds.max_x = std::max(meta.bounds.max_x, x);
+        meta.bounds.min_y = std::min(meta.bounds.min_y, y);
+        meta.bounds.max_y = std::max(meta.bounds.max_y, y);
+      }
+    }
+    max_thickness = std::max(max_thickness, w.thickness_m);
+  }
+  meta.interior = {meta.bounds.min_x + max_thickness, meta.bounds.max_x - max_thickness,
+                   meta.bounds.min_y + max_thickness, meta.bounds.max_y - max_thickness};
+  const Bounds& b = meta.bounds;
+  const double span_x = b.max_x - b.min_x, span_y = b.max_y - b.min_y;
+  const Eigen::Vector3d center((b.min_x + b.max_x) / 2, (b.min_y + b.max_y) / 2, 0);
+
+  MjcfBuilder mjcf;
+  std::ostringstream header;
+  std::ostringstream& o = mjcf.out();  // worldbody content; assets are known only at the end
+  const double extent = 10.0;  // fixed so znear/zfar (relative to extent) are known: 1 cm .. 50 m
+  header << "<mujoco model=\"" << spec.name << "\">\n";
+  header << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n";
+  header << "  <option timestep=\"0.002\" gravity=\"0 0 -9.81\">\n";
+  // The robot moves kinematically and tools check collisions explicitly, so MuJoCo's contact
+  // pipeline is off: with collidable foliage it dominated every mj_step.
+  header << "    <flag contact=\"disable\" gravity=\"disable\"/>\n";
+  header << "  </option>\n";
+  header << "  <statistic extent=\"" << N(extent) << "\" center=\"" << Vec(center + Eigen::Vector3d(0, 0, 1)) << "\"/>\n";
+  header << "  <visual>\n";
+  header << "    <global offwidth=\"1280\" offheight=\"960\" fovy=\"60\"/>\n";
+  if (fast) {
+    header << "    <quality shadowsize=\"0\" offsamples=\"0\" numslices=\"10\" numstacks=\"6\" numquads=\"1\"/>\n";
+  } else {
+    header << "    <quality shadowsize=\"4096\" offsamples=\"4\" numslices=\"28\" numstacks=\"16\" numquads=\"4\"/>\n";
+  }
+  header << "    <headlight active=\"1\" ambient=\"0.4 0.4 0.4\" diffuse=\"0.3 0.3 0.3\" specular=\"0.05 0.05 0.05\"/>\n";
+  header << "    <map znear=\"0.001\" zfar=\"5\"/>\n";
+  header << "  </visual>\n";
+  header << "  <default>\n    <geom contype=\"0\" conaffinity=\"0\" density=\"500\"/>\n  </default>\n";
+  o << "  <worldbody>\n";
+  o << "    <light name=\"sun\" directional=\"true\" castshadow=\"" << (fast ? "false" : "true") << "\" pos=\"" << Vec(center + Eigen::Vector3d(0, 0, 10))
+    << "\" dir=\"-0.4 0.25 -0.88\" diffuse=\"0.62 0.62 0.6\" specular=\"0.15 0.15 0.15\" ambient=\"0.1 0.1 0.1\"/>\n";
+
+  int next_object = 0;
+  int next_cluster = 0;
+  auto add_structure = [&](const std::string& name, const GeomSpec& g, Part part) {
+    GeomInfo info;
+    info.name = name;
+    info.object_id = next_object++;
+    info.part = part;
+    info.position_W = g.pos;
+    mjcf.Geom(info, g, 4);
+    meta.geoms.push_back(info);
+  };
+
+  {
+    GeomSpec floor;
+    floor.shape = Shape::kPlane;
+    floor.size = {span_x / 2 + 1, span_y / 2 + 1, 0.1};
+    floor.pos = center;
+    floor.material = "floor";
+    add_structure("floor", floor, Part::kFloor);
+  }
+  for (const WallSpec& w : spec.walls) {
+    add_structure("wall/" + w.name,
+                  BoxGeom({w.length_m / 2, w.thickness_m / 2, w.height_m / 2}, {w.x_m, w.y_m, w.height_m / 2},
+                          w.yaw_deg * kDeg, "wall"),
+                  Part::kWall);
+  }
+  for (const TableSpec& t : spec.tables) {
+    const double yaw = t.yaw_deg * kDeg;
+    const Eigen::Vector3d origin(t.x_m, t.y_m, 0);
+    const double top_z = t.top_height_m - t.top_thickness_m / 2;
+    add_structure("table/" + t.name + "/top",
+                  BoxGeom({t.length_m / 2, t.width_m / 2, t.top_thickness_m / 2}, {t.x_m, t.y_m, top_z}, yaw, "table"),
+                  Part::kTable);
+    add_structure("table/" + t.name + "/soil",
+                  BoxGeom({t.length_m / 2 - 0.03, t.width_m / 2 - 0.03, 0.004},
+                          {t.x_m, t.y_m, t.top_height_m + 0.002}, yaw, "soil"),
+                  Part::kTable);
+    const double leg_h = t.top_height_m - t.top_thickness_m;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d local((i < 2 ? 1 : -1) * (t.length_m / 2 - 0.06), (i % 2 ? 1 : -1) * (t.width_m / 2 - 0.05), leg_h / 2);
+      GeomSpec leg;
+      leg.shape = Shape::kCylinder;
+      leg.size = {0.025, leg_h / 2, 0};
+      leg.pos = ToWorld(local, origin, yaw);
+      leg.material = "table";
+      add_structure("table/" + t.name + "/leg" + std::to_string(i), leg, Part::kTable);
+    }
+  }
+
+  // Overview camera: south of the greenhouse, high, looking at its centre.
+  {
+    const Eigen::Vector3d eye(center.x(), b.min_y - 0.25 * span_y, 0.95 * std::max(span_x, span_y));
+    const Eigen::Vector3d target(center.x(), center.y() + 0.08 * span_y, 0);
+    const Eigen::Vector3d f = (target - eye).normalized();
+    const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d up = right.cross(f);
+    o << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\"" << Vec(right) << " " << Vec(up)
+      << "\" fovy=\"55\"/>\n";
+  }
+
+  // Plants.
+  const std::vector<PlantSpec> placements = ExpandPlants(spec);
+  std::map<std::string, int> row_ids;
+  std::map<std::string, int> crop_counter;
+  for (size_t i = 0; i < placements.size(); ++i) {
+    const PlantSpec& p = placements[i];
+    PlantInfo info;
+    info.id = static_cast<int>(i);
+    info.crop = p.crop;
+    info.name = p.crop + "_" + (crop_counter[p.crop] < 9 ? "0" : "") + std::to_string(++crop_counter[p.crop]);
+    info.seed = p.seed ? *p.seed : Rng::Derive(spec.seed, "plant/" + std::to_string(i)).NextU64();
+    info.table = p.table;
+    double base_z = 0;
+    for (const TableSpec& t : spec.tables) {
+      if (t.name == p.table) base_z = t.top_height_m;
+    }
+    info.position_W = {p.x_m, p.y_m, base_z};
+    info.yaw_deg = p.yaw_deg;
+    const PlantModel model = GeneratePlant(p.crop, p.variety, info.seed);
+    info.variety = model.variety;
+    info.footprint_radius_m = model.footprint_radius_m;
+    info.height_m = base_z + model.height_m;
+    info.geom_count = static_cast<int>(model.geoms.size());
+
+    std::string row_name = p.row;
+    if (row_name.empty()) {
+      // Unnamed explicit placements join the row of plants at (about) the same y.
+      row_name = "row_y" + FormatNumber(std::round(p.y_m * 2) / 2, 1);
+    }
+    auto [it, inserted] = row_ids.emplace(row_name, static_cast<int>(meta.rows.size()));
+    if (inserted) {
+      RowInfo row;
+      row.id = it->second;
+      row.name = row_name;
+      row.crop = p.crop;
+      meta.rows.push_back(row);
+    }
+    RowInfo& row = meta.rows[it->second];
+    if (row.crop != p.crop) row.crop = "mixed";
+    row.plant_ids.push_back(info.id);
+    info.row_id = row.id;
+    info.row = row.name;
+
+    const double yaw = p.yaw_deg * kDeg;
+    o << "    <body name=\"" << info.name << "\" pos=\"" << Vec(info.position_W) << "\"";
+    if (yaw != 0) o << " quat=\"" << Quat(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()))) << "\"";
+    o << ">\n";
+    std::map<int, int> object_map, cluster_map;
+    std::map<std::string, int> part_counter;
+    for (const GeomSpec& g : model.geoms) {
+      GeomInfo gi;
+      const std::string part = PartName(g.semantics.part);
+      gi.name = info.name + "/" + part + "_" + std::to_string(part_counter[part]++);
+      auto [oit, new_object] = object_map.emplace(g.semantics.object, next_object);
+      if (new_object) ++next_object;
+      gi.object_id = oit->second;
+      if (g.semantics.cluster >= 0) {
+        auto [cit, new_cluster] = cluster_map.emplace(g.semantics.cluster, next_cluster);
+        if (new_cluster) ++next_cluster;
+        gi.cluster_id = cit->second;
+      }
+      gi.plant_id = info.id;
+      gi.plant_type = p.crop;
+      gi.part = g.semantics.part;
+      gi.color = g.semantics.color;
+      gi.ripeness = g.semantics.ripeness;
+      gi.position_W = ToWorld(g.pos, info.position_W, yaw);
+      mjcf.Geom(gi, g, 6);
+      meta.geoms.push_back(gi);
+    }
+    std::set<int> fruit_objects;
+    for (const auto& gi : meta.geoms)
+      if (gi.plant_id == info.id && gi.part == Part::kFruit) fruit_objects.insert(gi.object_id);
+    info.fruit_count = static_cast<int>(fruit_objects.size());
+    o << "    </body>\n";
+    meta.plants.push_back(info);
+  }
+  for (RowInfo& row : meta.rows) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (int id : row.plant_ids) sum += meta.plants[id].position_W.head<2>();
+    row.center_W = sum / static_cast<double>(row.plant_ids.size());
+  }
+
+  // Robot, parked at the origin; worlds place it.
+  o << RobotMjcf(robot, 4);
+  for (const std::string& name : RobotGeomNames()) {
+    GeomInfo gi;
+    gi.name = name;
+    gi.object_id = next_object++;
+    gi.part = Part::kRobot;
+    meta.geoms.push_back(gi);
+  }
+  o << "  </worldbody>\n</mujoco>\n";
+  meta.object_count = next_object;
+  header << "  <asset>\n" << kAssets;
+  for (const LeafMeshKey& key : mjcf.leaf_meshes()) header << LeafMeshAsset(key);
+  header << "  </asset>\n";
+  scene.mjcf = header.str() + o.str();
+  return scene;
+}
+
+std::string MetadataJson(const SceneMetadata& m) {
+  using nlohmann::ordered_json;
+  auto round = [](double v) { return std::stod(FormatNumber(v, 5)); };
+  auto vec3 = [&](const Eigen::Vector3d& v) { return ordered_json::array({round(v.x()), round(v.y()), round(v.z())}); };
+  auto bounds = [&](const Bounds& b) {
+    return ordered_json{{"min_x", round(b.min_x)}, {"max_x", round(b.max_x)}, {"min_y", round(b.min_y)}, {"max_y", round(b.max_y)}};
+  };
+  ordered_json j;
+  j["format"] = "horti-bench scene metadata";
+  j["version"] = 1;
+  j["scene"] = m.scene;
+  j["seed"] = m.seed;
+  j["bounds"] = bounds(m.bounds);
+  j["interior"] = bounds(m.interior);
+  j["object_count"] = m.object_count;
+  ordered_json rows = ordered_json::array();
+  for (const RowInfo& r : m.rows) {
+    rows.push_back({{"id", r.id}, {"name", r.name}, {"crop", r.crop}, {"center", {round(r.center_W.x()), round(r.center_W.y())}},
+                    {"plant_ids", r.plant_ids}});
+  }
+  j["rows"] = rows;
+  ordered_json plants = ordered_json::array();
+  for (const PlantInfo& p : m.plants) {
+    plants.push_back({{"id", p.id}, {"name", p.name}, {"type", p.crop}, {"variety", p.variety},
+                      {"position", vec3(p.position_W)}, {"yaw_deg", round(p.yaw_deg)}, {"row_id", p.row_id},
+                      {"row", p.row}, {"table", p.table}, {"seed", p.seed},
+                      {"footprint_radius_m", round(p.footprint_radius_m)}, {"height_m", round(p.height_m)},
+                      {"geom_count", p.geom_count}, {"fruit_count", p.fruit_count}});
+  }
+  j["plants"] = plants;
+  ordered_json geoms = ordered_json::array();
+  for (const GeomInfo& g : m.geoms) {
+    ordered_json e{{"name", g.name}, {"object_id", g.object_id}, {"plant_id", g.plant_id}, {"plant_type", g.plant_type},
+                   {"part", PartName(g.part)}};
+    if (!g.color.empty()) e["color"] = g.color;
+    if (!g.ripeness.empty()) e["ripeness"] = g.ripeness;
+    if (g.cluster_id >= 0) e["cluster_id"] = g.cluster_id;
+    if (g.part != Part::kRobot) e["position"] = vec3(g.position_W);
+    geoms.push_back(e);
+  }
+  j["geoms"] = geoms;
+  return j.dump(1) + "\n";
+}
+
+std::optional<std::string> PoseConflict(const Scene& scene, double x_m, double y_m, double yaw_deg) {
+  const SceneMetadata& m = scene.metadata;
+  const RobotSpec& r = scene.robot;
+  const Rect base{{x_m, y_m}, r.chassis_length_m / 2, r.chassis_width_m / 2, yaw_deg * kDeg};
+  const double reach = std::hypot(base.half_x, base.half_y);
+  if (x_m - reach < m.interior.min_x || x_m + reach > m.interior.max_x || y_m - reach < m.interior.min_y ||
+      y_m + reach > m.interior.max_y) {
+    return "outside the greenhouse (interior x " + FormatNumber(m.interior.min_x, 2) + ".." +
+           FormatNumber(m.interior.max_x, 2) + ", y " + FormatNumber(m.interior.min_y, 2) + ".." +
+           FormatNumber(m.interior.max_y, 2) + " m, robot radius " + FormatNumber(reach, 2) + " m)";
+  }
+  for (const WallSpec& w : scene.spec.walls) {
+    if (RectsOverlap(base, {{w.x_m, w.y_m}, w.length_m / 2, w.thickness_m / 2, w.yaw_deg * kDeg})) {
+      return "overlaps wall '" + w.name + "'";
+    }
+  }
+  for (const TableSpec& t : scene.spec.tables) {
+    if (RectsOverlap(base, {{t.x_m, t.y_m}, t.length_m / 2, t.width_m / 2, t.yaw_deg * kDeg})) {
+      return "overlaps table '" + t.name + "'";
+    }
+  }
+  for (const PlantInfo& p : m.plants) {
+    if (p.table.empty() && RectCircleOverlap(base, p.position_W.head<2>(), kStemZoneRadius)) {
+      return "inside plant " + p.name + " at (" + FormatNumber(p.position_W.x(), 2) + ", " +
+             FormatNumber(p.position_W.y(), 2) + ")";
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace horti::scenes

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Installs every Debian package horti-bench needs (when missing), then configures and builds into
+# build/. Safe to re-run: installed packages are detected and skipped, and the build is incremental.
+#
+#   scripts/setup.sh            install + build (Release)
+#   scripts/setup.sh --no-build install only
+#   BUILD_TYPE=Debug scripts/setup.sh
+#   SANITIZE=1 scripts/setup.sh (ASan + UBSan build into build-asan/)
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake pkg-config git file
+  libmujoco-dev libosmesa6-dev
+  libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtinyxml2-dev libstb-dev
+  libgtest-dev libgmock-dev
+)
+
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#PACKAGES[@]} Debian packages already installed"
+fi
+
+if [[ "${1:-}" == "--no-build" ]]; then exit 0; fi
+
+BUILD_TYPE=${BUILD_TYPE:-Release}
+BUILD_DIR=build
+EXTRA=()
+if [[ "${SANITIZE:-0}" == "1" ]]; then
+  BUILD_DIR=build-asan
+  BUILD_TYPE=Debug
+  EXTRA+=(-DHORTI_SANITIZE=ON)
+fi
+JOBS=${JOBS:-$(nproc)}
+if ((JOBS > 2)); then JOBS=2; fi  # our machines have 2 cores and the link steps are memory-hungry
+
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "${EXTRA[@]}" >/dev/null
+cmake --build "$BUILD_DIR" -j"$JOBS"
+echo "setup: built $BUILD_DIR/harness/cli/horti-bench"
