@@ -27,13 +27,15 @@ const char* ShapeName(Shape shape) {
     case Shape::kCylinder: return "cylinder";
     case Shape::kBox: return "box";
     case Shape::kPlane: return "plane";
-    case Shape::kLeaf: return "mesh";
+    case Shape::kLeaf:
+    case Shape::kRod: return "mesh";
   }
   HORTI_CHECK(false, "unknown shape");
 }
 
 GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
-  HORTI_CHECK(shape == Shape::kCapsule || shape == Shape::kCylinder, "segments are capsules or cylinders");
+  HORTI_CHECK(shape == Shape::kCapsule || shape == Shape::kCylinder || shape == Shape::kRod,
+              "segments are capsules, cylinders or rods");
   const Eigen::Vector3d d = b - a;
   const double length = d.norm();
   HORTI_CHECK(length > 1e-9, "degenerate segment");
@@ -62,7 +64,8 @@ double BoundingRadius(const GeomSpec& geom) {
   switch (geom.shape) {
     case Shape::kSphere: return geom.size.x();
     case Shape::kCapsule: return geom.size.x() + geom.size.y();
-    case Shape::kCylinder: return std::hypot(geom.size.x(), geom.size.y());
+    case Shape::kCylinder:
+    case Shape::kRod: return std::hypot(geom.size.x(), geom.size.y());
     case Shape::kEllipsoid:
     case Shape::kLeaf: return geom.size.maxCoeff();
     case Shape::kBox: return geom.size.norm();

@@ -12,7 +12,9 @@ const char* PartName(Part part);
 
 // kLeaf is a flat, lens-shaped blade (a shared mesh asset in the MJCF): far fewer triangles than an
 // ellipsoid, which matters because a software renderer's frame cost grows with triangle count.
-enum class Shape { kSphere, kCapsule, kEllipsoid, kCylinder, kBox, kPlane, kLeaf };
+// kRod is a thin hexagonal prism (also a shared mesh): MuJoCo's own cylinders cost about four times
+// as much to draw, and at a few millimetres' radius the facets cannot be seen.
+enum class Shape { kSphere, kCapsule, kEllipsoid, kCylinder, kBox, kPlane, kLeaf, kRod };
 const char* ShapeName(Shape shape);
 
 // What a geom is, beyond its shape. `object` groups geoms of one object within a plant (a fruit and
@@ -28,7 +30,8 @@ struct Semantics {
 
 // One primitive in its parent's frame (metres). `size` follows MuJoCo: sphere {r}, capsule and
 // cylinder {r, half-length}, ellipsoid and box {half-extents}, leaf {half-length, half-width,
-// half-thickness} along local x, y, z. The axis of capsules and cylinders is the local z axis.
+// half-thickness} along local x, y, z; rod {r, half-length}. The axis of capsules, cylinders and rods
+// is the local z axis.
 struct GeomSpec {
   Shape shape = Shape::kSphere;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
@@ -39,7 +42,7 @@ struct GeomSpec {
   Semantics semantics;
 };
 
-// A capsule (or cylinder) of radius `radius` from a to b.
+// A capsule, cylinder or rod of radius `radius` from a to b.
 GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius);
 
 // Orientation whose local x axis is `along` and whose local z axis is as close to `normal_hint` as the

@@ -55,8 +55,9 @@ class PlantBuilder {
     return geoms_.back();
   }
 
+  // Thin stems (petioles, peduncles, rachises, branches) are rods; main stems keep round capsules.
   void Stem(const Vector3d& a, const Vector3d& b, double radius, const Rgba& rgba) {
-    Add(SegmentGeom(Shape::kCapsule, a, b, radius), Part::kStem, rgba, "stem");
+    Add(SegmentGeom(radius < 0.0095 ? Shape::kRod : Shape::kCapsule, a, b, radius), Part::kStem, rgba, "stem");
   }
 
   // A flat leaf blade centred at `center`, its length along `along`, facing roughly `normal`.
@@ -240,17 +241,27 @@ std::vector<std::vector<Vector3d>> Shrub(PlantBuilder& b, double height, double 
   return out;
 }
 
+// Point at parameter t in [0, 1] along a branch polyline (fork, mid, tip).
+Vector3d AlongBranch(const std::vector<Vector3d>& br, double t) {
+  return t < 0.5 ? br[0] + (t / 0.5) * (br[1] - br[0]) : br[1] + ((t - 0.5) / 0.5) * (br[2] - br[1]);
+}
+
+// Leaves spread along every branch, pointing away from the plant's axis and drooping, with blades
+// tilted at random so that a level camera sees them face-on as often as edge-on.
 void LeavesAlong(PlantBuilder& b, const std::vector<std::vector<Vector3d>>& branches, int count,
                  double half_length, double half_width, const Rgba& rgba) {
   Rng& rng = b.rng();
   for (int k = 0; k < count; ++k) {
     const auto& br = branches[k % branches.size()];
-    const double t = rng.Uniform(0.1, 1.0);
-    const Vector3d p = t < 0.5 ? br[0] + (t / 0.5) * (br[1] - br[0]) : br[1] + ((t - 0.5) / 0.5) * (br[2] - br[1]);
-    const double az = k * kGolden + rng.Uniform(-0.3, 0.3);
-    const Vector3d dir = (Horizontal(az) + Vector3d(0, 0, rng.Uniform(-0.7, 0.2))).normalized();
-    const double s = rng.Uniform(0.85, 1.15);
-    b.Leaf(p + (half_length * s + 0.015) * dir, dir, {rng.Uniform(-0.8, 0.8), rng.Uniform(-0.8, 0.8), 1},
+    const double t = (k / static_cast<double>(branches.size()) + rng.Uniform(0.0, 1.0)) /
+                     (count / static_cast<double>(branches.size()) + 1.0);
+    const Vector3d p = AlongBranch(br, 0.05 + 0.95 * t);
+    Vector3d away(p.x(), p.y(), 0);
+    const double az = (away.norm() > 0.02 ? std::atan2(away.y(), away.x()) : rng.Uniform(0, 2 * M_PI)) +
+                      rng.Uniform(-1.2, 1.2);
+    const Vector3d dir = (Horizontal(az) + Vector3d(0, 0, rng.Uniform(-0.8, 0.3))).normalized();
+    const double s = rng.Uniform(0.8, 1.15);
+    b.Leaf(p + (half_length * s + 0.01) * dir, dir, {rng.Uniform(-0.9, 0.9), rng.Uniform(-0.9, 0.9), 1},
            half_length * s, half_width * s, rgba);
   }
 }
@@ -259,17 +270,18 @@ void BellPepper(PlantBuilder& b, const std::string& variety) {
   Rng& rng = b.rng();
   const double height = rng.Uniform(0.70, 0.95);
   const Rgba stem_rgba = Jitter(rng, {0.26, 0.46, 0.16, 1}, 0.08);
-  const auto branches = Shrub(b, height, rng.Uniform(0.18, 0.26), 3, 0.16, 0.011, stem_rgba);
+  const auto branches = Shrub(b, height, rng.Uniform(0.15, 0.22), 3, 0.17, 0.009, stem_rgba);
   const Rgba leaf_rgba = Jitter(rng, {0.14, 0.42, 0.11, 1}, 0.10);
-  LeavesAlong(b, branches, rng.UniformInt(14, 17), 0.075, 0.04, leaf_rgba);
+  LeavesAlong(b, branches, rng.UniformInt(20, 24), 0.068, 0.036, leaf_rgba);
   const PepperColour ripe = PepperColourFor(variety);
   const int fruits = rng.UniformInt(3, 5);
   for (int f = 0; f < fruits; ++f) {
+    // Fruits hang under the canopy from the lower half of the branches.
     const auto& br = branches[f % branches.size()];
-    const double t = rng.Uniform(0.3, 0.8);
-    const Vector3d attach = br[1] + t * (br[2] - br[1]) * 0.5 + (1 - t) * (br[1] - br[0]) * 0.3;
-    const Vector3d out = Vector3d(attach.x(), attach.y(), 0).normalized();
-    const Vector3d pos = attach + 0.045 * out + Vector3d(0, 0, -0.06);
+    const Vector3d attach = AlongBranch(br, rng.Uniform(0.15, 0.55));
+    Vector3d out(attach.x(), attach.y(), 0);
+    out = out.norm() > 0.01 ? out.normalized() : Horizontal(rng.Uniform(0, 2 * M_PI));
+    const Vector3d pos = attach + 0.035 * out + Vector3d(0, 0, -0.06);
     const bool is_ripe = variety != "green" && rng.Bernoulli(0.75);
     const PepperColour c = is_ripe ? ripe : PepperColour{&kPepperGreen, "green"};
     const Eigen::Quaterniond tilt(Eigen::AngleAxisd(rng.Uniform(-0.3, 0.3), Vector3d::UnitX()));
@@ -282,7 +294,7 @@ void BellPepper(PlantBuilder& b, const std::string& variety) {
     GeomSpec& added = b.Add(fruit, Part::kFruit, Jitter(rng, *c.rgba, 0.05), "fruit", object);
     added.semantics.color = c.color;
     added.semantics.ripeness = (is_ripe || variety == "green") ? "ripe" : "unripe";
-    GeomSpec cap = SegmentGeom(Shape::kCylinder, pos + tilt * Vector3d(0, 0, 0.036), pos + tilt * Vector3d(0, 0, 0.058), 0.006);
+    GeomSpec cap = SegmentGeom(Shape::kRod, pos + tilt * Vector3d(0, 0, 0.036), pos + tilt * Vector3d(0, 0, 0.058), 0.006);
     GeomSpec& cap_added = b.Add(cap, Part::kFruit, kCalyx, "stem", object);
     cap_added.semantics.color = c.color;
     cap_added.semantics.ripeness = added.semantics.ripeness;
@@ -295,9 +307,9 @@ void Eggplant(PlantBuilder& b) {
   Rng& rng = b.rng();
   const double height = rng.Uniform(0.75, 1.0);
   const Rgba stem_rgba = Jitter(rng, {0.30, 0.36, 0.22, 1}, 0.08);
-  const auto branches = Shrub(b, height, rng.Uniform(0.18, 0.26), 3, 0.20, 0.013, stem_rgba);
+  const auto branches = Shrub(b, height, rng.Uniform(0.15, 0.22), 3, 0.20, 0.011, stem_rgba);
   const Rgba leaf_rgba = Jitter(rng, {0.22, 0.40, 0.20, 1}, 0.08);
-  LeavesAlong(b, branches, rng.UniformInt(10, 12), 0.11, 0.065, leaf_rgba);
+  LeavesAlong(b, branches, rng.UniformInt(14, 17), 0.085, 0.052, leaf_rgba);
   const int fruits = rng.UniformInt(2, 4);
   for (int f = 0; f < fruits; ++f) {
     const auto& br = branches[f % branches.size()];
@@ -345,17 +357,20 @@ void Strawberry(PlantBuilder& b) {
   crown.pos = {0, 0, 0.015};
   b.Add(crown, Part::kStem, {0.30, 0.34, 0.16, 1}, "stem");
   const Rgba leaf_rgba = Jitter(rng, {0.10, 0.42, 0.12, 1}, 0.10);
-  const int leaves = rng.UniformInt(4, 5);
+  // Trifoliate leaves on long petioles arching out of the crown.
+  const int leaves = rng.UniformInt(6, 7);
   const double az0 = rng.Uniform(0, 2 * M_PI);
   for (int k = 0; k < leaves; ++k) {
     const double az = az0 + 2 * M_PI * k / leaves + rng.Uniform(-0.25, 0.25);
     const Vector3d out = Horizontal(az);
-    const Vector3d tip = Vector3d(0, 0, 0.02) + rng.Uniform(0.07, 0.10) * out + Vector3d(0, 0, rng.Uniform(0.10, 0.15));
+    const Vector3d tip = Vector3d(0, 0, 0.02) + rng.Uniform(0.06, 0.11) * out + Vector3d(0, 0, rng.Uniform(0.08, 0.14));
     b.Stem({0, 0, 0.02}, tip, 0.0025, stem_rgba);
     const Vector3d side = Vector3d::UnitZ().cross(out);
+    const Vector3d normal = Vector3d(0, 0, 1) + rng.Uniform(0.2, 0.6) * out;
+    const double s = rng.Uniform(0.85, 1.15);
     for (int l = -1; l <= 1; ++l) {
       const Vector3d dir = (out + 0.9 * l * side).normalized();
-      b.Leaf(tip + 0.032 * dir, dir, {0, 0, 1}, 0.034, 0.026, leaf_rgba);
+      b.Leaf(tip + 0.036 * s * dir, dir, normal, 0.04 * s, 0.031 * s, leaf_rgba);
     }
   }
   // Trusses hang over the long edges of the table (local +-y), as in tabletop cultivation.
@@ -368,9 +383,20 @@ void Strawberry(PlantBuilder& b) {
     for (int f = 0; f < fruits; ++f) {
       const Vector3d pos = edge + Vector3d((f - (fruits - 1) / 2.0) * 0.035, side * 0.012, -0.035 - 0.01 * (f % 2));
       const bool ripe = rng.Bernoulli(0.7);
-      Fruit(b, Shape::kEllipsoid, pos, {0.015, 0.015, 0.021}, Eigen::Quaterniond::Identity(),
-            Jitter(rng, ripe ? kStrawberryRed : kStrawberryWhite, 0.05), ripe ? "red" : "white",
-            ripe ? "ripe" : "unripe", cluster);
+      const int object = b.NewObject();
+      for (int part = 0; part < 2; ++part) {
+        // The berry, then its green calyx on top (the same object).
+        GeomSpec g;
+        g.shape = Shape::kEllipsoid;
+        g.size = part == 0 ? Vector3d(0.015, 0.015, 0.021) : Vector3d(0.013, 0.013, 0.004);
+        g.pos = part == 0 ? pos : pos + Vector3d(0, 0, 0.02);
+        GeomSpec& added = b.Add(g, Part::kFruit,
+                                part == 0 ? Jitter(rng, ripe ? kStrawberryRed : kStrawberryWhite, 0.05) : kCalyx,
+                                part == 0 ? "fruit" : "leaf", object);
+        added.semantics.color = ripe ? "red" : "white";
+        added.semantics.ripeness = ripe ? "ripe" : "unripe";
+        added.semantics.cluster = cluster;
+      }
     }
   }
   GeomSpec flower;

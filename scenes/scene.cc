@@ -34,7 +34,8 @@ std::string Rgba(const std::array<double, 4>& c) {
 
 // Materials shared by all geoms; per-geom rgba overrides their colour. Low specularity everywhere
 // except fruit skin, so the single light does not wash colours out.
-constexpr const char* kAssets = R"(    <texture name="floor_tex" type="2d" builtin="checker" rgb1="0.56 0.54 0.50" rgb2="0.50 0.48 0.45" width="64" height="64"/>
+constexpr const char* kAssets = R"(    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.80 0.87 0.95" rgb2="0.55 0.68 0.85" width="64" height="64"/>
+    <texture name="floor_tex" type="2d" builtin="checker" rgb1="0.56 0.54 0.50" rgb2="0.50 0.48 0.45" width="64" height="64"/>
     <material name="floor" texture="floor_tex" texrepeat="1 1" texuniform="true" specular="0.05" shininess="0.1"/>
     <material name="wall" specular="0.05" shininess="0.1" rgba="0.80 0.82 0.84 1"/>
     <material name="table" specular="0.2" shininess="0.3" rgba="0.72 0.73 0.75 1"/>
@@ -84,6 +85,40 @@ std::string LeafMeshAsset(const LeafMeshKey& key) {
   return "    <mesh name=\"" + key.Name() + "\" vertex=\"" + v.str() + "\" face=\"" + f.str() + "\"/>\n";
 }
 
+// Rods share hexagonal-prism meshes, one per length (5 mm steps) and radius (0.5 mm steps).
+struct RodMeshKey {
+  int length_mm, radius_tenth_mm;
+  auto operator<=>(const RodMeshKey&) const = default;
+  std::string Name() const { return "rod_" + std::to_string(length_mm) + "x" + std::to_string(radius_tenth_mm); }
+};
+
+RodMeshKey RodKey(const Eigen::Vector3d& size) {
+  auto q = [](double v, double step) { return std::max(1, static_cast<int>(std::lround(v / step))); };
+  return {5 * q(2 * size.y() * 1000, 5), 5 * q(size.x() * 10000, 5)};
+}
+
+std::string RodMeshAsset(const RodMeshKey& key) {
+  constexpr int kSides = 6;
+  const double h = key.length_mm / 2000.0, r = key.radius_tenth_mm / 10000.0;
+  std::ostringstream v, f;
+  for (int end = 0; end < 2; ++end) {
+    for (int i = 0; i < kSides; ++i) {
+      const double t = 2 * M_PI * i / kSides;
+      v << N(r * std::cos(t)) << " " << N(r * std::sin(t)) << " " << N(end == 0 ? -h : h) << "  ";
+    }
+  }
+  std::string vs = v.str();
+  vs.erase(vs.find_last_not_of(' ') + 1);
+  for (int i = 0; i < kSides; ++i) {
+    const int j = (i + 1) % kSides;
+    f << i << " " << j << " " << kSides + j << "  " << i << " " << kSides + j << " " << kSides + i << "  ";
+  }
+  for (int i = 1; i + 1 < kSides; ++i) {
+    f << 0 << " " << i + 1 << " " << i << "  " << kSides << " " << kSides + i << " " << kSides + i + 1 << (i + 2 < kSides ? "  " : "");
+  }
+  return "    <mesh name=\"" + key.Name() + "\" vertex=\"" + vs + "\" face=\"" + f.str() + "\"/>\n";
+}
+
 class MjcfBuilder {
  public:
   void Geom(const GeomInfo& info, const GeomSpec& g, int indent) {
@@ -95,6 +130,12 @@ class MjcfBuilder {
       case Shape::kLeaf: {
         const LeafMeshKey key = LeafKey(g.size);
         leaf_meshes_.insert(key);
+        out_ << " mesh=\"" << key.Name() << "\"";
+        break;
+      }
+      case Shape::kRod: {
+        const RodMeshKey key = RodKey(g.size);
+        rod_meshes_.insert(key);
         out_ << " mesh=\"" << key.Name() << "\"";
         break;
       }
@@ -110,10 +151,12 @@ class MjcfBuilder {
   }
   std::ostringstream& out() { return out_; }
   const std::set<LeafMeshKey>& leaf_meshes() const { return leaf_meshes_; }
+  const std::set<RodMeshKey>& rod_meshes() const { return rod_meshes_; }
 
  private:
   std::ostringstream out_;
   std::set<LeafMeshKey> leaf_meshes_;
+  std::set<RodMeshKey> rod_meshes_;
 };
 
 Eigen::Vector3d ToWorld(const Eigen::Vector3d& p_local, const Eigen::Vector3d& origin, double yaw_rad) {
@@ -281,8 +324,9 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
 
   // Overview camera: south of the greenhouse, high, looking at its centre.
   {
-    const Eigen::Vector3d eye(center.x(), b.min_y - 0.25 * span_y, 0.95 * std::max(span_x, span_y));
-    const Eigen::Vector3d target(center.x(), center.y() + 0.08 * span_y, 0);
+    // Steep enough that the south wall hides only a sliver of floor behind it.
+    const Eigen::Vector3d eye(center.x(), b.min_y - 0.12 * span_y, 1.12 * std::max(span_x, span_y));
+    const Eigen::Vector3d target(center.x(), center.y() + 0.04 * span_y, 0);
     const Eigen::Vector3d f = (target - eye).normalized();
     const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
     const Eigen::Vector3d up = right.cross(f);
@@ -386,6 +430,7 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
   meta.object_count = next_object;
   header << "  <asset>\n" << kAssets;
   for (const LeafMeshKey& key : mjcf.leaf_meshes()) header << LeafMeshAsset(key);
+  for (const RodMeshKey& key : mjcf.rod_meshes()) header << RodMeshAsset(key);
   header << "  </asset>\n";
   scene.mjcf = header.str() + o.str();
   return scene;

@@ -54,8 +54,8 @@ void BenchRender(const BenchArgs& a) {
   const char* threads = std::getenv("LP_NUM_THREADS");
   std::printf("render benchmark: %dx%d, %d frames per figure (median), visual profile %s, LP_NUM_THREADS=%s\n",
               a.width, a.height, a.frames, a.profile.c_str(), threads ? threads : "(llvmpipe default)");
-  std::printf("%-12s %6s %8s %-6s %12s %12s %6s %12s %12s %6s\n", "env", "geoms", "build_ms", "camera", "rgbd_ms",
-              "raw_rgbd_ms", "ratio", "seg_ms", "raw_seg_ms", "ratio");
+  std::printf("%-12s %6s %8s %6s %-6s %8s %12s %6s %8s %11s %6s\n", "env", "geoms", "build_ms", "gl_ms", "camera",
+              "rgbd_ms", "raw_rgbd_ms", "ratio", "seg_ms", "raw_seg_ms", "ratio");
   for (const std::string& env : envs) {
     const auto t0 = Clock::now();
     scenes::BuildOptions options;
@@ -67,7 +67,9 @@ void BenchRender(const BenchArgs& a) {
     world->SetArmConfiguration("scanning");
     sim::RenderSettings settings;
     settings.shadows = settings.reflections = !fast;
+    const auto t1 = Clock::now();
     sim::Renderer renderer(*world, settings);
+    const double gl_ms = Ms(Clock::now() - t1);
     for (const char* camera : {"front", "tip"}) {
       sim::RenderRequest rgbd{camera, a.width, a.height, true, true, false};
       sim::RenderRequest seg{camera, a.width, a.height, false, false, true};
@@ -75,12 +77,13 @@ void BenchRender(const BenchArgs& a) {
       const double raw = TimeMedianMs(a.frames, [&] { renderer.RenderRawForBenchmark(*world, rgbd); });
       const double ours_seg = TimeMedianMs(a.frames, [&] { renderer.Render(*world, seg); });
       const double raw_seg = TimeMedianMs(a.frames, [&] { renderer.RenderRawSegmentationForBenchmark(*world, seg); });
-      std::printf("%-12s %6d %8.1f %-6s %12.2f %12.2f %6.2f %12.2f %12.2f %6.2f\n", env.c_str(), world->geom_count(),
-                  build_ms, camera, ours, raw, ours / raw, ours_seg, raw_seg, ours_seg / raw_seg);
+      std::printf("%-12s %6d %8.1f %6.1f %-6s %8.2f %12.2f %6.2f %8.2f %11.2f %6.2f\n", env.c_str(), world->geom_count(),
+                  build_ms, gl_ms, camera, ours, raw, ours / raw, ours_seg, raw_seg, ours_seg / raw_seg);
     }
     std::fflush(stdout);
   }
-  std::printf("build_ms: YAML parse + plant generation + MJCF compile. rgbd: RGB + metric depth; seg: one segmentation\n"
+  std::printf("build_ms: YAML parse + plant generation + MJCF compile; gl_ms: GL context + model upload.\n"
+              "rgbd: RGB + metric depth; seg: one segmentation\n"
               "pass decoded to geom ids. raw: MuJoCo's mjv_updateScene + mjr_render + mjr_readPixels alone, same settings.\n"
               "Goals (fast profile, per robot camera at 640x480 on 2 cores): rgbd <= 30 ms, seg <= 30 ms, ratio <= 1.3,\n"
               "build <= 1000 ms.\n");

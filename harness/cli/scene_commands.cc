@@ -1,3 +1,5 @@
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -23,14 +25,16 @@ struct RenderArgs {
   std::string camera = "front";
   std::string pose;
   std::string arm = "home";
+  std::string joints;
   std::string out;
   std::string depth_out;
   std::string seg_out;
   int width = 640;
   int height = 480;
+  std::string profile = "fast";
 };
 
-sim::BasePose ParsePose(const std::string& text) {
+std::vector<double> ParseNumbers(const std::string& flag, const std::string& text, size_t count, const char* what) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
@@ -40,11 +44,30 @@ sim::BasePose ParsePose(const std::string& text) {
       v.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw InputError("--pose", "", "expected x,y,yaw_deg (numbers), got '" + text + "'");
+      throw InputError(flag, "", std::string("expected ") + what + " (numbers), got '" + text + "'");
     }
   }
-  if (v.size() != 3) throw InputError("--pose", "", "expected x,y,yaw_deg (three numbers), got '" + text + "'");
+  if (v.size() != count) throw InputError(flag, "", std::string("expected ") + what + ", got '" + text + "'");
+  return v;
+}
+
+sim::BasePose ParsePose(const std::string& text) {
+  const std::vector<double> v = ParseNumbers("--pose", text, 3, "x,y,yaw_deg");
   return {v[0], v[1], v[2]};
+}
+
+std::array<double, 6> ParseJoints(const std::string& text, const scenes::RobotSpec& robot) {
+  const std::vector<double> v = ParseNumbers("--joints", text, 6, "six joint angles in degrees q1,...,q6");
+  std::array<double, 6> q{};
+  for (int i = 0; i < 6; ++i) {
+    q[i] = v[i] * M_PI / 180.0;
+    if (q[i] < robot.lower[i] - 1e-9 || q[i] > robot.upper[i] + 1e-9) {
+      throw InputError("--joints", scenes::kArmJointNames[i],
+                       FormatNumber(v[i], 2) + " deg is outside the joint limits " + FormatNumber(robot.lower[i] * 180 / M_PI, 1) +
+                           " .. " + FormatNumber(robot.upper[i] * 180 / M_PI, 1) + " deg");
+    }
+  }
+  return q;
 }
 
 void CheckOutputPath(const std::string& flag, const std::string& path) {
@@ -124,7 +147,10 @@ void SceneRender(const RenderArgs& a) {
   CheckOutputPath("--out", a.out);
   CheckOutputPath("--depth", a.depth_out);
   CheckOutputPath("--seg", a.seg_out);
-  scenes::Scene scene = scenes::BuildScene(LoadSceneSpec(a.source));
+  const bool fast = a.profile == "fast";
+  scenes::BuildOptions options;
+  options.visual = fast ? scenes::VisualProfile::kFast : scenes::VisualProfile::kMujocoDefault;
+  scenes::Scene scene = scenes::BuildScene(LoadSceneSpec(a.source), options);
   const std::string arm = scenes::FindArmConfiguration(a.arm, "--arm").name;
   sim::BasePose pose{scene.spec.robot_start.x_m, scene.spec.robot_start.y_m, scene.spec.robot_start.yaw_deg};
   if (!a.pose.empty()) pose = ParsePose(a.pose);
@@ -135,7 +161,10 @@ void SceneRender(const RenderArgs& a) {
   sim::World world(std::move(scene));
   world.SetBasePose(pose);
   world.SetArmConfiguration(arm);
-  sim::Renderer renderer(world);
+  if (!a.joints.empty()) world.SetArmJoints(ParseJoints(a.joints, world.scene().robot));
+  sim::RenderSettings settings;
+  settings.shadows = settings.reflections = !fast;
+  sim::Renderer renderer(world, settings);
   sim::RenderRequest req;
   req.camera = a.camera;
   req.width = a.width;
@@ -204,11 +233,16 @@ void RegisterSceneCommands(CLI::App& app) {
       ->capture_default_str();
   render->add_option("--pose", r->pose, "robot base pose x,y,yaw_deg (default: the scene's robot_start)");
   render->add_option("--arm", r->arm, "arm configuration: home | scanning")->capture_default_str();
+  render->add_option("--joints", r->joints, "arm joint angles q1,...,q6 in degrees (overrides --arm)");
   render->add_option("--out", r->out, "RGB PNG path")->required();
   render->add_option("--depth", r->depth_out, "depth PNG path (16-bit, millimetres, 0 = no return)");
   render->add_option("--seg", r->seg_out, "segmentation PNG path (one colour per object)");
   render->add_option("--width", r->width, "image width in pixels")->capture_default_str();
   render->add_option("--height", r->height, "image height in pixels")->capture_default_str();
+  render->add_option("--profile", r->profile,
+                     "visual profile: fast (what the benchmark uses) | mujoco-default (MuJoCo's own settings, slow)")
+      ->check(CLI::IsMember({"fast", "mujoco-default"}))
+      ->capture_default_str();
   render->final_callback([r] { SceneRender(*r); });
 }
 

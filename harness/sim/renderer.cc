@@ -130,7 +130,6 @@ Renderer::Renderer(const World& world, RenderSettings settings) : impl_(std::mak
   mjv_makeScene(s.model, &s.scn, s.model->ngeom + 256);
   s.scn.flags[mjRND_SHADOW] = settings.shadows ? 1 : 0;
   s.scn.flags[mjRND_REFLECTION] = settings.reflections ? 1 : 0;
-  s.scn.flags[mjRND_SKYBOX] = 0;
   MakeContextArgs args{s.model, &s.con};
   try {
     internal::GuardedMujocoCall(MakeContext, &args, "creating the MuJoCo render context");
@@ -187,13 +186,15 @@ Frame Renderer::Render(const World& world, const RenderRequest& req) {
     if (req.depth) {
       // Invert the perspective depth mapping of glFrustum(near, far): d in [0, 1] -> metres.
       const double n = frame.intrinsics.znear_m, f = frame.intrinsics.zfar_m;
+      const double max_depth = s.settings.max_depth_m;
       frame.depth_m.resize(static_cast<size_t>(w) * h);
       for (int y = 0; y < h; ++y) {
         const float* src = s.depth_scratch.data() + static_cast<size_t>(w) * (h - 1 - y);
         float* dst = frame.depth_m.data() + static_cast<size_t>(w) * y;
         for (int x = 0; x < w; ++x) {
           const double d = src[x];
-          dst[x] = d >= 1.0 ? 0.0f : static_cast<float>(n * f / (f - d * (f - n)));
+          const double z = n * f / (f - d * (f - n));
+          dst[x] = d >= 1.0 || z > max_depth ? 0.0f : static_cast<float>(z);
         }
       }
     }

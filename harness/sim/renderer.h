@@ -34,7 +34,7 @@ struct Frame {
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // optical frame C in the world W
   std::vector<uint8_t> rgb;       // width*height*3, empty unless requested
-  std::vector<float> depth_m;     // metric depth along the optical axis; 0 = nothing within zfar
+  std::vector<float> depth_m;     // metric depth along the optical axis; 0 = no return within range
   std::vector<int32_t> geom_ids;  // MuJoCo geom id per pixel, -1 = background
 };
 
@@ -44,6 +44,9 @@ struct Frame {
 struct RenderSettings {
   bool shadows = false;
   bool reflections = false;
+  // Depth beyond this reads 0 (no return), like a real RGB-D sensor's range limit. It also removes
+  // the sky backdrop, which MuJoCo draws 0.75 * zfar (37.5 m) away.
+  double max_depth_m = 20.0;
 };
 
 // Off-screen renderer on an OSMesa (software) GL context: no display or GPU needed. One context per

@@ -47,6 +47,8 @@ check "pose inside plant" 2 "--pose: .* is inside plant tomato" -- "$BIN" scene 
 absent "no file after bad pose" "$TMP/bad1.png"
 check "pose outside" 2 "outside the greenhouse" -- "$BIN" scene render --env mono --pose 9,0,0 --out "$TMP/bad2.png"
 check "pose malformed" 2 "expected x,y,yaw_deg" -- "$BIN" scene render --env mono --pose 1,2 --out "$TMP/bad3.png"
+check "joints outside limits" 2 "--joints: arm_j2: 170 deg is outside the joint limits" -- "$BIN" scene render --env mono --joints 0,170,0,0,0,0 --out "$TMP/bad7.png"
+check "joints render" 0 "camera tip" -- "$BIN" scene render --env mono --camera tip --joints 0,-40,130,0,0,0 --out "$TMP/joints.png"
 check "bad camera" 2 "camera" -- "$BIN" scene render --env mono --camera side --out "$TMP/bad4.png"
 absent "no file after bad camera" "$TMP/bad4.png"
 check "bad arm" 2 "unknown arm configuration 'dancing'" -- "$BIN" scene render --env mono --arm dancing --out "$TMP/bad5.png"
