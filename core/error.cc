@@ -23,8 +23,8 @@ InputError::InputError(std::string_view source, std::string_view field, std::str
     : std::runtime_error(Compose(source, field, problem)) {}
 
 void CheckFailed(const char* file, int line, const char* condition, const std::string& msg) {
-  std::fprintf(stderr, "%s:%d: check failed: %s%s%s\n", file, line, condition, msg.empty() ? "" : ": ",
-               msg.c_str());
+  std::fprintf(stderr, "%s:%d: check failed: %s%s%s\n", file, line, condition,
+               msg.empty() ? "" : ": ", msg.c_str());
   std::fflush(stderr);
   std::abort();
 }

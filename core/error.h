@@ -6,8 +6,8 @@
 
 namespace horti {
 
-// Bad user input: a config, scene, file or command-line value that cannot be used. The message names
-// the source (file or flag), the field and the offending value, e.g.
+// Bad user input: a config, scene, file or command-line value that cannot be used. The message
+// names the source (file or flag), the field and the offending value, e.g.
 //   scenes/complex_poly.yaml: rows[3].spacing_m: must be > 0, got -1.5
 // main() turns it into exit code 2. Never thrown for programmer errors (see HORTI_CHECK).
 class InputError : public std::runtime_error {
@@ -24,15 +24,16 @@ class InternalError : public std::runtime_error {
   explicit InternalError(const std::string& message) : std::runtime_error(message) {}
 };
 
-// Aborts the process with file:line and the message when `condition` is false. For programmer errors
-// only: violated preconditions, impossible states.
-[[noreturn]] void CheckFailed(const char* file, int line, const char* condition, const std::string& msg);
+// Aborts the process with file:line and the message when `condition` is false. For programmer
+// errors only: violated preconditions, impossible states.
+[[noreturn]] void CheckFailed(const char* file, int line, const char* condition,
+                              const std::string& msg);
 
 }  // namespace horti
 
-#define HORTI_CHECK(condition, ...)                                                  \
-  do {                                                                               \
-    if (!(condition)) {                                                              \
+#define HORTI_CHECK(condition, ...)                                                   \
+  do {                                                                                \
+    if (!(condition)) {                                                               \
       ::horti::CheckFailed(__FILE__, __LINE__, #condition, std::string(__VA_ARGS__)); \
-    }                                                                                \
+    }                                                                                 \
   } while (false)

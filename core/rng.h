@@ -6,8 +6,8 @@
 namespace horti {
 
 // A seeded pseudo-random generator whose output is identical on every platform and standard library
-// (std::uniform_real_distribution is not: its algorithm is implementation-defined). SplitMix64 core.
-// Not thread-safe; pass one per consumer. Never seeded from the clock.
+// (std::uniform_real_distribution is not: its algorithm is implementation-defined). SplitMix64
+// core. Not thread-safe; pass one per consumer. Never seeded from the clock.
 class Rng {
  public:
   explicit Rng(uint64_t seed) : state_(seed) {}

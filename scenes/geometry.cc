@@ -6,34 +6,51 @@ namespace horti::scenes {
 
 const char* PartName(Part part) {
   switch (part) {
-    case Part::kFruit: return "fruit";
-    case Part::kLeaf: return "leaf";
-    case Part::kStem: return "stem";
-    case Part::kFlower: return "flower";
-    case Part::kLettuceHead: return "lettuce_head";
-    case Part::kTable: return "table";
-    case Part::kWall: return "wall";
-    case Part::kFloor: return "floor";
-    case Part::kRobot: return "robot";
+    case Part::kFruit:
+      return "fruit";
+    case Part::kLeaf:
+      return "leaf";
+    case Part::kStem:
+      return "stem";
+    case Part::kFlower:
+      return "flower";
+    case Part::kLettuceHead:
+      return "lettuce_head";
+    case Part::kTable:
+      return "table";
+    case Part::kWall:
+      return "wall";
+    case Part::kFloor:
+      return "floor";
+    case Part::kRobot:
+      return "robot";
   }
   HORTI_CHECK(false, "unknown part");
 }
 
 const char* ShapeName(Shape shape) {
   switch (shape) {
-    case Shape::kSphere: return "sphere";
-    case Shape::kCapsule: return "capsule";
-    case Shape::kEllipsoid: return "ellipsoid";
-    case Shape::kCylinder: return "cylinder";
-    case Shape::kBox: return "box";
-    case Shape::kPlane: return "plane";
+    case Shape::kSphere:
+      return "sphere";
+    case Shape::kCapsule:
+      return "capsule";
+    case Shape::kEllipsoid:
+      return "ellipsoid";
+    case Shape::kCylinder:
+      return "cylinder";
+    case Shape::kBox:
+      return "box";
+    case Shape::kPlane:
+      return "plane";
     case Shape::kLeaf:
-    case Shape::kRod: return "mesh";
+    case Shape::kRod:
+      return "mesh";
   }
   HORTI_CHECK(false, "unknown shape");
 }
 
-GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                     double radius) {
   HORTI_CHECK(shape == Shape::kCapsule || shape == Shape::kCylinder || shape == Shape::kRod,
               "segments are capsules, cylinders or rods");
   const Eigen::Vector3d d = b - a;
@@ -62,14 +79,20 @@ Eigen::Quaterniond FrameAlong(const Eigen::Vector3d& along, const Eigen::Vector3
 
 double BoundingRadius(const GeomSpec& geom) {
   switch (geom.shape) {
-    case Shape::kSphere: return geom.size.x();
-    case Shape::kCapsule: return geom.size.x() + geom.size.y();
+    case Shape::kSphere:
+      return geom.size.x();
+    case Shape::kCapsule:
+      return geom.size.x() + geom.size.y();
     case Shape::kCylinder:
-    case Shape::kRod: return std::hypot(geom.size.x(), geom.size.y());
+    case Shape::kRod:
+      return std::hypot(geom.size.x(), geom.size.y());
     case Shape::kEllipsoid:
-    case Shape::kLeaf: return geom.size.maxCoeff();
-    case Shape::kBox: return geom.size.norm();
-    case Shape::kPlane: return std::hypot(geom.size.x(), geom.size.y());
+    case Shape::kLeaf:
+      return geom.size.maxCoeff();
+    case Shape::kBox:
+      return geom.size.norm();
+    case Shape::kPlane:
+      return std::hypot(geom.size.x(), geom.size.y());
   }
   HORTI_CHECK(false, "unknown shape");
 }

@@ -30,8 +30,8 @@ struct Semantics {
 
 // One primitive in its parent's frame (metres). `size` follows MuJoCo: sphere {r}, capsule and
 // cylinder {r, half-length}, ellipsoid and box {half-extents}, leaf {half-length, half-width,
-// half-thickness} along local x, y, z; rod {r, half-length}. The axis of capsules, cylinders and rods
-// is the local z axis.
+// half-thickness} along local x, y, z; rod {r, half-length}. The axis of capsules, cylinders and
+// rods is the local z axis.
 struct GeomSpec {
   Shape shape = Shape::kSphere;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
@@ -43,10 +43,11 @@ struct GeomSpec {
 };
 
 // A capsule, cylinder or rod of radius `radius` from a to b.
-GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius);
+GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                     double radius);
 
-// Orientation whose local x axis is `along` and whose local z axis is as close to `normal_hint` as the
-// constraint allows (used for flat leaves: x along the blade, z its normal).
+// Orientation whose local x axis is `along` and whose local z axis is as close to `normal_hint` as
+// the constraint allows (used for flat leaves: x along the blade, z its normal).
 Eigen::Quaterniond FrameAlong(const Eigen::Vector3d& along, const Eigen::Vector3d& normal_hint);
 
 // Radius of a sphere around the geom's centre that contains it.

@@ -57,12 +57,13 @@ class PlantBuilder {
 
   // Thin stems (petioles, peduncles, rachises, branches) are rods; main stems keep round capsules.
   void Stem(const Vector3d& a, const Vector3d& b, double radius, const Rgba& rgba) {
-    Add(SegmentGeom(radius < 0.0095 ? Shape::kRod : Shape::kCapsule, a, b, radius), Part::kStem, rgba, "stem");
+    Add(SegmentGeom(radius < 0.0095 ? Shape::kRod : Shape::kCapsule, a, b, radius), Part::kStem,
+        rgba, "stem");
   }
 
   // A flat leaf blade centred at `center`, its length along `along`, facing roughly `normal`.
-  void Leaf(const Vector3d& center, const Vector3d& along, const Vector3d& normal, double half_length,
-            double half_width, const Rgba& rgba) {
+  void Leaf(const Vector3d& center, const Vector3d& along, const Vector3d& normal,
+            double half_length, double half_width, const Rgba& rgba) {
     GeomSpec g;
     g.shape = Shape::kLeaf;
     g.size = {half_length, half_width, std::max(0.002, half_width * 0.06)};
@@ -105,8 +106,8 @@ Vector3d AtHeight(const std::vector<Vector3d>& pts, double z) {
 }
 
 void Fruit(PlantBuilder& b, Shape shape, const Vector3d& pos, const Vector3d& size,
-           const Eigen::Quaterniond& quat, const Rgba& rgba, const char* color, const char* ripeness,
-           int cluster, const char* material = "fruit") {
+           const Eigen::Quaterniond& quat, const Rgba& rgba, const char* color,
+           const char* ripeness, int cluster, const char* material = "fruit") {
   GeomSpec g;
   g.shape = shape;
   g.size = size;
@@ -118,7 +119,8 @@ void Fruit(PlantBuilder& b, Shape shape, const Vector3d& pos, const Vector3d& si
   added.semantics.cluster = cluster;
 }
 
-// --- tomato ---------------------------------------------------------------------------------------
+// --- tomato
+// ---------------------------------------------------------------------------------------
 
 struct TomatoStage {
   const Rgba* rgba;
@@ -169,7 +171,9 @@ void Tomato(PlantBuilder& b, const std::string& variety) {
   }
 
   // Trusses: lower trusses ripen first. `offset` shifts the whole plant's ripeness.
-  const double offset = variety == "ripe" ? 0.6 : variety == "unripe" ? -1.0 : rng.Uniform(-0.35, 0.35);
+  const double offset = variety == "ripe"     ? 0.6
+                        : variety == "unripe" ? -1.0
+                                              : rng.Uniform(-0.35, 0.35);
   const int trusses = rng.UniformInt(3, 4);
   for (int t = 0; t < trusses; ++t) {
     const int cluster = b.NewCluster();
@@ -189,8 +193,8 @@ void Tomato(PlantBuilder& b, const std::string& variety) {
       const Vector3d pos = knee + (0.02 + 0.035 * f) * out + s * along +
                            Vector3d(0, 0, -0.04 - 0.015 * f + rng.Uniform(-0.008, 0.008));
       const TomatoStage stage = TomatoStageFor(maturity_base + offset + rng.Uniform(-0.18, 0.18));
-      Fruit(b, Shape::kSphere, pos, {r, 0, 0}, Eigen::Quaterniond::Identity(), Jitter(rng, *stage.rgba, 0.06),
-            stage.color, stage.ripeness, cluster);
+      Fruit(b, Shape::kSphere, pos, {r, 0, 0}, Eigen::Quaterniond::Identity(),
+            Jitter(rng, *stage.rgba, 0.06), stage.color, stage.ripeness, cluster);
     }
   }
 
@@ -207,7 +211,8 @@ void Tomato(PlantBuilder& b, const std::string& variety) {
   }
 }
 
-// --- bell pepper ----------------------------------------------------------------------------------
+// --- bell pepper
+// ----------------------------------------------------------------------------------
 
 struct PepperColour {
   const Rgba* rgba;
@@ -222,8 +227,9 @@ PepperColour PepperColourFor(const std::string& variety) {
 }
 
 // Branching shrub: returns branch polylines (used by pepper and eggplant).
-std::vector<std::vector<Vector3d>> Shrub(PlantBuilder& b, double height, double fork_z, int branches,
-                                         double spread, double radius, const Rgba& rgba) {
+std::vector<std::vector<Vector3d>> Shrub(PlantBuilder& b, double height, double fork_z,
+                                         int branches, double spread, double radius,
+                                         const Rgba& rgba) {
   Rng& rng = b.rng();
   const Vector3d fork(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), fork_z);
   b.Stem({0, 0, 0}, fork, radius, rgba);
@@ -231,7 +237,8 @@ std::vector<std::vector<Vector3d>> Shrub(PlantBuilder& b, double height, double 
   const double az0 = rng.Uniform(0, 2 * M_PI);
   for (int i = 0; i < branches; ++i) {
     const double az = az0 + 2 * M_PI * i / branches + rng.Uniform(-0.3, 0.3);
-    const Vector3d mid = fork + Vector3d(0, 0, (height - fork_z) * 0.5) + 0.5 * spread * Horizontal(az);
+    const Vector3d mid =
+        fork + Vector3d(0, 0, (height - fork_z) * 0.5) + 0.5 * spread * Horizontal(az);
     const Vector3d tip = fork + Vector3d(0, 0, height - fork_z - rng.Uniform(0.0, 0.08)) +
                          spread * Horizontal(az + rng.Uniform(-0.2, 0.2));
     b.Stem(fork, mid, radius * 0.75, rgba);
@@ -243,7 +250,8 @@ std::vector<std::vector<Vector3d>> Shrub(PlantBuilder& b, double height, double 
 
 // Point at parameter t in [0, 1] along a branch polyline (fork, mid, tip).
 Vector3d AlongBranch(const std::vector<Vector3d>& br, double t) {
-  return t < 0.5 ? br[0] + (t / 0.5) * (br[1] - br[0]) : br[1] + ((t - 0.5) / 0.5) * (br[2] - br[1]);
+  return t < 0.5 ? br[0] + (t / 0.5) * (br[1] - br[0])
+                 : br[1] + ((t - 0.5) / 0.5) * (br[2] - br[1]);
 }
 
 // Leaves spread along every branch, pointing away from the plant's axis and drooping, with blades
@@ -257,12 +265,14 @@ void LeavesAlong(PlantBuilder& b, const std::vector<std::vector<Vector3d>>& bran
                      (count / static_cast<double>(branches.size()) + 1.0);
     const Vector3d p = AlongBranch(br, 0.05 + 0.95 * t);
     Vector3d away(p.x(), p.y(), 0);
-    const double az = (away.norm() > 0.02 ? std::atan2(away.y(), away.x()) : rng.Uniform(0, 2 * M_PI)) +
-                      rng.Uniform(-1.2, 1.2);
+    const double az =
+        (away.norm() > 0.02 ? std::atan2(away.y(), away.x()) : rng.Uniform(0, 2 * M_PI)) +
+        rng.Uniform(-1.2, 1.2);
     const Vector3d dir = (Horizontal(az) + Vector3d(0, 0, rng.Uniform(-0.8, 0.3))).normalized();
     const double s = rng.Uniform(0.8, 1.15);
-    b.Leaf(p + (half_length * s + 0.01) * dir, dir, {rng.Uniform(-0.9, 0.9), rng.Uniform(-0.9, 0.9), 1},
-           half_length * s, half_width * s, rgba);
+    b.Leaf(p + (half_length * s + 0.01) * dir, dir,
+           {rng.Uniform(-0.9, 0.9), rng.Uniform(-0.9, 0.9), 1}, half_length * s, half_width * s,
+           rgba);
   }
 }
 
@@ -294,14 +304,16 @@ void BellPepper(PlantBuilder& b, const std::string& variety) {
     GeomSpec& added = b.Add(fruit, Part::kFruit, Jitter(rng, *c.rgba, 0.05), "fruit", object);
     added.semantics.color = c.color;
     added.semantics.ripeness = (is_ripe || variety == "green") ? "ripe" : "unripe";
-    GeomSpec cap = SegmentGeom(Shape::kRod, pos + tilt * Vector3d(0, 0, 0.036), pos + tilt * Vector3d(0, 0, 0.058), 0.006);
+    GeomSpec cap = SegmentGeom(Shape::kRod, pos + tilt * Vector3d(0, 0, 0.036),
+                               pos + tilt * Vector3d(0, 0, 0.058), 0.006);
     GeomSpec& cap_added = b.Add(cap, Part::kFruit, kCalyx, "stem", object);
     cap_added.semantics.color = c.color;
     cap_added.semantics.ripeness = added.semantics.ripeness;
   }
 }
 
-// --- eggplant -------------------------------------------------------------------------------------
+// --- eggplant
+// -------------------------------------------------------------------------------------
 
 void Eggplant(PlantBuilder& b) {
   Rng& rng = b.rng();
@@ -326,7 +338,8 @@ void Eggplant(PlantBuilder& b) {
     fruit.size = {0.031, 0.031, half};
     fruit.pos = top + (half + 0.015) * axis;
     fruit.quat = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis);
-    GeomSpec& added = b.Add(fruit, Part::kFruit, Jitter(rng, kEggplantPurple, 0.08), "glossy", object);
+    GeomSpec& added =
+        b.Add(fruit, Part::kFruit, Jitter(rng, kEggplantPurple, 0.08), "glossy", object);
     added.semantics.color = "purple";
     added.semantics.ripeness = "ripe";
     GeomSpec calyx;
@@ -346,7 +359,8 @@ void Eggplant(PlantBuilder& b) {
   added.semantics.color = "violet";
 }
 
-// --- strawberry -----------------------------------------------------------------------------------
+// --- strawberry
+// -----------------------------------------------------------------------------------
 
 void Strawberry(PlantBuilder& b) {
   Rng& rng = b.rng();
@@ -363,7 +377,8 @@ void Strawberry(PlantBuilder& b) {
   for (int k = 0; k < leaves; ++k) {
     const double az = az0 + 2 * M_PI * k / leaves + rng.Uniform(-0.25, 0.25);
     const Vector3d out = Horizontal(az);
-    const Vector3d tip = Vector3d(0, 0, 0.02) + rng.Uniform(0.06, 0.11) * out + Vector3d(0, 0, rng.Uniform(0.08, 0.14));
+    const Vector3d tip = Vector3d(0, 0, 0.02) + rng.Uniform(0.06, 0.11) * out +
+                         Vector3d(0, 0, rng.Uniform(0.08, 0.14));
     b.Stem({0, 0, 0.02}, tip, 0.0025, stem_rgba);
     const Vector3d side = Vector3d::UnitZ().cross(out);
     const Vector3d normal = Vector3d(0, 0, 1) + rng.Uniform(0.2, 0.6) * out;
@@ -381,7 +396,8 @@ void Strawberry(PlantBuilder& b) {
     b.Stem({0, 0, 0.03}, edge, 0.003, stem_rgba);
     const int fruits = rng.UniformInt(2, 3);
     for (int f = 0; f < fruits; ++f) {
-      const Vector3d pos = edge + Vector3d((f - (fruits - 1) / 2.0) * 0.035, side * 0.012, -0.035 - 0.01 * (f % 2));
+      const Vector3d pos =
+          edge + Vector3d((f - (fruits - 1) / 2.0) * 0.035, side * 0.012, -0.035 - 0.01 * (f % 2));
       const bool ripe = rng.Bernoulli(0.7);
       const int object = b.NewObject();
       for (int part = 0; part < 2; ++part) {
@@ -390,9 +406,10 @@ void Strawberry(PlantBuilder& b) {
         g.shape = Shape::kEllipsoid;
         g.size = part == 0 ? Vector3d(0.015, 0.015, 0.021) : Vector3d(0.013, 0.013, 0.004);
         g.pos = part == 0 ? pos : pos + Vector3d(0, 0, 0.02);
-        GeomSpec& added = b.Add(g, Part::kFruit,
-                                part == 0 ? Jitter(rng, ripe ? kStrawberryRed : kStrawberryWhite, 0.05) : kCalyx,
-                                part == 0 ? "fruit" : "leaf", object);
+        GeomSpec& added =
+            b.Add(g, Part::kFruit,
+                  part == 0 ? Jitter(rng, ripe ? kStrawberryRed : kStrawberryWhite, 0.05) : kCalyx,
+                  part == 0 ? "fruit" : "leaf", object);
         added.semantics.color = ripe ? "red" : "white";
         added.semantics.ripeness = ripe ? "ripe" : "unripe";
         added.semantics.cluster = cluster;
@@ -407,14 +424,16 @@ void Strawberry(PlantBuilder& b) {
   added.semantics.color = "white";
 }
 
-// --- lettuce --------------------------------------------------------------------------------------
+// --- lettuce
+// --------------------------------------------------------------------------------------
 
 void Lettuce(PlantBuilder& b) {
   Rng& rng = b.rng();
   // Six heads in two rows of three, on a planter whose top is the plant's base.
   for (int h = 0; h < 6; ++h) {
     const int cluster = b.NewCluster();
-    const Vector3d c((h % 3 - 1) * 0.24 + rng.Uniform(-0.02, 0.02), (h < 3 ? -0.11 : 0.11) + rng.Uniform(-0.015, 0.015), 0);
+    const Vector3d c((h % 3 - 1) * 0.24 + rng.Uniform(-0.02, 0.02),
+                     (h < 3 ? -0.11 : 0.11) + rng.Uniform(-0.015, 0.015), 0);
     const double scale = rng.Uniform(0.85, 1.1);
     const Rgba core_rgba = Jitter(rng, {0.62, 0.84, 0.32, 1}, 0.06);
     const Rgba leaf_rgba = Jitter(rng, {0.40, 0.70, 0.22, 1}, 0.08);
@@ -459,7 +478,8 @@ PlantModel GeneratePlant(const std::string& crop, const std::string& variety, ui
   for (const GeomSpec& g : model.geoms) {
     const double r = BoundingRadius(g);
     model.height_m = std::max(model.height_m, g.pos.z() + r);
-    model.footprint_radius_m = std::max(model.footprint_radius_m, std::hypot(g.pos.x(), g.pos.y()) + r);
+    model.footprint_radius_m =
+        std::max(model.footprint_radius_m, std::hypot(g.pos.x(), g.pos.y()) + r);
   }
   return model;
 }

@@ -8,8 +8,8 @@ namespace horti::scenes {
 
 // The mobile manipulator: a small field-robot base (about 0.5 m long) that moves kinematically in
 // (x, y, yaw), a mast, and a 6-DoF arm (shoulder pan, shoulder lift, elbow, wrist pitch, wrist yaw,
-// wrist roll) carrying an RGB-D camera at its tip. A second RGB-D camera looks forward from the base.
-// Frames: base frame B at floor level under the chassis centre, x forward, z up.
+// wrist roll) carrying an RGB-D camera at its tip. A second RGB-D camera looks forward from the
+// base. Frames: base frame B at floor level under the chassis centre, x forward, z up.
 struct RobotSpec {
   double chassis_length_m = 0.50;
   double chassis_width_m = 0.38;

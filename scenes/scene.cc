@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -34,7 +34,8 @@ std::string Rgba(const std::array<double, 4>& c) {
 
 // Materials shared by all geoms; per-geom rgba overrides their colour. Low specularity everywhere
 // except fruit skin, so the single light does not wash colours out.
-constexpr const char* kAssets = R"(    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.80 0.87 0.95" rgb2="0.55 0.68 0.85" width="64" height="64"/>
+constexpr const char* kAssets =
+    R"(    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.80 0.87 0.95" rgb2="0.55 0.68 0.85" width="64" height="64"/>
     <texture name="floor_tex" type="2d" builtin="checker" rgb1="0.56 0.54 0.50" rgb2="0.50 0.48 0.45" width="64" height="64"/>
     <material name="floor" texture="floor_tex" texrepeat="1 1" texuniform="true" specular="0.05" shininess="0.1"/>
     <material name="wall" specular="0.05" shininess="0.1" rgba="0.80 0.82 0.84 1"/>
@@ -56,12 +57,15 @@ struct LeafMeshKey {
   int length_mm, width_mm, thickness_tenth_mm;
   auto operator<=>(const LeafMeshKey&) const = default;
   std::string Name() const {
-    return "leaf_" + std::to_string(length_mm) + "x" + std::to_string(width_mm) + "x" + std::to_string(thickness_tenth_mm);
+    return "leaf_" + std::to_string(length_mm) + "x" + std::to_string(width_mm) + "x" +
+           std::to_string(thickness_tenth_mm);
   }
 };
 
 LeafMeshKey LeafKey(const Eigen::Vector3d& size) {
-  auto q = [](double v, double step) { return std::max(1, static_cast<int>(std::lround(v / step))); };
+  auto q = [](double v, double step) {
+    return std::max(1, static_cast<int>(std::lround(v / step)));
+  };
   return {5 * q(size.x() * 1000, 5), 5 * q(size.y() * 1000, 5), 5 * q(size.z() * 10000, 5)};
 }
 
@@ -69,7 +73,8 @@ LeafMeshKey LeafKey(const Eigen::Vector3d& size) {
 // +-thickness, fanned into 2 * kRim triangles. Convex, so MuJoCo's hull is the mesh itself.
 std::string LeafMeshAsset(const LeafMeshKey& key) {
   constexpr int kRim = 10;
-  const double l = key.length_mm / 1000.0, w = key.width_mm / 1000.0, h = key.thickness_tenth_mm / 10000.0;
+  const double l = key.length_mm / 1000.0, w = key.width_mm / 1000.0,
+               h = key.thickness_tenth_mm / 10000.0;
   std::ostringstream v, f;
   for (int i = 0; i < kRim; ++i) {
     const double t = 2 * M_PI * i / kRim;
@@ -80,20 +85,26 @@ std::string LeafMeshAsset(const LeafMeshKey& key) {
   v << "0 0 " << N(h) << "  0 0 " << N(-h);
   for (int i = 0; i < kRim; ++i) {
     const int j = (i + 1) % kRim;
-    f << i << " " << j << " " << kRim << "  " << j << " " << i << " " << kRim + 1 << (i + 1 < kRim ? "  " : "");
+    f << i << " " << j << " " << kRim << "  " << j << " " << i << " " << kRim + 1
+      << (i + 1 < kRim ? "  " : "");
   }
-  return "    <mesh name=\"" + key.Name() + "\" vertex=\"" + v.str() + "\" face=\"" + f.str() + "\"/>\n";
+  return "    <mesh name=\"" + key.Name() + "\" vertex=\"" + v.str() + "\" face=\"" + f.str() +
+         "\"/>\n";
 }
 
 // Rods share hexagonal-prism meshes, one per length (5 mm steps) and radius (0.5 mm steps).
 struct RodMeshKey {
   int length_mm, radius_tenth_mm;
   auto operator<=>(const RodMeshKey&) const = default;
-  std::string Name() const { return "rod_" + std::to_string(length_mm) + "x" + std::to_string(radius_tenth_mm); }
+  std::string Name() const {
+    return "rod_" + std::to_string(length_mm) + "x" + std::to_string(radius_tenth_mm);
+  }
 };
 
 RodMeshKey RodKey(const Eigen::Vector3d& size) {
-  auto q = [](double v, double step) { return std::max(1, static_cast<int>(std::lround(v / step))); };
+  auto q = [](double v, double step) {
+    return std::max(1, static_cast<int>(std::lround(v / step)));
+  };
   return {5 * q(2 * size.y() * 1000, 5), 5 * q(size.x() * 10000, 5)};
 }
 
@@ -111,10 +122,12 @@ std::string RodMeshAsset(const RodMeshKey& key) {
   vs.erase(vs.find_last_not_of(' ') + 1);
   for (int i = 0; i < kSides; ++i) {
     const int j = (i + 1) % kSides;
-    f << i << " " << j << " " << kSides + j << "  " << i << " " << kSides + j << " " << kSides + i << "  ";
+    f << i << " " << j << " " << kSides + j << "  " << i << " " << kSides + j << " " << kSides + i
+      << "  ";
   }
   for (int i = 1; i + 1 < kSides; ++i) {
-    f << 0 << " " << i + 1 << " " << i << "  " << kSides << " " << kSides + i << " " << kSides + i + 1 << (i + 2 < kSides ? "  " : "");
+    f << 0 << " " << i + 1 << " " << i << "  " << kSides << " " << kSides + i << " "
+      << kSides + i + 1 << (i + 2 < kSides ? "  " : "");
   }
   return "    <mesh name=\"" + key.Name() + "\" vertex=\"" + vs + "\" face=\"" + f.str() + "\"/>\n";
 }
@@ -122,11 +135,16 @@ std::string RodMeshAsset(const RodMeshKey& key) {
 class MjcfBuilder {
  public:
   void Geom(const GeomInfo& info, const GeomSpec& g, int indent) {
-    out_ << std::string(indent, ' ') << "<geom name=\"" << info.name << "\" type=\"" << ShapeName(g.shape) << "\"";
+    out_ << std::string(indent, ' ') << "<geom name=\"" << info.name << "\" type=\""
+         << ShapeName(g.shape) << "\"";
     switch (g.shape) {
-      case Shape::kSphere: out_ << " size=\"" << N(g.size.x()) << "\""; break;
+      case Shape::kSphere:
+        out_ << " size=\"" << N(g.size.x()) << "\"";
+        break;
       case Shape::kCapsule:
-      case Shape::kCylinder: out_ << " size=\"" << N(g.size.x()) << " " << N(g.size.y()) << "\""; break;
+      case Shape::kCylinder:
+        out_ << " size=\"" << N(g.size.x()) << " " << N(g.size.y()) << "\"";
+        break;
       case Shape::kLeaf: {
         const LeafMeshKey key = LeafKey(g.size);
         leaf_meshes_.insert(key);
@@ -139,12 +157,16 @@ class MjcfBuilder {
         out_ << " mesh=\"" << key.Name() << "\"";
         break;
       }
-      default: out_ << " size=\"" << Vec(g.size) << "\""; break;
+      default:
+        out_ << " size=\"" << Vec(g.size) << "\"";
+        break;
     }
     out_ << " pos=\"" << Vec(g.pos) << "\"";
-    if (!g.quat.isApprox(Eigen::Quaterniond::Identity(), 1e-12)) out_ << " quat=\"" << Quat(g.quat) << "\"";
+    if (!g.quat.isApprox(Eigen::Quaterniond::Identity(), 1e-12))
+      out_ << " quat=\"" << Quat(g.quat) << "\"";
     if (!g.material.empty()) out_ << " material=\"" << g.material << "\"";
-    if (g.material != "floor" && g.material != "wall" && g.material != "table" && g.material != "soil") {
+    if (g.material != "floor" && g.material != "wall" && g.material != "table" &&
+        g.material != "soil") {
       out_ << " rgba=\"" << Rgba(g.rgba) << "\"";
     }
     out_ << "/>\n";
@@ -159,11 +181,13 @@ class MjcfBuilder {
   std::set<RodMeshKey> rod_meshes_;
 };
 
-Eigen::Vector3d ToWorld(const Eigen::Vector3d& p_local, const Eigen::Vector3d& origin, double yaw_rad) {
+Eigen::Vector3d ToWorld(const Eigen::Vector3d& p_local, const Eigen::Vector3d& origin,
+                        double yaw_rad) {
   return origin + Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) * p_local;
 }
 
-GeomSpec BoxGeom(const Eigen::Vector3d& half, const Eigen::Vector3d& pos, double yaw_rad, const char* material) {
+GeomSpec BoxGeom(const Eigen::Vector3d& half, const Eigen::Vector3d& pos, double yaw_rad,
+                 const char* material) {
   GeomSpec g;
   g.shape = Shape::kBox;
   g.size = half;
@@ -187,7 +211,8 @@ bool RectsOverlap(const Rect& a, const Rect& b) {
   const Eigen::Vector2d d = b.center - a.center;
   for (const Eigen::Vector2d& axis : axes) {
     auto extent = [&](const Rect& r) {
-      const Eigen::Vector2d ux(std::cos(r.yaw_rad), std::sin(r.yaw_rad)), uy(-std::sin(r.yaw_rad), std::cos(r.yaw_rad));
+      const Eigen::Vector2d ux(std::cos(r.yaw_rad), std::sin(r.yaw_rad)),
+          uy(-std::sin(r.yaw_rad), std::cos(r.yaw_rad));
       return r.half_x * std::abs(ux.dot(axis)) + r.half_y * std::abs(uy.dot(axis));
     };
     if (std::abs(d.dot(axis)) > extent(a) + extent(b)) return false;
@@ -257,21 +282,28 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
   // pipeline is off: with collidable foliage it dominated every mj_step.
   header << "    <flag contact=\"disable\" gravity=\"disable\"/>\n";
   header << "  </option>\n";
-  header << "  <statistic extent=\"" << N(extent) << "\" center=\"" << Vec(center + Eigen::Vector3d(0, 0, 1)) << "\"/>\n";
+  header << "  <statistic extent=\"" << N(extent) << "\" center=\""
+         << Vec(center + Eigen::Vector3d(0, 0, 1)) << "\"/>\n";
   header << "  <visual>\n";
   header << "    <global offwidth=\"1280\" offheight=\"960\" fovy=\"60\"/>\n";
   if (fast) {
-    header << "    <quality shadowsize=\"0\" offsamples=\"0\" numslices=\"10\" numstacks=\"6\" numquads=\"1\"/>\n";
+    header << "    <quality shadowsize=\"0\" offsamples=\"0\" numslices=\"10\" numstacks=\"6\" "
+              "numquads=\"1\"/>\n";
   } else {
-    header << "    <quality shadowsize=\"4096\" offsamples=\"4\" numslices=\"28\" numstacks=\"16\" numquads=\"4\"/>\n";
+    header << "    <quality shadowsize=\"4096\" offsamples=\"4\" numslices=\"28\" numstacks=\"16\" "
+              "numquads=\"4\"/>\n";
   }
-  header << "    <headlight active=\"1\" ambient=\"0.4 0.4 0.4\" diffuse=\"0.3 0.3 0.3\" specular=\"0.05 0.05 0.05\"/>\n";
+  header << "    <headlight active=\"1\" ambient=\"0.4 0.4 0.4\" diffuse=\"0.3 0.3 0.3\" "
+            "specular=\"0.05 0.05 0.05\"/>\n";
   header << "    <map znear=\"0.001\" zfar=\"5\"/>\n";
   header << "  </visual>\n";
-  header << "  <default>\n    <geom contype=\"0\" conaffinity=\"0\" density=\"500\"/>\n  </default>\n";
+  header
+      << "  <default>\n    <geom contype=\"0\" conaffinity=\"0\" density=\"500\"/>\n  </default>\n";
   o << "  <worldbody>\n";
-  o << "    <light name=\"sun\" directional=\"true\" castshadow=\"" << (fast ? "false" : "true") << "\" pos=\"" << Vec(center + Eigen::Vector3d(0, 0, 10))
-    << "\" dir=\"-0.4 0.25 -0.88\" diffuse=\"0.62 0.62 0.6\" specular=\"0.15 0.15 0.15\" ambient=\"0.1 0.1 0.1\"/>\n";
+  o << "    <light name=\"sun\" directional=\"true\" castshadow=\"" << (fast ? "false" : "true")
+    << "\" pos=\"" << Vec(center + Eigen::Vector3d(0, 0, 10))
+    << "\" dir=\"-0.4 0.25 -0.88\" diffuse=\"0.62 0.62 0.6\" specular=\"0.15 0.15 0.15\" "
+       "ambient=\"0.1 0.1 0.1\"/>\n";
 
   int next_object = 0;
   int next_cluster = 0;
@@ -295,8 +327,8 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
   }
   for (const WallSpec& w : spec.walls) {
     add_structure("wall/" + w.name,
-                  BoxGeom({w.length_m / 2, w.thickness_m / 2, w.height_m / 2}, {w.x_m, w.y_m, w.height_m / 2},
-                          w.yaw_deg * kDeg, "wall"),
+                  BoxGeom({w.length_m / 2, w.thickness_m / 2, w.height_m / 2},
+                          {w.x_m, w.y_m, w.height_m / 2}, w.yaw_deg * kDeg, "wall"),
                   Part::kWall);
   }
   for (const TableSpec& t : spec.tables) {
@@ -304,7 +336,8 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
     const Eigen::Vector3d origin(t.x_m, t.y_m, 0);
     const double top_z = t.top_height_m - t.top_thickness_m / 2;
     add_structure("table/" + t.name + "/top",
-                  BoxGeom({t.length_m / 2, t.width_m / 2, t.top_thickness_m / 2}, {t.x_m, t.y_m, top_z}, yaw, "table"),
+                  BoxGeom({t.length_m / 2, t.width_m / 2, t.top_thickness_m / 2},
+                          {t.x_m, t.y_m, top_z}, yaw, "table"),
                   Part::kTable);
     add_structure("table/" + t.name + "/soil",
                   BoxGeom({t.length_m / 2 - 0.03, t.width_m / 2 - 0.03, 0.004},
@@ -312,7 +345,8 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
                   Part::kTable);
     const double leg_h = t.top_height_m - t.top_thickness_m;
     for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d local((i < 2 ? 1 : -1) * (t.length_m / 2 - 0.06), (i % 2 ? 1 : -1) * (t.width_m / 2 - 0.05), leg_h / 2);
+      const Eigen::Vector3d local((i < 2 ? 1 : -1) * (t.length_m / 2 - 0.06),
+                                  (i % 2 ? 1 : -1) * (t.width_m / 2 - 0.05), leg_h / 2);
       GeomSpec leg;
       leg.shape = Shape::kCylinder;
       leg.size = {0.025, leg_h / 2, 0};
@@ -330,8 +364,8 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
     const Eigen::Vector3d f = (target - eye).normalized();
     const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
     const Eigen::Vector3d up = right.cross(f);
-    o << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\"" << Vec(right) << " " << Vec(up)
-      << "\" fovy=\"55\"/>\n";
+    o << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\"" << Vec(right) << " "
+      << Vec(up) << "\" fovy=\"55\"/>\n";
   }
 
   // Plants.
@@ -343,7 +377,8 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
     PlantInfo info;
     info.id = static_cast<int>(i);
     info.crop = p.crop;
-    info.name = p.crop + "_" + (crop_counter[p.crop] < 9 ? "0" : "") + std::to_string(++crop_counter[p.crop]);
+    info.name = p.crop + "_" + (crop_counter[p.crop] < 9 ? "0" : "") +
+                std::to_string(++crop_counter[p.crop]);
     info.seed = p.seed ? *p.seed : Rng::Derive(spec.seed, "plant/" + std::to_string(i)).NextU64();
     info.table = p.table;
     double base_z = 0;
@@ -379,7 +414,9 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
 
     const double yaw = p.yaw_deg * kDeg;
     o << "    <body name=\"" << info.name << "\" pos=\"" << Vec(info.position_W) << "\"";
-    if (yaw != 0) o << " quat=\"" << Quat(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()))) << "\"";
+    if (yaw != 0)
+      o << " quat=\"" << Quat(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())))
+        << "\"";
     o << ">\n";
     std::map<int, int> object_map, cluster_map;
     std::map<std::string, int> part_counter;
@@ -439,9 +476,14 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
 std::string MetadataJson(const SceneMetadata& m) {
   using nlohmann::ordered_json;
   auto round = [](double v) { return std::stod(FormatNumber(v, 5)); };
-  auto vec3 = [&](const Eigen::Vector3d& v) { return ordered_json::array({round(v.x()), round(v.y()), round(v.z())}); };
+  auto vec3 = [&](const Eigen::Vector3d& v) {
+    return ordered_json::array({round(v.x()), round(v.y()), round(v.z())});
+  };
   auto bounds = [&](const Bounds& b) {
-    return ordered_json{{"min_x", round(b.min_x)}, {"max_x", round(b.max_x)}, {"min_y", round(b.min_y)}, {"max_y", round(b.max_y)}};
+    return ordered_json{{"min_x", round(b.min_x)},
+                        {"max_x", round(b.max_x)},
+                        {"min_y", round(b.min_y)},
+                        {"max_y", round(b.max_y)}};
   };
   ordered_json j;
   j["format"] = "horti-bench scene metadata";
@@ -453,22 +495,37 @@ std::string MetadataJson(const SceneMetadata& m) {
   j["object_count"] = m.object_count;
   ordered_json rows = ordered_json::array();
   for (const RowInfo& r : m.rows) {
-    rows.push_back({{"id", r.id}, {"name", r.name}, {"crop", r.crop}, {"center", {round(r.center_W.x()), round(r.center_W.y())}},
+    rows.push_back({{"id", r.id},
+                    {"name", r.name},
+                    {"crop", r.crop},
+                    {"center", {round(r.center_W.x()), round(r.center_W.y())}},
                     {"plant_ids", r.plant_ids}});
   }
   j["rows"] = rows;
   ordered_json plants = ordered_json::array();
   for (const PlantInfo& p : m.plants) {
-    plants.push_back({{"id", p.id}, {"name", p.name}, {"type", p.crop}, {"variety", p.variety},
-                      {"position", vec3(p.position_W)}, {"yaw_deg", round(p.yaw_deg)}, {"row_id", p.row_id},
-                      {"row", p.row}, {"table", p.table}, {"seed", p.seed},
-                      {"footprint_radius_m", round(p.footprint_radius_m)}, {"height_m", round(p.height_m)},
-                      {"geom_count", p.geom_count}, {"fruit_count", p.fruit_count}});
+    plants.push_back({{"id", p.id},
+                      {"name", p.name},
+                      {"type", p.crop},
+                      {"variety", p.variety},
+                      {"position", vec3(p.position_W)},
+                      {"yaw_deg", round(p.yaw_deg)},
+                      {"row_id", p.row_id},
+                      {"row", p.row},
+                      {"table", p.table},
+                      {"seed", p.seed},
+                      {"footprint_radius_m", round(p.footprint_radius_m)},
+                      {"height_m", round(p.height_m)},
+                      {"geom_count", p.geom_count},
+                      {"fruit_count", p.fruit_count}});
   }
   j["plants"] = plants;
   ordered_json geoms = ordered_json::array();
   for (const GeomInfo& g : m.geoms) {
-    ordered_json e{{"name", g.name}, {"object_id", g.object_id}, {"plant_id", g.plant_id}, {"plant_type", g.plant_type},
+    ordered_json e{{"name", g.name},
+                   {"object_id", g.object_id},
+                   {"plant_id", g.plant_id},
+                   {"plant_type", g.plant_type},
                    {"part", PartName(g.part)}};
     if (!g.color.empty()) e["color"] = g.color;
     if (!g.ripeness.empty()) e["ripeness"] = g.ripeness;
@@ -480,13 +537,14 @@ std::string MetadataJson(const SceneMetadata& m) {
   return j.dump(1) + "\n";
 }
 
-std::optional<std::string> PoseConflict(const Scene& scene, double x_m, double y_m, double yaw_deg) {
+std::optional<std::string> PoseConflict(const Scene& scene, double x_m, double y_m,
+                                        double yaw_deg) {
   const SceneMetadata& m = scene.metadata;
   const RobotSpec& r = scene.robot;
   const Rect base{{x_m, y_m}, r.chassis_length_m / 2, r.chassis_width_m / 2, yaw_deg * kDeg};
   const double reach = std::hypot(base.half_x, base.half_y);
-  if (x_m - reach < m.interior.min_x || x_m + reach > m.interior.max_x || y_m - reach < m.interior.min_y ||
-      y_m + reach > m.interior.max_y) {
+  if (x_m - reach < m.interior.min_x || x_m + reach > m.interior.max_x ||
+      y_m - reach < m.interior.min_y || y_m + reach > m.interior.max_y) {
     return "outside the greenhouse (interior x " + FormatNumber(m.interior.min_x, 2) + ".." +
            FormatNumber(m.interior.max_x, 2) + ", y " + FormatNumber(m.interior.min_y, 2) + ".." +
            FormatNumber(m.interior.max_y, 2) + " m, robot radius " + FormatNumber(reach, 2) + " m)";

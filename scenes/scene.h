@@ -15,8 +15,8 @@ namespace horti::scenes {
 // Semantic metadata of one MuJoCo geom, keyed by its unique MJCF name.
 struct GeomInfo {
   std::string name;
-  int object_id = -1;   // unique over the scene; several geoms may share one (a fruit and its calyx)
-  int plant_id = -1;    // -1 for structures, floor and robot
+  int object_id = -1;  // unique over the scene; several geoms may share one (a fruit and its calyx)
+  int plant_id = -1;   // -1 for structures, floor and robot
   std::string plant_type;
   Part part = Part::kStem;
   std::string color;
@@ -27,7 +27,7 @@ struct GeomInfo {
 
 struct PlantInfo {
   int id = 0;
-  std::string name;   // "tomato_07"
+  std::string name;  // "tomato_07"
   std::string crop;
   std::string variety;
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  // stem base (m); z > 0 on a table
@@ -85,8 +85,8 @@ struct BuildOptions {
   VisualProfile visual = VisualProfile::kFast;
 };
 
-// Generates plants, structures and the robot. Deterministic: the same spec gives byte-identical MJCF
-// and metadata. `spec` must have passed Validate().
+// Generates plants, structures and the robot. Deterministic: the same spec gives byte-identical
+// MJCF and metadata. `spec` must have passed Validate().
 Scene BuildScene(const SceneSpec& spec, const BuildOptions& options = {});
 
 // The metadata as pretty-printed JSON (stable key order and number formatting).

@@ -26,7 +26,9 @@ class MapReader {
     throw InputError(source_, field, problem);
   }
 
-  std::string Field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string Field(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
 
   bool Has(const std::string& key) {
     seen_.insert(key);
@@ -58,7 +60,8 @@ class MapReader {
     try {
       return child.as<int>();
     } catch (const YAML::BadConversion&) {
-      Fail(Field(key), "must be an integer, got '" + (child.IsScalar() ? child.Scalar() : "?") + "'");
+      Fail(Field(key),
+           "must be an integer, got '" + (child.IsScalar() ? child.Scalar() : "?") + "'");
     }
   }
 
@@ -83,7 +86,8 @@ class MapReader {
   // A two-element [x, y] list.
   std::pair<double, double> Point(const std::string& key) {
     YAML::Node child = Get(key, true);
-    if (!child.IsSequence() || child.size() != 2) Fail(Field(key), "must be a list [x, y] in metres");
+    if (!child.IsSequence() || child.size() != 2)
+      Fail(Field(key), "must be a list [x, y] in metres");
     try {
       return {child[0].as<double>(), child[1].as<double>()};
     } catch (const YAML::BadConversion&) {
@@ -220,8 +224,8 @@ SceneSpec ParseSceneSpec(const std::string& yaml_text, const std::string& source
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw InputError(source, "", "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " +
-                                     e.msg);
+    throw InputError(source, "",
+                     "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root || root.IsNull()) throw InputError(source, "", "empty scene file");
   SceneSpec spec;
@@ -242,7 +246,8 @@ SceneSpec ParseSceneSpec(const std::string& yaml_text, const std::string& source
       if (required) r.Fail(key, "missing required key");
       return;
     }
-    for (size_t i = 0; i < list.size(); ++i) out.push_back(read_one(list[i], source, Indexed(key, i)));
+    for (size_t i = 0; i < list.size(); ++i)
+      out.push_back(read_one(list[i], source, Indexed(key, i)));
   };
   read_list("walls", ReadWall, spec.walls, true);
   read_list("tables", ReadTable, spec.tables, false);
@@ -316,8 +321,8 @@ void Validate(const SceneSpec& spec) {
       if (t.name == name) return &t;
     return nullptr;
   };
-  auto check_crop = [&](const std::string& field, const std::string& crop, const std::string& variety,
-                        const std::string& variety_field) {
+  auto check_crop = [&](const std::string& field, const std::string& crop,
+                        const std::string& variety, const std::string& variety_field) {
     if (VarietiesOf(crop).empty()) {
       throw InputError(src, field,
                        "unknown crop '" + crop +
@@ -343,7 +348,8 @@ void Validate(const SceneSpec& spec) {
     unique_name(f + ".name", row.name);
     check_crop(f + ".crop", row.crop, row.variety, f + ".variety");
     CheckPositive(src, f + ".spacing_m", row.spacing_m);
-    if (row.count < 1) throw InputError(src, f + ".count", "must be >= 1, got " + std::to_string(row.count));
+    if (row.count < 1)
+      throw InputError(src, f + ".count", "must be >= 1, got " + std::to_string(row.count));
     if (!row.yaws_deg.empty() && static_cast<int>(row.yaws_deg.size()) != row.count) {
       throw InputError(src, f + ".yaws_deg",
                        "must have count (" + std::to_string(row.count) + ") entries, got " +
@@ -369,8 +375,10 @@ void Validate(const SceneSpec& spec) {
   // Field names for expanded plants, so an overlap names where each plant came from.
   std::vector<std::string> origin;
   for (size_t i = 0; i < spec.rows.size(); ++i)
-    for (int k = 0; k < spec.rows[i].count; ++k) origin.push_back(Indexed("rows", i) + " plant " + std::to_string(k));
-  for (size_t i = 0; i < spec.plants.size(); ++i) origin.push_back(Indexed("plants", i) + ".position");
+    for (int k = 0; k < spec.rows[i].count; ++k)
+      origin.push_back(Indexed("rows", i) + " plant " + std::to_string(k));
+  for (size_t i = 0; i < spec.plants.size(); ++i)
+    origin.push_back(Indexed("plants", i) + ".position");
   const std::vector<PlantSpec> plants = ExpandPlants(spec);
   for (size_t i = 0; i < plants.size(); ++i) {
     const PlantSpec& p = plants[i];
@@ -378,8 +386,8 @@ void Validate(const SceneSpec& spec) {
       const TableSpec* t = find_table(p.table);
       if (!OnTableTop(*t, p.x_m, p.y_m)) {
         throw InputError(src, origin[i],
-                         "(" + FormatNumber(p.x_m) + ", " + FormatNumber(p.y_m) + ") is not on table '" +
-                             p.table + "'");
+                         "(" + FormatNumber(p.x_m) + ", " + FormatNumber(p.y_m) +
+                             ") is not on table '" + p.table + "'");
       }
     }
     for (size_t j = 0; j < i; ++j) {
@@ -387,8 +395,9 @@ void Validate(const SceneSpec& spec) {
       const double d = std::hypot(p.x_m - q.x_m, p.y_m - q.y_m);
       if (d < CoreRadius(p.crop) + CoreRadius(q.crop)) {
         throw InputError(src, origin[i],
-                         "overlaps " + origin[j] + " (stems " + FormatNumber(d, 3) + " m apart at (" +
-                             FormatNumber(p.x_m) + ", " + FormatNumber(p.y_m) + "))");
+                         "overlaps " + origin[j] + " (stems " + FormatNumber(d, 3) +
+                             " m apart at (" + FormatNumber(p.x_m) + ", " + FormatNumber(p.y_m) +
+                             "))");
       }
     }
   }

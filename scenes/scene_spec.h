@@ -9,7 +9,8 @@
 namespace horti::scenes {
 
 // The plant species horti-bench can generate. Names are the ones scene files use.
-inline constexpr const char* kCrops[] = {"tomato", "bell_pepper", "eggplant", "strawberry", "lettuce"};
+inline constexpr const char* kCrops[] = {"tomato", "bell_pepper", "eggplant", "strawberry",
+                                         "lettuce"};
 
 // A straight wall, centred at (x_m, y_m), running along its local x axis rotated by yaw_deg.
 struct WallSpec {
@@ -69,15 +70,17 @@ struct SceneSpec {
   std::string source;
 };
 
-// Parses a scene YAML document. Throws InputError naming `source`, the field path and the value for a
-// malformed document, a missing or unknown key, or a value of the wrong type. Also runs Validate().
+// Parses a scene YAML document. Throws InputError naming `source`, the field path and the value for
+// a malformed document, a missing or unknown key, or a value of the wrong type. Also runs
+// Validate().
 SceneSpec ParseSceneSpec(const std::string& yaml_text, const std::string& source);
 
 // Reads and parses a scene file; an unreadable file is an InputError naming the path.
 SceneSpec LoadSceneSpec(const std::filesystem::path& path);
 
-// Checks ranges and consistency (positive sizes and spacing, known crops and varieties, unique names,
-// tables that exist, plants that do not overlap). Throws InputError naming the first bad field.
+// Checks ranges and consistency (positive sizes and spacing, known crops and varieties, unique
+// names, tables that exist, plants that do not overlap). Throws InputError naming the first bad
+// field.
 void Validate(const SceneSpec& spec);
 
 // All placements, rows expanded in order (rows first, then explicit plants), with `row` filled.

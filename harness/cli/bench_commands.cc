@@ -48,19 +48,24 @@ struct BenchArgs {
 };
 
 void BenchRender(const BenchArgs& a) {
-  if (a.frames < 1) throw InputError("--frames", "", "must be >= 1, got " + std::to_string(a.frames));
+  if (a.frames < 1)
+    throw InputError("--frames", "", "must be >= 1, got " + std::to_string(a.frames));
   std::vector<std::string> envs = a.envs.empty() ? scenes::BuiltinSceneNames() : a.envs;
   const bool fast = a.profile == "fast";
   const char* threads = std::getenv("LP_NUM_THREADS");
-  std::printf("render benchmark: %dx%d, %d frames per figure (median), visual profile %s, LP_NUM_THREADS=%s\n",
-              a.width, a.height, a.frames, a.profile.c_str(), threads ? threads : "(llvmpipe default)");
-  std::printf("%-12s %6s %8s %6s %-6s %8s %12s %6s %8s %11s %6s\n", "env", "geoms", "build_ms", "gl_ms", "camera",
-              "rgbd_ms", "raw_rgbd_ms", "ratio", "seg_ms", "raw_seg_ms", "ratio");
+  std::printf(
+      "render benchmark: %dx%d, %d frames per figure (median), visual profile %s, "
+      "LP_NUM_THREADS=%s\n",
+      a.width, a.height, a.frames, a.profile.c_str(), threads ? threads : "(llvmpipe default)");
+  std::printf("%-12s %6s %8s %6s %-6s %8s %12s %6s %8s %11s %6s\n", "env", "geoms", "build_ms",
+              "gl_ms", "camera", "rgbd_ms", "raw_rgbd_ms", "ratio", "seg_ms", "raw_seg_ms",
+              "ratio");
   for (const std::string& env : envs) {
     const auto t0 = Clock::now();
     scenes::BuildOptions options;
     options.visual = fast ? scenes::VisualProfile::kFast : scenes::VisualProfile::kMujocoDefault;
-    auto world = std::make_unique<sim::World>(scenes::BuildScene(scenes::LoadBuiltinScene(env), options));
+    auto world =
+        std::make_unique<sim::World>(scenes::BuildScene(scenes::LoadBuiltinScene(env), options));
     const double build_ms = Ms(Clock::now() - t0);
     const auto& start = world->scene().spec.robot_start;
     world->SetBasePose({start.x_m, start.y_m, start.yaw_deg});
@@ -74,19 +79,25 @@ void BenchRender(const BenchArgs& a) {
       sim::RenderRequest rgbd{camera, a.width, a.height, true, true, false};
       sim::RenderRequest seg{camera, a.width, a.height, false, false, true};
       const double ours = TimeMedianMs(a.frames, [&] { renderer.Render(*world, rgbd); });
-      const double raw = TimeMedianMs(a.frames, [&] { renderer.RenderRawForBenchmark(*world, rgbd); });
+      const double raw =
+          TimeMedianMs(a.frames, [&] { renderer.RenderRawForBenchmark(*world, rgbd); });
       const double ours_seg = TimeMedianMs(a.frames, [&] { renderer.Render(*world, seg); });
-      const double raw_seg = TimeMedianMs(a.frames, [&] { renderer.RenderRawSegmentationForBenchmark(*world, seg); });
-      std::printf("%-12s %6d %8.1f %6.1f %-6s %8.2f %12.2f %6.2f %8.2f %11.2f %6.2f\n", env.c_str(), world->geom_count(),
-                  build_ms, gl_ms, camera, ours, raw, ours / raw, ours_seg, raw_seg, ours_seg / raw_seg);
+      const double raw_seg =
+          TimeMedianMs(a.frames, [&] { renderer.RenderRawSegmentationForBenchmark(*world, seg); });
+      std::printf("%-12s %6d %8.1f %6.1f %-6s %8.2f %12.2f %6.2f %8.2f %11.2f %6.2f\n", env.c_str(),
+                  world->geom_count(), build_ms, gl_ms, camera, ours, raw, ours / raw, ours_seg,
+                  raw_seg, ours_seg / raw_seg);
     }
     std::fflush(stdout);
   }
-  std::printf("build_ms: YAML parse + plant generation + MJCF compile; gl_ms: GL context + model upload.\n"
-              "rgbd: RGB + metric depth; seg: one segmentation\n"
-              "pass decoded to geom ids. raw: MuJoCo's mjv_updateScene + mjr_render + mjr_readPixels alone, same settings.\n"
-              "Goals (fast profile, per robot camera at 640x480 on 2 cores): rgbd <= 30 ms, seg <= 30 ms, ratio <= 1.3,\n"
-              "build <= 1000 ms.\n");
+  std::printf(
+      "build_ms: YAML parse + plant generation + MJCF compile; gl_ms: GL context + model upload.\n"
+      "rgbd: RGB + metric depth; seg: one segmentation\n"
+      "pass decoded to geom ids. raw: MuJoCo's mjv_updateScene + mjr_render + mjr_readPixels "
+      "alone, same settings.\n"
+      "Goals (fast profile, per robot camera at 640x480 on 2 cores): rgbd <= 30 ms, seg <= 30 ms, "
+      "ratio <= 1.3,\n"
+      "build <= 1000 ms.\n");
 }
 
 }  // namespace
@@ -95,7 +106,8 @@ void RegisterBenchCommands(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "benchmarks (figures printed, not asserted)");
   bench->require_subcommand(1);
   auto a = std::make_shared<BenchArgs>();
-  CLI::App* render = bench->add_subcommand("render", "scene build time and per-frame render cost, ours vs MuJoCo's raw cost");
+  CLI::App* render = bench->add_subcommand(
+      "render", "scene build time and per-frame render cost, ours vs MuJoCo's raw cost");
   render->add_option("--env", a->envs, "environments (default: all built-in)");
   render->add_option("--frames", a->frames, "timed frames per figure")->capture_default_str();
   render->add_option("--width", a->width, "image width")->capture_default_str();

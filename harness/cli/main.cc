@@ -7,8 +7,9 @@
 #include "harness/cli/commands.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"horti-bench: a benchmark harness for vision-language-model task planning on "
-               "horticultural robots in simulated greenhouses."};
+  CLI::App app{
+      "horti-bench: a benchmark harness for vision-language-model task planning on "
+      "horticultural robots in simulated greenhouses."};
   app.set_version_flag("--version", std::string("horti-bench ") + HORTI_VERSION);
   app.require_subcommand(1);
   horti::cli::RegisterSceneCommands(app);

@@ -12,7 +12,8 @@
 #include "core/rng.h"
 
 // Defined by stb_image_write's implementation (internal/stb_impl.c) but not declared by its header.
-extern "C" unsigned char* stbi_zlib_compress(unsigned char* data, int data_len, int* out_len, int quality);
+extern "C" unsigned char* stbi_zlib_compress(unsigned char* data, int data_len, int* out_len,
+                                             int quality);
 
 namespace horti::sim {
 namespace {
@@ -74,7 +75,8 @@ std::vector<uint8_t> EncodePngDepthMm(const std::vector<float>& depth_m, int wid
   std::vector<uint8_t> ihdr;
   u32(ihdr, static_cast<uint32_t>(width));
   u32(ihdr, static_cast<uint32_t>(height));
-  ihdr.insert(ihdr.end(), {16, 0, 0, 0, 0});  // 16-bit grayscale, deflate, no filter set, no interlace
+  ihdr.insert(ihdr.end(),
+              {16, 0, 0, 0, 0});  // 16-bit grayscale, deflate, no filter set, no interlace
   chunk("IHDR", ihdr.data(), ihdr.size());
   chunk("IDAT", z, static_cast<size_t>(zlen));
   chunk("IEND", nullptr, 0);
@@ -82,9 +84,10 @@ std::vector<uint8_t> EncodePngDepthMm(const std::vector<float>& depth_m, int wid
   return png;
 }
 
-std::vector<uint8_t> EncodePngSegmentation(const World& world, const std::vector<int32_t>& geom_ids, int width,
-                                           int height) {
-  HORTI_CHECK(geom_ids.size() == static_cast<size_t>(width) * height, "segmentation buffer size mismatch");
+std::vector<uint8_t> EncodePngSegmentation(const World& world, const std::vector<int32_t>& geom_ids,
+                                           int width, int height) {
+  HORTI_CHECK(geom_ids.size() == static_cast<size_t>(width) * height,
+              "segmentation buffer size mismatch");
   std::vector<uint8_t> rgb(geom_ids.size() * 3, 0);
   for (size_t i = 0; i < geom_ids.size(); ++i) {
     if (geom_ids[i] < 0) continue;

@@ -16,8 +16,8 @@ std::vector<uint8_t> EncodePngRgb(const std::vector<uint8_t>& rgb, int width, in
 std::vector<uint8_t> EncodePngDepthMm(const std::vector<float>& depth_m, int width, int height);
 
 // Segmentation as a colour PNG: each object gets a stable distinct colour, background black.
-std::vector<uint8_t> EncodePngSegmentation(const World& world, const std::vector<int32_t>& geom_ids, int width,
-                                           int height);
+std::vector<uint8_t> EncodePngSegmentation(const World& world, const std::vector<int32_t>& geom_ids,
+                                           int width, int height);
 
 // Writes bytes to `path` atomically (temporary file, then rename), so a failed run never leaves a
 // half-written file. Throws InputError naming the path when it cannot be written.

@@ -56,7 +56,8 @@ void Draw(void* p) {
 struct Renderer::Impl {
   const mjModel* model = nullptr;
   std::unique_ptr<osmesa_context, OsMesaDeleter> gl;
-  std::vector<unsigned char> window_buffer;  // OSMesa's default framebuffer; MuJoCo draws off-screen
+  std::vector<unsigned char>
+      window_buffer;  // OSMesa's default framebuffer; MuJoCo draws off-screen
   mjvScene scn;
   mjvOption opt;
   mjrContext con;
@@ -76,7 +77,8 @@ struct Renderer::Impl {
     const int id = world.CameraId(name);
     if (id < 0) {
       std::string known;
-      for (int i = 0; i < model->ncam; ++i) known += std::string(known.empty() ? "" : ", ") + mj_id2name(model, mjOBJ_CAMERA, i);
+      for (int i = 0; i < model->ncam; ++i)
+        known += std::string(known.empty() ? "" : ", ") + mj_id2name(model, mjOBJ_CAMERA, i);
       throw InputError("--camera", "", "unknown camera '" + name + "' (known: " + known + ")");
     }
     return id;
@@ -85,11 +87,12 @@ struct Renderer::Impl {
   // Renders into the scratch buffers (bottom row first, raw depth). Returns the viewport.
   mjrRect DrawRaw(const World& world, const RenderRequest& req, bool segment, bool want_depth) {
     HORTI_CHECK(world.model() == model, "renderer used with a different world");
-    if (req.width < 16 || req.height < 16 || req.width > con.offWidth || req.height > con.offHeight) {
+    if (req.width < 16 || req.height < 16 || req.width > con.offWidth ||
+        req.height > con.offHeight) {
       throw InputError("--width/--height", "",
-                       "image size must be between 16x16 and " + std::to_string(con.offWidth) + "x" +
-                           std::to_string(con.offHeight) + ", got " + std::to_string(req.width) + "x" +
-                           std::to_string(req.height));
+                       "image size must be between 16x16 and " + std::to_string(con.offWidth) +
+                           "x" + std::to_string(con.offHeight) + ", got " +
+                           std::to_string(req.width) + "x" + std::to_string(req.height));
     }
     cam.type = mjCAMERA_FIXED;
     cam.fixedcamid = CameraOrThrow(world, req.camera);
@@ -97,14 +100,23 @@ struct Renderer::Impl {
     const size_t n = static_cast<size_t>(req.width) * req.height;
     rgb_scratch.resize(3 * n);
     depth_scratch.resize(n);
-    DrawArgs args{model, world.data(), &opt, &cam, &scn, &con, {0, 0, req.width, req.height},
-                  rgb_scratch.data(), want_depth ? depth_scratch.data() : nullptr, segment};
+    DrawArgs args{model,
+                  world.data(),
+                  &opt,
+                  &cam,
+                  &scn,
+                  &con,
+                  {0, 0, req.width, req.height},
+                  rgb_scratch.data(),
+                  want_depth ? depth_scratch.data() : nullptr,
+                  segment};
     internal::GuardedMujocoCall(Draw, &args, "rendering");
     if (segment) {
       segment_to_geom.assign(scn.ngeom, -1);
       for (int i = 0; i < scn.ngeom; ++i) {
         const mjvGeom& g = scn.geoms[i];
-        if (g.segid >= 0 && g.segid < scn.ngeom && g.objtype == mjOBJ_GEOM) segment_to_geom[g.segid] = g.objid;
+        if (g.segid >= 0 && g.segid < scn.ngeom && g.objtype == mjOBJ_GEOM)
+          segment_to_geom[g.segid] = g.objid;
       }
     }
     return args.viewport;
@@ -116,8 +128,15 @@ Renderer::Renderer(const World& world, RenderSettings settings) : impl_(std::mak
   Impl& s = *impl_;
   s.model = world.model();
   s.settings = settings;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 8,
-                         OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         8,
+                         OSMESA_PROFILE,
+                         OSMESA_COMPAT_PROFILE,
+                         0};
   s.gl.reset(OSMesaCreateContextAttribs(attribs, nullptr));
   if (!s.gl) throw InternalError("OSMesa could not create an off-screen GL context");
   s.window_buffer.assign(16 * 16 * 4, 0);
@@ -151,7 +170,8 @@ Renderer::~Renderer() {
   mjv_freeScene(&impl_->scn);
 }
 
-CameraIntrinsics Renderer::Intrinsics(const World& world, const std::string& camera, int width, int height) const {
+CameraIntrinsics Renderer::Intrinsics(const World& world, const std::string& camera, int width,
+                                      int height) const {
   const int id = impl_->CameraOrThrow(world, camera);
   CameraIntrinsics k;
   k.width = width;
@@ -208,7 +228,9 @@ Frame Renderer::Render(const World& world, const RenderRequest& req) {
       for (int x = 0; x < w; ++x) {
         // MuJoCo writes segid + 1 as a 24-bit colour; 0 is the background.
         const int code = src[3 * x] | (src[3 * x + 1] << 8) | (src[3 * x + 2] << 16);
-        dst[x] = code > 0 && code <= static_cast<int>(s.segment_to_geom.size()) ? s.segment_to_geom[code - 1] : -1;
+        dst[x] = code > 0 && code <= static_cast<int>(s.segment_to_geom.size())
+                     ? s.segment_to_geom[code - 1]
+                     : -1;
       }
     }
   }

@@ -33,7 +33,7 @@ struct Frame {
   std::string camera;
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // optical frame C in the world W
-  std::vector<uint8_t> rgb;       // width*height*3, empty unless requested
+  std::vector<uint8_t> rgb;                                // width*height*3, empty unless requested
   std::vector<float> depth_m;     // metric depth along the optical axis; 0 = no return within range
   std::vector<int32_t> geom_ids;  // MuJoCo geom id per pixel, -1 = background
 };
@@ -54,15 +54,16 @@ struct RenderSettings {
 // renderer keeps a pointer to nothing: each Render() takes the world to draw.
 class Renderer {
  public:
-  // Creates the GL context and uploads the world's model. Throws InternalError when OSMesa or MuJoCo
-  // cannot provide a context.
+  // Creates the GL context and uploads the world's model. Throws InternalError when OSMesa or
+  // MuJoCo cannot provide a context.
   explicit Renderer(const World& world, RenderSettings settings = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
   // Renders the world in its current state. Throws InputError for an unknown camera or a size
-  // outside 16x16 .. the scene's off-screen buffer (1280x960 by default). `world` must be the one the renderer was made for.
+  // outside 16x16 .. the scene's off-screen buffer (1280x960 by default). `world` must be the one
+  // the renderer was made for.
   Frame Render(const World& world, const RenderRequest& request);
 
   // The raw cost baseline: MuJoCo's mjv_updateScene + mjr_render + mjr_readPixels (RGB and raw
@@ -71,7 +72,8 @@ class Renderer {
   // The same, with MuJoCo's segmentation flags set (one pass, RGB read back).
   void RenderRawSegmentationForBenchmark(const World& world, const RenderRequest& request);
 
-  CameraIntrinsics Intrinsics(const World& world, const std::string& camera, int width, int height) const;
+  CameraIntrinsics Intrinsics(const World& world, const std::string& camera, int width,
+                              int height) const;
 
  private:
   struct Impl;

@@ -61,7 +61,8 @@ World::World(scenes::Scene scene) : scene_(std::move(scene)) {
   }
   model_.reset(args.model);
   data_.reset(mj_makeData(model_.get()));
-  if (!data_) throw InternalError("MuJoCo could not allocate data for scene '" + scene_.spec.name + "'");
+  if (!data_)
+    throw InternalError("MuJoCo could not allocate data for scene '" + scene_.spec.name + "'");
 
   std::unordered_map<std::string, int> by_name;
   const auto& geoms = scene_.metadata.geoms;
@@ -70,7 +71,8 @@ World::World(scenes::Scene scene) : scene_(std::move(scene)) {
   for (int g = 0; g < model_->ngeom; ++g) {
     const char* name = mj_id2name(model_.get(), mjOBJ_GEOM, g);
     auto it = name ? by_name.find(name) : by_name.end();
-    HORTI_CHECK(it != by_name.end(), std::string("geom without metadata: ") + (name ? name : "(unnamed)"));
+    HORTI_CHECK(it != by_name.end(),
+                std::string("geom without metadata: ") + (name ? name : "(unnamed)"));
     geom_semantics_[g] = it->second;
   }
   const char* base_joints[3] = {"base_x", "base_y", "base_yaw"};
@@ -105,7 +107,8 @@ void World::SetBasePose(const BasePose& pose) {
 }
 
 BasePose World::base_pose() const {
-  return {data_->qpos[base_qpos_[0]], data_->qpos[base_qpos_[1]], data_->qpos[base_qpos_[2]] / kDeg};
+  return {data_->qpos[base_qpos_[0]], data_->qpos[base_qpos_[1]],
+          data_->qpos[base_qpos_[2]] / kDeg};
 }
 
 void World::SetArmJoints(const std::array<double, 6>& q) {
@@ -133,7 +136,9 @@ const scenes::GeomInfo& World::GeomSemantics(int geom_id) const {
 
 int World::geom_count() const { return model_->ngeom; }
 
-int World::GeomId(const std::string& name) const { return mj_name2id(model_.get(), mjOBJ_GEOM, name.c_str()); }
+int World::GeomId(const std::string& name) const {
+  return mj_name2id(model_.get(), mjOBJ_GEOM, name.c_str());
+}
 
 int World::CameraId(const std::string& name) const {
   return mj_name2id(model_.get(), mjOBJ_CAMERA, name.c_str());
@@ -148,8 +153,9 @@ Eigen::Isometry3d World::CameraPose(int camera_id) const {
   R_MC << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   X_WC.linear() = R_WM * R_MC;
-  X_WC.translation() = Eigen::Vector3d(data_->cam_xpos[3 * camera_id], data_->cam_xpos[3 * camera_id + 1],
-                                       data_->cam_xpos[3 * camera_id + 2]);
+  X_WC.translation() =
+      Eigen::Vector3d(data_->cam_xpos[3 * camera_id], data_->cam_xpos[3 * camera_id + 1],
+                      data_->cam_xpos[3 * camera_id + 2]);
   return X_WC;
 }
 

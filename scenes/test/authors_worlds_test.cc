@@ -1,6 +1,7 @@
-// Checks that the built-in greenhouses reproduce the authors' released Gazebo worlds: the same plant
-// types and counts, every plant within 1 cm of its model's pose, the same walls and the strawberry
-// table. The worlds are read from ../shared/seed/authors-release/ and never copied into the repo.
+// Checks that the built-in greenhouses reproduce the authors' released Gazebo worlds: the same
+// plant types and counts, every plant within 1 cm of its model's pose, the same walls and the
+// strawberry table. The worlds are read from ../shared/seed/authors-release/ and never copied into
+// the repo.
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
 
@@ -15,14 +16,15 @@
 namespace horti::scenes {
 namespace {
 
-const std::filesystem::path kSeedDir = std::filesystem::path(HORTI_SHARED_DIR) / "seed" / "authors-release";
+const std::filesystem::path kSeedDir =
+    std::filesystem::path(HORTI_SHARED_DIR) / "seed" / "authors-release";
 
 struct Pose {
   double x = 0, y = 0, z = 0, yaw = 0;
 };
 
 struct AuthorsWorld {
-  std::map<std::string, Pose> poses;            // model name -> pose from the world's <state>
+  std::map<std::string, Pose> poses;                 // model name -> pose from the world's <state>
   std::map<std::string, std::array<double, 3>> box;  // model name -> first box geometry size
 };
 
@@ -46,7 +48,8 @@ AuthorsWorld LoadWorld(const std::filesystem::path& path) {
   }
   for (const auto* m = world->FirstChildElement("model"); m; m = m->NextSiblingElement("model")) {
     const auto* link = m->FirstChildElement("link");
-    for (const auto* v = link ? link->FirstChildElement("visual") : nullptr; v; v = v->NextSiblingElement("visual")) {
+    for (const auto* v = link ? link->FirstChildElement("visual") : nullptr; v;
+         v = v->NextSiblingElement("visual")) {
       const auto* box = v->FirstChildElement("geometry")->FirstChildElement("box");
       if (!box) continue;
       std::istringstream in(box->FirstChildElement("size")->GetText());
@@ -95,8 +98,9 @@ void CompareWithAuthors(const std::string& env, const std::string& world_file) {
       }
     }
     ASSERT_GE(best, 0) << env << ": no " << crop << " left for " << name;
-    EXPECT_LT(best_d, 0.01) << env << ": " << name << " at (" << pose.x << ", " << pose.y << ") nearest "
-                            << ours.metadata.plants[best].name << " " << best_d << " m away";
+    EXPECT_LT(best_d, 0.01) << env << ": " << name << " at (" << pose.x << ", " << pose.y
+                            << ") nearest " << ours.metadata.plants[best].name << " " << best_d
+                            << " m away";
     matched[best] = true;
     if (!variety.empty()) {
       EXPECT_EQ(ours.metadata.plants[best].variety, variety) << name;
@@ -146,9 +150,15 @@ void CompareWithAuthors(const std::string& env, const std::string& world_file) {
   }
 }
 
-TEST(AuthorsWorldsTest, ComplexPolycultureMatchesGreenhouse10) { CompareWithAuthors("complex_poly", "greenhouse10.world"); }
-TEST(AuthorsWorldsTest, MonocultureMatchesGreenhouse11) { CompareWithAuthors("mono", "greenhouse11.world"); }
-TEST(AuthorsWorldsTest, SimplePolycultureMatchesGreenhouse12) { CompareWithAuthors("simple_poly", "greenhouse12.world"); }
+TEST(AuthorsWorldsTest, ComplexPolycultureMatchesGreenhouse10) {
+  CompareWithAuthors("complex_poly", "greenhouse10.world");
+}
+TEST(AuthorsWorldsTest, MonocultureMatchesGreenhouse11) {
+  CompareWithAuthors("mono", "greenhouse11.world");
+}
+TEST(AuthorsWorldsTest, SimplePolycultureMatchesGreenhouse12) {
+  CompareWithAuthors("simple_poly", "greenhouse12.world");
+}
 
 }  // namespace
 }  // namespace horti::scenes

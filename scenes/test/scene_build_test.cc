@@ -48,9 +48,12 @@ TEST(SceneBuildTest, CountsPerEnvironment) {
     return n;
   };
   EXPECT_EQ(count(Build("mono")), (std::map<std::string, int>{{"tomato", 44}}));
-  EXPECT_EQ(count(Build("simple_poly")), (std::map<std::string, int>{{"bell_pepper", 22}, {"eggplant", 11}, {"tomato", 11}}));
-  EXPECT_EQ(count(Build("complex_poly")),
-            (std::map<std::string, int>{{"bell_pepper", 15}, {"eggplant", 5}, {"lettuce", 2}, {"strawberry", 5}, {"tomato", 5}}));
+  EXPECT_EQ(count(Build("simple_poly")),
+            (std::map<std::string, int>{{"bell_pepper", 22}, {"eggplant", 11}, {"tomato", 11}}));
+  EXPECT_EQ(
+      count(Build("complex_poly")),
+      (std::map<std::string, int>{
+          {"bell_pepper", 15}, {"eggplant", 5}, {"lettuce", 2}, {"strawberry", 5}, {"tomato", 5}}));
 }
 
 TEST(SceneBuildTest, RowsAreOnePointFiveMetresApart) {
@@ -69,8 +72,9 @@ TEST(SceneBuildTest, EveryGeomHasCompleteSemantics) {
       EXPECT_TRUE(names.insert(g.name).second) << "duplicate geom name " << g.name;
       EXPECT_GE(g.object_id, 0) << g.name;
       EXPECT_LT(g.object_id, s.metadata.object_count) << g.name;
-      const bool plant_part = g.part == Part::kFruit || g.part == Part::kLeaf || g.part == Part::kStem ||
-                              g.part == Part::kFlower || g.part == Part::kLettuceHead;
+      const bool plant_part = g.part == Part::kFruit || g.part == Part::kLeaf ||
+                              g.part == Part::kStem || g.part == Part::kFlower ||
+                              g.part == Part::kLettuceHead;
       EXPECT_EQ(plant_part, g.plant_id >= 0) << g.name;
       if (g.plant_id >= 0) {
         EXPECT_EQ(g.plant_type, s.metadata.plants[g.plant_id].crop) << g.name;
@@ -123,7 +127,8 @@ TEST(SceneBuildTest, SpeciesHaveRealisticSizesAndParts) {
     if (std::string(c.crop) == "lettuce") {
       EXPECT_TRUE(parts.count(Part::kLettuceHead));
     } else {
-      EXPECT_TRUE(parts.count(Part::kFruit) && parts.count(Part::kStem) && parts.count(Part::kLeaf)) << c.crop;
+      EXPECT_TRUE(parts.count(Part::kFruit) && parts.count(Part::kStem) && parts.count(Part::kLeaf))
+          << c.crop;
     }
   }
 }
@@ -136,7 +141,8 @@ TEST(SceneBuildTest, BellPepperVarietiesSetFruitColour) {
         if (g.semantics.part == Part::kFruit) colors.insert(g.semantics.color);
     }
     EXPECT_TRUE(colors.count(variety)) << variety;
-    for (const auto& c : colors) EXPECT_TRUE(c == variety || c == "green") << variety << " got " << c;
+    for (const auto& c : colors)
+      EXPECT_TRUE(c == variety || c == "green") << variety << " got " << c;
   }
 }
 
@@ -159,7 +165,8 @@ TEST(SceneBuildTest, MetadataJsonCarriesEveryGeomAndPlant) {
   EXPECT_EQ(j["geoms"].size(), s.metadata.geoms.size());
   EXPECT_EQ(j["plants"].size(), s.metadata.plants.size());
   const auto& p0 = j["plants"][0];
-  for (const char* key : {"id", "type", "position", "row", "footprint_radius_m", "height_m"}) EXPECT_TRUE(p0.contains(key)) << key;
+  for (const char* key : {"id", "type", "position", "row", "footprint_radius_m", "height_m"})
+    EXPECT_TRUE(p0.contains(key)) << key;
 }
 
 TEST(SceneBuildTest, PoseConflicts) {

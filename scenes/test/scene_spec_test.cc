@@ -41,7 +41,8 @@ void ExpectError(const std::string& text, std::initializer_list<const char*> fra
   } catch (const InputError& e) {
     const std::string msg = e.what();
     EXPECT_EQ(msg.rfind("my.yaml: ", 0), 0u) << msg;
-    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+    for (const char* f : fragments)
+      EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
   }
 }
 
@@ -58,7 +59,9 @@ TEST(SceneSpecTest, ParsesValidDocument) {
   EXPECT_EQ(plants[3].table, "bench");
 }
 
-TEST(SceneSpecTest, MissingKeyIsNamed) { ExpectError(Variant("name: tiny\n", ""), {"name", "missing required key"}); }
+TEST(SceneSpecTest, MissingKeyIsNamed) {
+  ExpectError(Variant("name: tiny\n", ""), {"name", "missing required key"});
+}
 
 TEST(SceneSpecTest, MissingNestedKeyIsNamed) {
   ExpectError(Variant("{name: r1, crop: tomato, start: [-1, -1], spacing_m: 0.5, count: 3}",
@@ -68,7 +71,8 @@ TEST(SceneSpecTest, MissingNestedKeyIsNamed) {
 
 TEST(SceneSpecTest, UnknownKeyIsRejected) {
   ExpectError(Variant("seed: 3", "seed: 3\ncolour: blue"), {"colour", "unknown key"});
-  ExpectError(Variant("length_m: 4}", "length_m: 4, hieght_m: 2}"), {"walls[0].hieght_m", "unknown key"});
+  ExpectError(Variant("length_m: 4}", "length_m: 4, hieght_m: 2}"),
+              {"walls[0].hieght_m", "unknown key"});
 }
 
 TEST(SceneSpecTest, UnknownCropIsRejected) {
@@ -76,15 +80,18 @@ TEST(SceneSpecTest, UnknownCropIsRejected) {
 }
 
 TEST(SceneSpecTest, UnknownVarietyIsRejected) {
-  ExpectError(Variant("crop: tomato,", "crop: tomato, variety: blue,"), {"rows[0].variety", "unknown variety 'blue'"});
+  ExpectError(Variant("crop: tomato,", "crop: tomato, variety: blue,"),
+              {"rows[0].variety", "unknown variety 'blue'"});
 }
 
 TEST(SceneSpecTest, NegativeSpacingIsRejected) {
-  ExpectError(Variant("spacing_m: 0.5", "spacing_m: -1.5"), {"rows[0].spacing_m", "must be > 0, got -1.5"});
+  ExpectError(Variant("spacing_m: 0.5", "spacing_m: -1.5"),
+              {"rows[0].spacing_m", "must be > 0, got -1.5"});
 }
 
 TEST(SceneSpecTest, WrongTypeIsRejected) {
-  ExpectError(Variant("spacing_m: 0.5", "spacing_m: wide"), {"rows[0].spacing_m", "must be a number, got 'wide'"});
+  ExpectError(Variant("spacing_m: 0.5", "spacing_m: wide"),
+              {"rows[0].spacing_m", "must be a number, got 'wide'"});
   ExpectError(Variant("count: 3", "count: many"), {"rows[0].count", "must be an integer"});
 }
 
@@ -99,7 +106,8 @@ TEST(SceneSpecTest, PlantOffItsTableIsRejected) {
 }
 
 TEST(SceneSpecTest, UnknownTableIsRejected) {
-  ExpectError(Variant("table: bench}", "table: shelf}"), {"plants[0].table", "no table named 'shelf'"});
+  ExpectError(Variant("table: bench}", "table: shelf}"),
+              {"plants[0].table", "no table named 'shelf'"});
 }
 
 TEST(SceneSpecTest, MalformedYamlNamesLine) {
@@ -107,7 +115,8 @@ TEST(SceneSpecTest, MalformedYamlNamesLine) {
 }
 
 TEST(SceneSpecTest, PerPlantListMustMatchCount) {
-  ExpectError(Variant("count: 3}", "count: 3, yaws_deg: [0, 90]}"), {"rows[0].yaws_deg", "must have count (3) entries, got 2"});
+  ExpectError(Variant("count: 3}", "count: 3, yaws_deg: [0, 90]}"),
+              {"rows[0].yaws_deg", "must have count (3) entries, got 2"});
 }
 
 TEST(SceneSpecTest, UnreadableFileNamesPath) {
@@ -115,15 +124,14 @@ TEST(SceneSpecTest, UnreadableFileNamesPath) {
     LoadSceneSpec("/nonexistent/dir/scene.yaml");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/scene.yaml: cannot read scene file"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/scene.yaml: cannot read scene file"),
+              std::string::npos);
   }
 }
 
 TEST(SceneSpecTest, LoadsFileFromDisk) {
   const auto path = std::filesystem::temp_directory_path() / "horti_scene_spec_test.yaml";
-  {
-    std::ofstream(path) << kValid;
-  }
+  { std::ofstream(path) << kValid; }
   const SceneSpec spec = LoadSceneSpec(path);
   EXPECT_EQ(spec.source, path.string());
   EXPECT_EQ(spec.rows.size(), 1u);
@@ -141,7 +149,8 @@ TEST(SceneSpecTest, UnknownEnvListsKnownOnes) {
     LoadBuiltinScene("jungle");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "--env: unknown environment 'jungle' (known: complex_poly, mono, simple_poly)");
+    EXPECT_STREQ(e.what(),
+                 "--env: unknown environment 'jungle' (known: complex_poly, mono, simple_poly)");
   }
 }
 

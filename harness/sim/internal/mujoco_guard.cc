@@ -24,9 +24,7 @@ void OnMujocoError(const char* msg) {
   HORTI_CHECK(false, std::string("MuJoCo error outside a guarded call: ") + msg);
 }
 
-void OnMujocoWarning(const char* msg) {
-  t_warnings.emplace_back(msg);
-}
+void OnMujocoWarning(const char* msg) { t_warnings.emplace_back(msg); }
 
 }  // namespace
 

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-scenes::Scene Build(const std::string& env) { return scenes::BuildScene(scenes::LoadBuiltinScene(env)); }
+scenes::Scene Build(const std::string& env) {
+  return scenes::BuildScene(scenes::LoadBuiltinScene(env));
+}
 
 // Fails the test on any simulator warning raised while it ran.
 class WorldTest : public ::testing::Test {
@@ -88,7 +90,8 @@ TEST_F(WorldTest, ArmJointsAreClampedToLimits) {
   EXPECT_NEAR(q[2], world.scene().robot.lower[2], 1e-12);
 }
 
-// Planar inverse kinematics for a forward-looking tip camera at height h, d metres ahead of the mast.
+// Planar inverse kinematics for a forward-looking tip camera at height h, d metres ahead of the
+// mast.
 bool ForwardLookingPose(const scenes::RobotSpec& s, double d, double h, std::array<double, 6>& q) {
   // The wrist (start of wrist1) sits 2 * wrist_link + camera offset behind the camera.
   const double back = 2 * s.wrist_link_m + s.camera_offset_m;
@@ -127,7 +130,8 @@ TEST_F(WorldTest, ArmReachesFruitFromPointThreeToOnePointEightMetres) {
 
 TEST_F(WorldTest, MalformedModelIsAClearError) {
   scenes::Scene scene = Build("complex_poly");
-  scene.mjcf.replace(scene.mjcf.find("<worldbody>"), 11, "<worldbody><geom type=\"sphere\" size=\"-1\"/>");
+  scene.mjcf.replace(scene.mjcf.find("<worldbody>"), 11,
+                     "<worldbody><geom type=\"sphere\" size=\"-1\"/>");
   try {
     World world(std::move(scene));
     FAIL();
