@@ -12,9 +12,11 @@ endif()
 option(HORTI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HORTI_BUILD_TESTS "Build the GoogleTest suites" ON)
 
+set(HORTI_TEST_ENV "")
 if(HORTI_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  set(HORTI_TEST_ENV "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/cmake/lsan.supp")
 endif()
 
 include(cmake/horti.cmake)

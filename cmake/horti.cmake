@@ -44,5 +44,5 @@ function(horti_test)
     HORTI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HORTI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
-  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT 600)
+  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT 600 ENVIRONMENT "${HORTI_TEST_ENV}")
 endfunction()

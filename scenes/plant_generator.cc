@@ -46,13 +46,16 @@ class PlantBuilder {
   int NewObject() { return next_object_++; }
   int NewCluster() { return next_cluster_++; }
 
-  GeomSpec& Add(GeomSpec g, Part part, const Rgba& rgba, const char* material, int object = -1) {
-    g.semantics.part = part;
-    g.semantics.object = object >= 0 ? object : NewObject();
+  // Adds a geom with its semantics; `semantics.object` < 0 makes it an object of its own.
+  void Add(GeomSpec g, Semantics semantics, const Rgba& rgba, const char* material) {
+    if (semantics.object < 0) semantics.object = NewObject();
+    g.semantics = std::move(semantics);
     g.rgba = rgba;
     g.material = material;
     geoms_.push_back(std::move(g));
-    return geoms_.back();
+  }
+  void Add(GeomSpec g, Part part, const Rgba& rgba, const char* material) {
+    Add(std::move(g), Semantics{part}, rgba, material);
   }
 
   // Thin stems (petioles, peduncles, rachises, branches) are rods; main stems keep round capsules.
@@ -113,10 +116,7 @@ void Fruit(PlantBuilder& b, Shape shape, const Vector3d& pos, const Vector3d& si
   g.size = size;
   g.pos = pos;
   g.quat = quat;
-  GeomSpec& added = b.Add(g, Part::kFruit, rgba, material);
-  added.semantics.color = color;
-  added.semantics.ripeness = ripeness;
-  added.semantics.cluster = cluster;
+  b.Add(g, {Part::kFruit, color, ripeness, -1, cluster}, rgba, material);
 }
 
 // --- tomato
@@ -206,8 +206,7 @@ void Tomato(PlantBuilder& b, const std::string& variety) {
     g.shape = Shape::kEllipsoid;
     g.size = {0.014, 0.014, 0.006};
     g.pos = top + 0.06 * Horizontal(faz + 0.5 * f) + Vector3d(0, 0, -0.02 * f);
-    GeomSpec& added = b.Add(g, Part::kFlower, kFlowerYellow, "leaf");
-    added.semantics.color = "yellow";
+    b.Add(g, {Part::kFlower, "yellow"}, kFlowerYellow, "leaf");
   }
 }
 
@@ -301,14 +300,11 @@ void BellPepper(PlantBuilder& b, const std::string& variety) {
     fruit.size = {0.040, 0.038, 0.046};
     fruit.pos = pos;
     fruit.quat = tilt;
-    GeomSpec& added = b.Add(fruit, Part::kFruit, Jitter(rng, *c.rgba, 0.05), "fruit", object);
-    added.semantics.color = c.color;
-    added.semantics.ripeness = (is_ripe || variety == "green") ? "ripe" : "unripe";
+    const char* ripeness = (is_ripe || variety == "green") ? "ripe" : "unripe";
+    b.Add(fruit, {Part::kFruit, c.color, ripeness, object}, Jitter(rng, *c.rgba, 0.05), "fruit");
     GeomSpec cap = SegmentGeom(Shape::kRod, pos + tilt * Vector3d(0, 0, 0.036),
                                pos + tilt * Vector3d(0, 0, 0.058), 0.006);
-    GeomSpec& cap_added = b.Add(cap, Part::kFruit, kCalyx, "stem", object);
-    cap_added.semantics.color = c.color;
-    cap_added.semantics.ripeness = added.semantics.ripeness;
+    b.Add(cap, {Part::kFruit, c.color, ripeness, object}, kCalyx, "stem");
   }
 }
 
@@ -338,25 +334,20 @@ void Eggplant(PlantBuilder& b) {
     fruit.size = {0.031, 0.031, half};
     fruit.pos = top + (half + 0.015) * axis;
     fruit.quat = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis);
-    GeomSpec& added =
-        b.Add(fruit, Part::kFruit, Jitter(rng, kEggplantPurple, 0.08), "glossy", object);
-    added.semantics.color = "purple";
-    added.semantics.ripeness = "ripe";
+    b.Add(fruit, {Part::kFruit, "purple", "ripe", object}, Jitter(rng, kEggplantPurple, 0.08),
+          "glossy");
     GeomSpec calyx;
     calyx.shape = Shape::kEllipsoid;
     calyx.size = {0.024, 0.024, 0.016};
     calyx.pos = top + 0.018 * axis;
     calyx.quat = fruit.quat;
-    GeomSpec& calyx_added = b.Add(calyx, Part::kFruit, kCalyx, "leaf", object);
-    calyx_added.semantics.color = "purple";
-    calyx_added.semantics.ripeness = "ripe";
+    b.Add(calyx, {Part::kFruit, "purple", "ripe", object}, kCalyx, "leaf");
   }
   GeomSpec flower;
   flower.shape = Shape::kEllipsoid;
   flower.size = {0.016, 0.016, 0.007};
   flower.pos = branches[0][2] + Vector3d(0.02, 0, -0.03);
-  GeomSpec& added = b.Add(flower, Part::kFlower, kFlowerViolet, "leaf");
-  added.semantics.color = "violet";
+  b.Add(flower, {Part::kFlower, "violet"}, kFlowerViolet, "leaf");
 }
 
 // --- strawberry
@@ -406,13 +397,9 @@ void Strawberry(PlantBuilder& b) {
         g.shape = Shape::kEllipsoid;
         g.size = part == 0 ? Vector3d(0.015, 0.015, 0.021) : Vector3d(0.013, 0.013, 0.004);
         g.pos = part == 0 ? pos : pos + Vector3d(0, 0, 0.02);
-        GeomSpec& added =
-            b.Add(g, Part::kFruit,
-                  part == 0 ? Jitter(rng, ripe ? kStrawberryRed : kStrawberryWhite, 0.05) : kCalyx,
-                  part == 0 ? "fruit" : "leaf", object);
-        added.semantics.color = ripe ? "red" : "white";
-        added.semantics.ripeness = ripe ? "ripe" : "unripe";
-        added.semantics.cluster = cluster;
+        b.Add(g, {Part::kFruit, ripe ? "red" : "white", ripe ? "ripe" : "unripe", object, cluster},
+              part == 0 ? Jitter(rng, ripe ? kStrawberryRed : kStrawberryWhite, 0.05) : kCalyx,
+              part == 0 ? "fruit" : "leaf");
       }
     }
   }
@@ -420,8 +407,7 @@ void Strawberry(PlantBuilder& b) {
   flower.shape = Shape::kEllipsoid;
   flower.size = {0.012, 0.012, 0.004};
   flower.pos = {rng.Uniform(-0.05, 0.05), 0.06, 0.09};
-  GeomSpec& added = b.Add(flower, Part::kFlower, kFlowerWhite, "leaf");
-  added.semantics.color = "white";
+  b.Add(flower, {Part::kFlower, "white"}, kFlowerWhite, "leaf");
 }
 
 // --- lettuce
@@ -441,9 +427,7 @@ void Lettuce(PlantBuilder& b) {
     core.shape = Shape::kEllipsoid;
     core.size = Vector3d(0.06, 0.06, 0.055) * scale;
     core.pos = c + Vector3d(0, 0, 0.05 * scale);
-    GeomSpec& added = b.Add(core, Part::kLettuceHead, core_rgba, "leaf");
-    added.semantics.color = "green";
-    added.semantics.cluster = cluster;
+    b.Add(core, {Part::kLettuceHead, "green", "", -1, cluster}, core_rgba, "leaf");
     const double az0 = rng.Uniform(0, 2 * M_PI);
     for (int l = 0; l < 5; ++l) {
       const Vector3d out = Horizontal(az0 + 2 * M_PI * l / 5);
@@ -452,9 +436,7 @@ void Lettuce(PlantBuilder& b) {
       leaf.size = Vector3d(0.06, 0.045, 0.01) * scale;
       leaf.pos = c + out * 0.055 * scale + Vector3d(0, 0, 0.035 * scale);
       leaf.quat = FrameAlong(out + Vector3d(0, 0, 0.55), -out + Vector3d(0, 0, 1.2));
-      GeomSpec& leaf_added = b.Add(leaf, Part::kLeaf, leaf_rgba, "leaf");
-      leaf_added.semantics.color = "green";
-      leaf_added.semantics.cluster = cluster;
+      b.Add(leaf, {Part::kLeaf, "green", "", -1, cluster}, leaf_rgba, "leaf");
     }
   }
 }

@@ -5,5 +5,5 @@ target_compile_definitions(horti-bench PRIVATE HORTI_VERSION="${PROJECT_VERSION}
 
 if(HORTI_BUILD_TESTS)
   add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/cli_test.sh $<TARGET_FILE:horti-bench>)
-  set_tests_properties(cli_test PROPERTIES TIMEOUT 300)
+  set_tests_properties(cli_test PROPERTIES TIMEOUT 300 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()

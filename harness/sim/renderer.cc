@@ -13,7 +13,11 @@ namespace horti::sim {
 namespace {
 
 struct OsMesaDeleter {
-  void operator()(osmesa_context* ctx) const { OSMesaDestroyContext(ctx); }
+  void operator()(osmesa_context* ctx) const {
+    // Release the context first: Mesa frees a context's framebuffers only when it is not current.
+    if (OSMesaGetCurrentContext() == ctx) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesaDestroyContext(ctx);
+  }
 };
 
 struct MakeContextArgs {
