@@ -36,6 +36,22 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+find_package(octomap REQUIRED)
+add_library(octomap::octomap INTERFACE IMPORTED)
+set_target_properties(octomap::octomap PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${OCTOMAP_INCLUDE_DIRS}"
+  INTERFACE_LINK_LIBRARIES "${OCTOMAP_LIBRARIES}")
+# Only the OpenCV modules we use (core, imgproc, imgcodecs), from their Debian -dev packages; the
+# full libopencv-dev would pull in hundreds of megabytes for nothing.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+add_library(opencv::opencv INTERFACE IMPORTED)
+foreach(module core imgproc imgcodecs)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+  list(APPEND opencv_libs ${OPENCV_${module}_LIBRARY})
+endforeach()
+set_target_properties(opencv::opencv PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${OPENCV_INCLUDE_DIR}"
+  INTERFACE_LINK_LIBRARIES "${opencv_libs}")
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
 if(HORTI_BUILD_TESTS)
@@ -46,4 +62,5 @@ endif()
 add_subdirectory(core)
 add_subdirectory(scenes)
 add_subdirectory(harness/sim)
+add_subdirectory(harness/perception)
 add_subdirectory(harness/cli)
