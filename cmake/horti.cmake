@@ -7,7 +7,9 @@
 # targets. PUBLIC deps are only our own modules: third-party headers stay inside the module that adapts
 # them, so third-party targets belong in PRIVATE_DEPS.
 
-set(HORTI_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers)
+# -Wno-restrict: GCC 12 reports false -Wrestrict errors inside std::string concatenation at -O2
+# (GCC bug 105329). -Wno-missing-field-initializers: aggregate initialisation with defaults is intended.
+set(HORTI_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers -Wno-restrict)
 
 function(_horti_resolve_deps out)
   set(resolved)
