@@ -21,6 +21,7 @@ void AddSceneSourceOptions(CLI::App& cmd, SceneSource& source, const std::string
 scenes::SceneSpec LoadSceneSpec(const SceneSource& source);
 
 void RegisterSceneCommands(CLI::App& app);
+void RegisterViewCommands(CLI::App& app);
 void RegisterBenchCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -4,11 +4,11 @@
 #include <filesystem>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/text_format.h"
 #include "harness/cli/commands.h"
+#include "harness/cli/parse.h"
 #include "harness/sim/image_io.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -34,31 +34,6 @@ struct RenderArgs {
   std::string profile = "fast";
 };
 
-std::vector<double> ParseNumbers(const std::string& flag, const std::string& text, size_t count,
-                                 const char* what) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw InputError(flag, "",
-                       std::string("expected ") + what + " (numbers), got '" + text + "'");
-    }
-  }
-  if (v.size() != count)
-    throw InputError(flag, "", std::string("expected ") + what + ", got '" + text + "'");
-  return v;
-}
-
-sim::BasePose ParsePose(const std::string& text) {
-  const std::vector<double> v = ParseNumbers("--pose", text, 3, "x,y,yaw_deg");
-  return {v[0], v[1], v[2]};
-}
-
 std::array<double, 6> ParseJoints(const std::string& text, const scenes::RobotSpec& robot) {
   const std::vector<double> v =
       ParseNumbers("--joints", text, 6, "six joint angles in degrees q1,...,q6");
@@ -73,15 +48,6 @@ std::array<double, 6> ParseJoints(const std::string& text, const scenes::RobotSp
     }
   }
   return q;
-}
-
-void CheckOutputPath(const std::string& flag, const std::string& path) {
-  if (path.empty()) return;
-  const std::filesystem::path p(path);
-  const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
-  if (!std::filesystem::is_directory(dir)) {
-    throw InputError(flag, "", "directory of '" + path + "' does not exist");
-  }
 }
 
 void SceneList() {
@@ -163,14 +129,7 @@ void SceneRender(const RenderArgs& a) {
   options.visual = fast ? scenes::VisualProfile::kFast : scenes::VisualProfile::kMujocoDefault;
   scenes::Scene scene = scenes::BuildScene(LoadSceneSpec(a.source), options);
   const std::string arm = scenes::FindArmConfiguration(a.arm, "--arm").name;
-  sim::BasePose pose{scene.spec.robot_start.x_m, scene.spec.robot_start.y_m,
-                     scene.spec.robot_start.yaw_deg};
-  if (!a.pose.empty()) pose = ParsePose(a.pose);
-  if (auto conflict = scenes::PoseConflict(scene, pose.x_m, pose.y_m, pose.yaw_deg)) {
-    throw InputError("--pose", "",
-                     FormatNumber(pose.x_m) + "," + FormatNumber(pose.y_m) + "," +
-                         FormatNumber(pose.yaw_deg) + " is " + *conflict);
-  }
+  const sim::BasePose pose = PoseOrStart(a.pose, scene);
   sim::World world(std::move(scene));
   world.SetBasePose(pose);
   world.SetArmConfiguration(arm);

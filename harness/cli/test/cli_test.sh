@@ -78,5 +78,14 @@ check "earlier export intact" 0 "" -- cmp "$TMP/scene.xml" "$TMP/keep.xml"
 
 check "render deterministic" 0 "" -- bash -c "'$BIN' scene render --env complex_poly --camera front --out '$TMP/a.png' >/dev/null && '$BIN' scene render --env complex_poly --camera front --out '$TMP/b.png' >/dev/null && cmp '$TMP/a.png' '$TMP/b.png'"
 
+check "view tip" 0 "Pixel \(0, 0\) is the top-left corner" -- "$BIN" view tip --env mono --pose -3.3,0.25,0 --out "$TMP/tip_view.png"
+check "view tip png" 0 "PNG image data, 640 x 480" -- file "$TMP/tip_view.png"
+check "view tip jpeg + text" 0 "wrote .*tip_view.jpg .* and .*tip_view.txt" -- "$BIN" view tip --env mono --out "$TMP/tip_view.jpg" --text "$TMP/tip_view.txt"
+check "view tip jpeg data" 0 "JPEG image data" -- file "$TMP/tip_view.jpg"
+check "view tip text file" 0 "grid lines every 80 px" -- cat "$TMP/tip_view.txt"
+check "view tip bad pose" 2 "--pose: .* is inside plant tomato" -- "$BIN" view tip --env mono --pose -2.5,-2,0 --out "$TMP/bad_tip.png"
+absent "no file after bad view pose" "$TMP/bad_tip.png"
+check "view bad format" 2 "--format" -- "$BIN" view tip --env mono --format gif --out "$TMP/bad_fmt.png"
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]
