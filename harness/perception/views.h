@@ -58,17 +58,16 @@ ViewImage RenderGlobalMap(const SemanticMap& map, const sim::BasePose& robot,
 Eigen::Vector2d GlobalMapPixel(const SemanticMap& map, const sim::BasePose& robot,
                                const GlobalMapOptions& options, const Eigen::Vector2d& p_W);
 
-// 2. The robot-centric map: a window of `window_m` x `window_m` around the robot, rotated so that
-// the
-//    robot's forward (+x) axis points up in the image and its left (+y) axis points left; range
-//    rings every `ring_step_m`, angle ticks every `angle_step_deg` (0 = straight ahead, positive =
-//    counter-clockwise, as in rotate_robot_and_move_forward), objects with ids and labels.
-//    The map is the top size_px x size_px square of the image, with the robot's centre at its
-//    centre ((size_px - 1) / 2 in both pixel coordinates) and size_px / window_m pixels per metre;
-//    a two-line caption strip (48 pixels) below it states the convention. The text lists the
-//    convention and every object whose centre lies in the window with its distance (m) and bearing
-//    (deg, positive = left), nearest first. Throws InputError for invalid options or a map without
-//    a grid.
+// 2. The robot-centric map: a window of `window_m` x `window_m` around the robot, rotated so
+//    that the robot's forward (+x) axis points up in the image and its left (+y) axis points left;
+//    range rings every `ring_step_m`, angle ticks every `angle_step_deg` (0 = straight ahead,
+//    positive = counter-clockwise, as in rotate_robot_and_move_forward), objects with ids and
+//    labels. The map is the top size_px x size_px square of the image, with the robot's centre
+//    at its centre ((size_px - 1) / 2 in both pixel coordinates) and size_px / window_m pixels per
+//    metre; a two-line caption strip (48 pixels) below it states the convention. The text lists
+//    the convention and every object whose centre lies in the window with its distance (m) and
+//    bearing (deg, positive = left), nearest first. Throws InputError for invalid options or a map
+//    without a grid.
 struct RobotCentricOptions {
   double window_m = 4.0;
   int size_px = 640;
@@ -113,13 +112,12 @@ std::vector<PolarAction> CandidatePolarActions(const SemanticMap& map, const sim
 // `front` has no RGB image.
 ViewImage RenderPolarActions(const sim::Frame& front, const std::vector<PolarAction>& actions);
 
-// 4. The tip camera with a labelled pixel grid every `step_px` (pixel coordinates on the axes), so
-// a
-//    model can name a pixel for center_tip_camera_on_target_point.
-//    Each grid line is two pixels wide: a light line at x (or y) = k * step_px and a dark one just
-//    after it, both blended over the image, so that it shows on any background. Labels sit in a
-//    band along the top and left edges; every other pixel is the camera's. Throws InputError when
-//    `tip` has no RGB image or for invalid options.
+// 4. The tip camera with a labelled pixel grid every `step_px` (pixel coordinates on the axes),
+//    so a model can name a pixel for center_tip_camera_on_target_point. Each grid line is two
+//    pixels wide: a light line at x (or y) = k * step_px and a dark one just after it, both blended
+//    over the image, so that it shows on any background. Labels sit in a band along the top and
+//    left edges; every other pixel is the camera's. Throws InputError when `tip` has no RGB image
+//    or for invalid options.
 struct TipGridOptions {
   int step_px = 80;
 
