@@ -901,8 +901,8 @@ ViewImage RenderPolarActions(const sim::Frame& front, const std::vector<PolarAct
       behind.push_back(a.id);
       continue;
     }
-    const long u = std::lround(p->x()), v = std::lround(p->y());
-    if (u < 0 || v < 0 || u >= k.width || v >= k.height) {
+    const double u = std::round(p->x()), v = std::round(p->y());
+    if (!(u >= 0 && v >= 0 && u < k.width && v < k.height)) {  // also catches NaN
       outside.push_back(a.id);
       continue;
     }
