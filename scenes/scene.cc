@@ -377,8 +377,8 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
     PlantInfo info;
     info.id = static_cast<int>(i);
     info.crop = p.crop;
-    info.name = p.crop + "_" + (crop_counter[p.crop] < 9 ? "0" : "") +
-                std::to_string(++crop_counter[p.crop]);
+    const int index = ++crop_counter[p.crop];
+    info.name = p.crop + (index < 10 ? "_0" : "_") + std::to_string(index);
     info.seed = p.seed ? *p.seed : Rng::Derive(spec.seed, "plant/" + std::to_string(i)).NextU64();
     info.table = p.table;
     double base_z = 0;

@@ -22,5 +22,6 @@ scenes::SceneSpec LoadSceneSpec(const SceneSource& source);
 
 void RegisterSceneCommands(CLI::App& app);
 void RegisterBenchCommands(CLI::App& app);
+void RegisterMapCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("horti-bench ") + HORTI_VERSION);
   app.require_subcommand(1);
   horti::cli::RegisterSceneCommands(app);
+  horti::cli::RegisterMapCommands(app);
   horti::cli::RegisterBenchCommands(app);
   try {
     app.parse(argc, argv);

@@ -1,4 +1,7 @@
 horti_library(NAME perception
-  SRCS camera_geometry.cc occupancy_grid.cc semantic_map.cc
+  SRCS camera_geometry.cc detector.cc map_builder.cc map_stats.cc occupancy_grid.cc semantic_map.cc tracker.cc
   DEPS core scenes sim
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp octomap::octomap mujoco::mujoco)
+
+horti_test(NAME semantic_map_test SRCS test/semantic_map_test.cc DEPS perception)
+horti_test(NAME map_builder_test SRCS test/map_builder_test.cc DEPS perception)

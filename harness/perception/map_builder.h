@@ -17,12 +17,15 @@ struct MapBuildOptions {
   // Obstacles count when they occupy this band: from just above the floor to the robot's top.
   double band_min_z_m = 0.10;
   double band_max_z_m = 1.40;
-  double inflation_radius_m = 0.32;  // the robot's footprint radius (chassis half-diagonal)
+  // Planning inflation: the chassis' half-width (0.19 m) plus 3 cm. Rows are 1.5 m apart and foliage
+  // reaches about 0.45 m into each aisle, so inflating by the half-diagonal (0.31 m) would close them;
+  // the planner checks the full footprint where it matters (turning in place).
+  double inflation_radius_m = 0.22;
   // Noisy mode: mapping frames (front camera) and the OctoMap.
   int frame_width = 320, frame_height = 240;
   int pixel_stride = 4;          // use every Nth pixel of a frame in each direction for the OctoMap
   double max_range_m = 4.0;      // rays longer than this are clipped (free space only up to here)
-  double waypoint_step_m = 0.5;  // spacing of mapping poses along each aisle
+  double waypoint_step_m = 0.5;  // minimum spacing of mapping poses
 };
 
 // The ground-truth map: occupancy rasterised directly from scene geometry (every geom whose extent
