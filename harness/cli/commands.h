@@ -23,5 +23,6 @@ scenes::SceneSpec LoadSceneSpec(const SceneSource& source);
 void RegisterSceneCommands(CLI::App& app);
 void RegisterViewCommands(CLI::App& app);
 void RegisterBenchCommands(CLI::App& app);
+void RegisterMapCommands(CLI::App& app);
 
 }  // namespace horti::cli

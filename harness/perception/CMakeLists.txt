@@ -1,6 +1,8 @@
 horti_library(NAME perception
-  SRCS camera_geometry.cc occupancy_grid.cc semantic_map.cc views.cc
+  SRCS camera_geometry.cc detector.cc map_builder.cc map_stats.cc occupancy_grid.cc semantic_map.cc tracker.cc views.cc
   DEPS core scenes sim
-  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv::opencv)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp octomap::octomap mujoco::mujoco opencv::opencv)
 
+horti_test(NAME semantic_map_test SRCS test/semantic_map_test.cc DEPS perception)
+horti_test(NAME map_builder_test SRCS test/map_builder_test.cc DEPS perception)
 horti_test(NAME views_test SRCS test/views_test.cc DEPS perception opencv::opencv)
