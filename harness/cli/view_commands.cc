@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/parse.h"
+#include "harness/perception/map_builder.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/perception/views.h"
 #include "harness/sim/image_io.h"
@@ -38,10 +39,9 @@ perception::ImageFormat ChooseFormat(const std::string& format, const std::strin
                                          : perception::ImageFormat::kPng;
 }
 
+// The map of --map, or the scene's ground-truth map without it.
 perception::SemanticMap LoadMap(const ViewArgs& a, const scenes::Scene& scene) {
-  if (a.map_file.empty()) {
-    throw InputError("--map", "", "give a map file (--map FILE, see horti-bench map build)");
-  }
+  if (a.map_file.empty()) return perception::BuildGroundTruthMap(scene);
   return perception::LoadSemanticMap(a.map_file, scene);
 }
 
@@ -109,7 +109,9 @@ void AddViewCommand(CLI::App& view, const std::string& name, const std::string& 
   cmd->add_option("--pose", a->pose,
                   "robot base pose x,y,yaw_deg (default: the scene's robot_start)");
   if (kind != ViewKind::kTip) {
-    cmd->add_option("--map", a->map_file, "semantic map JSON built for this scene");
+    cmd->add_option("--map", a->map_file,
+                    "semantic map JSON built for this scene by `horti-bench map build` (default: "
+                    "the ground-truth map)");
   }
   cmd->add_option("--out", a->out, "image path")->required();
   cmd->add_option("--text", a->text_out,
