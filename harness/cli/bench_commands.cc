@@ -8,6 +8,8 @@
 
 #include "core/error.h"
 #include "harness/cli/commands.h"
+#include "harness/perception/map_builder.h"
+#include "harness/perception/views.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
 #include "scenes/builtin_scenes.h"
@@ -100,6 +102,56 @@ void BenchRender(const BenchArgs& a) {
       "build <= 1000 ms.\n");
 }
 
+void BenchViews(const BenchArgs& a) {
+  if (a.frames < 1)
+    throw InputError("--frames", "", "must be >= 1, got " + std::to_string(a.frames));
+  std::vector<std::string> envs = a.envs.empty() ? scenes::BuiltinSceneNames() : a.envs;
+  std::printf(
+      "views benchmark: median ms over %d runs to compose each view (camera frames %dx%d "
+      "rendered once, not timed), default view options\n",
+      a.frames, a.width, a.height);
+  std::printf("%-12s %7s %8s %8s %10s %8s %8s %6s %10s\n", "env", "objects", "map_ms", "robot_ms",
+              "actions_ms", "polar_ms", "tip_ms", "moves", "png_map_ms");
+  for (const std::string& env : envs) {
+    const scenes::Scene scene = scenes::BuildScene(scenes::LoadBuiltinScene(env));
+    const perception::SemanticMap map = perception::BuildGroundTruthMap(scene);
+    const auto& start = scene.spec.robot_start;
+    const sim::BasePose pose{start.x_m, start.y_m, start.yaw_deg};
+    sim::World world(scene);
+    world.SetBasePose(pose);
+    world.SetArmConfiguration("scanning");
+    sim::Renderer renderer(world);
+    const sim::Frame front =
+        renderer.Render(world, {"front", a.width, a.height, true, true, false});
+    const sim::Frame tip = renderer.Render(world, {"tip", a.width, a.height, true, false, false});
+    const std::vector<perception::PolarAction> actions =
+        perception::CandidatePolarActions(map, pose);
+    const perception::ViewImage global = perception::RenderGlobalMap(map, pose);
+
+    const double map_ms = TimeMedianMs(a.frames, [&] { perception::RenderGlobalMap(map, pose); });
+    const double robot_ms =
+        TimeMedianMs(a.frames, [&] { perception::RenderRobotCentricMap(map, pose); });
+    const double actions_ms =
+        TimeMedianMs(a.frames, [&] { perception::CandidatePolarActions(map, pose); });
+    const double polar_ms = TimeMedianMs(a.frames, [&] {
+      perception::RenderPolarActions(front, perception::CandidatePolarActions(map, pose));
+    });
+    const double tip_ms = TimeMedianMs(a.frames, [&] { perception::RenderTipGrid(tip); });
+    const double png_ms = TimeMedianMs(
+        a.frames, [&] { perception::EncodeView(global, perception::ImageFormat::kPng); });
+    std::printf("%-12s %7zu %8.2f %8.2f %10.2f %8.2f %8.2f %6zu %10.2f\n", env.c_str(),
+                map.objects.size(), map_ms, robot_ms, actions_ms, polar_ms, tip_ms, actions.size(),
+                png_ms);
+    std::fflush(stdout);
+  }
+  std::printf(
+      "map: RenderGlobalMap; robot: RenderRobotCentricMap; actions: CandidatePolarActions alone;\n"
+      "polar: CandidatePolarActions + RenderPolarActions; tip: RenderTipGrid; moves: candidate\n"
+      "moves kept at the scene's robot_start; png_map: EncodeView of the global map (PNG), for\n"
+      "comparison. Ground-truth map, robot at robot_start. Goal: composing each view <= 15 ms\n"
+      "on 2 cores.\n");
+}
+
 }  // namespace
 
 void RegisterBenchCommands(CLI::App& app) {
@@ -116,6 +168,16 @@ void RegisterBenchCommands(CLI::App& app) {
       ->check(CLI::IsMember({"fast", "mujoco-default"}))
       ->capture_default_str();
   render->final_callback([a] { BenchRender(*a); });
+
+  auto v = std::make_shared<BenchArgs>();
+  v->frames = 50;
+  CLI::App* views = bench->add_subcommand(
+      "views", "time to compose each agent view (map, robot map, polar actions, tip grid)");
+  views->add_option("--env", v->envs, "environments (default: all built-in)");
+  views->add_option("--frames", v->frames, "timed runs per figure")->capture_default_str();
+  views->add_option("--width", v->width, "camera image width")->capture_default_str();
+  views->add_option("--height", v->height, "camera image height")->capture_default_str();
+  views->final_callback([v] { BenchViews(*v); });
 }
 
 }  // namespace horti::cli
