@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   horti::cli::RegisterSceneCommands(app);
   horti::cli::RegisterMapCommands(app);
+  horti::cli::RegisterViewCommands(app);
   horti::cli::RegisterBenchCommands(app);
   try {
     app.parse(argc, argv);
