@@ -40,10 +40,10 @@ int Poisson(Rng& rng, double mean) {
 DetectorConfig DetectorConfig::Defaults() {
   DetectorConfig c;
   c.confusion = {
-      {"bell_pepper", {{"eggplant", 0.06}, {"strawberry", 0.02}}},
-      {"eggplant", {{"bell_pepper", 0.06}}},
-      {"tomato", {{"strawberry", 0.03}}},
-      {"strawberry", {{"tomato", 0.03}, {"bell_pepper", 0.02}}},
+      {"bell_pepper", {{"eggplant", 0.025}, {"strawberry", 0.01}}},
+      {"eggplant", {{"bell_pepper", 0.025}}},
+      {"tomato", {{"strawberry", 0.015}}},
+      {"strawberry", {{"tomato", 0.015}, {"bell_pepper", 0.01}}},
   };
   return c;
 }

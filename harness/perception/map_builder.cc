@@ -137,6 +137,9 @@ SemanticMap BuildNoisyMap(const scenes::Scene& scene, uint64_t seed, const Detec
   world.SetArmConfiguration("home");
   sim::Renderer renderer(world);
   octomap::OcTree tree(opt.resolution_m);
+  // Weaker misses than OctoMap's default (0.4): rays grazing a surface (a table top seen from the
+  // camera's 0.5 m) would otherwise clear the voxels that other rays hit.
+  tree.setProbMiss(0.45);
   Rng rng = Rng::Derive(seed, "noisy-map/" + scene.spec.name);
   const std::vector<PhantomSite> sites = SamplePhantomSites(world, detector, rng);
   Tracker tracker(detector.association_gate_m, detector.process_noise_m, detector.position_noise_m,

@@ -29,7 +29,8 @@ void Tracker::Update(const std::vector<Detection>& detections) {
       if (tracks_[t].crop != detections[d].crop) continue;
       const double dist = std::hypot(tracks_[t].state.x() - detections[d].position_W.x(),
                                      tracks_[t].state.y() - detections[d].position_W.y());
-      if (dist < gate_m_) pairs.push_back({dist, d, t});
+      // Large plants are measured less consistently from different sides: widen their gate.
+      if (dist < gate_m_ + 0.5 * tracks_[t].state[3]) pairs.push_back({dist, d, t});
     }
   }
   std::stable_sort(pairs.begin(), pairs.end(),

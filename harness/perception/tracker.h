@@ -18,8 +18,9 @@ struct Track {
   int misses = 0;  // frames where the track was in view and unoccluded but not detected
 };
 
-// Fuses detections frame by frame. Association: a detection updates the nearest track (horizontal
-// distance) with the same crop within `gate_m`, otherwise it starts a new track.
+// Fuses detections frame by frame. Association: global nearest neighbour within a frame (each
+// detection and each track used once), among tracks with the same crop whose horizontal distance is
+// below `gate_m` plus half the track's radius; an unassociated detection starts a new track.
 class Tracker {
  public:
   Tracker(double gate_m, double process_noise_m, double measurement_noise_m, double radius_noise_m);
