@@ -68,14 +68,16 @@ std::string RobotMjcf(const RobotSpec& s, int indent) {
   // Front RGB-D camera: MuJoCo cameras look along their -z axis with +y up; here they look along
   // +x.
   const double cam_x = half_l + 0.02;
+  // Image up (the camera's y axis) tilted forward by the pitch: the view tilts down by as much.
+  const double pitch = s.front_camera_pitch_deg * kDeg;
   o << pad(1) << "<geom name=\"robot/front_camera\" type=\"box\" size=\"0.02 0.06 0.015\" pos=\""
     << N(cam_x - 0.02) << " 0 " << N(s.front_camera_height_m) << "\" material=\"robot_dark\"/>\n";
   o << pad(1) << "<geom name=\"robot/front_camera_post\" type=\"cylinder\" size=\"0.012 "
     << N((s.front_camera_height_m - s.chassis_top_m) / 2) << "\" pos=\"" << N(cam_x - 0.04) << " 0 "
     << N((s.front_camera_height_m + s.chassis_top_m) / 2) << "\" material=\"robot_dark\"/>\n";
   o << pad(1) << "<camera name=\"front\" pos=\"" << N(cam_x + 0.001) << " 0 "
-    << N(s.front_camera_height_m) << "\" xyaxes=\"0 -1 0 0 0 1\" fovy=\""
-    << N(s.front_camera_fovy_deg) << "\"/>\n";
+    << N(s.front_camera_height_m) << "\" xyaxes=\"0 -1 0 " << N(std::sin(pitch)) << " 0 "
+    << N(std::cos(pitch)) << "\" fovy=\"" << N(s.front_camera_fovy_deg) << "\"/>\n";
   auto joint = [&](int level, int j, const char* axis) {
     o << pad(level) << "<joint name=\"" << kArmJointNames[j] << "\" type=\"hinge\" axis=\"" << axis
       << "\" range=\"" << N(s.lower[j]) << " " << N(s.upper[j]) << "\"/>\n";

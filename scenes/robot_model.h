@@ -16,6 +16,9 @@ struct RobotSpec {
   double chassis_top_m = 0.29;
   double front_camera_height_m = 0.50;
   double front_camera_fovy_deg = 55;
+  // Downward tilt of the front camera: with 15 deg the floor is in view from 0.55 m ahead (where
+  // short polar moves end) while a plant 2 m away is seen up to about 0.95 m.
+  double front_camera_pitch_deg = 15;
   double tip_camera_fovy_deg = 60;
   double shoulder_height_m = 0.80;
   double mast_x_m = -0.12;

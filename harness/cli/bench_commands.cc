@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "harness/cli/commands.h"
 #include "harness/perception/map_builder.h"
+#include "harness/perception/map_stats.h"
 #include "harness/perception/views.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -154,6 +155,32 @@ void BenchViews(const BenchArgs& a) {
 
 }  // namespace
 
+void BenchMaps(const std::vector<std::string>& env_list, uint64_t seed) {
+  const std::vector<std::string> envs = env_list.empty() ? scenes::BuiltinSceneNames() : env_list;
+  std::printf(
+      "map benchmark: ground-truth and noisy (OctoMap + detector + tracks) builds, seed %llu\n",
+      static_cast<unsigned long long>(seed));
+  std::printf("%-12s %7s %7s %7s %8s %7s %6s %6s %6s %5s %8s\n", "env", "gt_s", "frames", "noisy_s",
+              "ms/frame", "objects", "prec", "recall", "labels", "fp", "rmse_m");
+  for (const std::string& env : envs) {
+    const scenes::Scene scene = scenes::BuildScene(scenes::LoadBuiltinScene(env));
+    const auto t0 = Clock::now();
+    perception::BuildGroundTruthMap(scene);
+    const double gt_s = Ms(Clock::now() - t0) / 1000;
+    const int frames = static_cast<int>(perception::MappingRoute(scene).size());
+    const auto t1 = Clock::now();
+    const perception::SemanticMap map =
+        perception::BuildNoisyMap(scene, seed, perception::DetectorConfig::Defaults());
+    const double noisy_s = Ms(Clock::now() - t1) / 1000;
+    const perception::MapStats st = perception::ComputeMapStats(map, scene);
+    std::printf("%-12s %7.2f %7d %7.1f %8.1f %7d %6.2f %6.2f %6.2f %5d %8.3f\n", env.c_str(), gt_s,
+                frames, noisy_s, 1000 * noisy_s / frames, st.objects, st.precision, st.recall,
+                st.label_accuracy, st.false_positives, st.position_rmse_m);
+    std::fflush(stdout);
+  }
+  std::printf("Goal: noisy map build <= 60 s per env on 2 cores.\n");
+}
+
 void RegisterBenchCommands(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "benchmarks (figures printed, not asserted)");
   bench->require_subcommand(1);
@@ -178,6 +205,14 @@ void RegisterBenchCommands(CLI::App& app) {
   views->add_option("--width", v->width, "camera image width")->capture_default_str();
   views->add_option("--height", v->height, "camera image height")->capture_default_str();
   views->final_callback([v] { BenchViews(*v); });
+
+  auto m_envs = std::make_shared<std::vector<std::string>>();
+  auto m_seed = std::make_shared<uint64_t>(1);
+  CLI::App* maps = bench->add_subcommand(
+      "maps", "ground-truth and noisy map build time per env, with map quality");
+  maps->add_option("--env", *m_envs, "environments (default: all built-in)");
+  maps->add_option("--seed", *m_seed, "detector seed")->capture_default_str();
+  maps->final_callback([m_envs, m_seed] { BenchMaps(*m_envs, *m_seed); });
 }
 
 }  // namespace horti::cli

@@ -63,13 +63,15 @@ DetectorConfig DetectorConfig::Noiseless() {
 std::string DetectorConfig::Canonical() const {
   std::ostringstream o;
   o << "min_pixels=" << FormatNumber(min_pixels) << " max_range_m=" << FormatNumber(max_range_m)
-    << " miss_probability=" << FormatNumber(miss_probability) << " surface_bias=" << FormatNumber(surface_bias)
+    << " miss_probability=" << FormatNumber(miss_probability)
+    << " surface_bias=" << FormatNumber(surface_bias)
     << " position_noise_m=" << FormatNumber(position_noise_m)
     << " radius_noise_m=" << FormatNumber(radius_noise_m)
     << " false_positives_per_frame=" << FormatNumber(false_positives_per_frame)
     << " false_positive_sites=" << false_positive_sites
     << " site_detection_probability=" << FormatNumber(site_detection_probability)
-    << " association_gate_m=" << FormatNumber(association_gate_m) << " process_noise_m=" << FormatNumber(process_noise_m)
+    << " association_gate_m=" << FormatNumber(association_gate_m)
+    << " process_noise_m=" << FormatNumber(process_noise_m)
     << " min_observations=" << min_observations << " confusion=";
   bool first = true;
   for (const auto& [from, row] : confusion) {
@@ -88,7 +90,8 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw InputError(source, "", "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw InputError(source, "",
+                     "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   DetectorConfig c = DetectorConfig::Defaults();
   if (!root || root.IsNull()) return c;
@@ -99,12 +102,14 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
       if (!std::isfinite(v)) throw YAML::BadConversion(node.Mark());
       return v;
     } catch (const YAML::BadConversion&) {
-      throw InputError(source, key, "must be a number, got '" + (node.IsScalar() ? node.Scalar() : "?") + "'");
+      throw InputError(source, key,
+                       "must be a number, got '" + (node.IsScalar() ? node.Scalar() : "?") + "'");
     }
   };
   auto probability = [&](const std::string& key, const YAML::Node& node) {
     const double v = number(key, node);
-    if (v < 0 || v > 1) throw InputError(source, key, "must be a probability in [0, 1], got " + FormatNumber(v));
+    if (v < 0 || v > 1)
+      throw InputError(source, key, "must be a probability in [0, 1], got " + FormatNumber(v));
     return v;
   };
   auto non_negative = [&](const std::string& key, const YAML::Node& node) {
@@ -115,31 +120,46 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
-    if (key == "min_pixels") c.min_pixels = non_negative(key, v);
-    else if (key == "max_range_m") c.max_range_m = non_negative(key, v);
-    else if (key == "miss_probability") c.miss_probability = probability(key, v);
-    else if (key == "surface_bias") c.surface_bias = probability(key, v);
-    else if (key == "position_noise_m") c.position_noise_m = non_negative(key, v);
-    else if (key == "radius_noise_m") c.radius_noise_m = non_negative(key, v);
-    else if (key == "false_positives_per_frame") c.false_positives_per_frame = non_negative(key, v);
-    else if (key == "association_gate_m") c.association_gate_m = non_negative(key, v);
-    else if (key == "process_noise_m") c.process_noise_m = non_negative(key, v);
-    else if (key == "site_detection_probability") c.site_detection_probability = probability(key, v);
+    if (key == "min_pixels")
+      c.min_pixels = non_negative(key, v);
+    else if (key == "max_range_m")
+      c.max_range_m = non_negative(key, v);
+    else if (key == "miss_probability")
+      c.miss_probability = probability(key, v);
+    else if (key == "surface_bias")
+      c.surface_bias = probability(key, v);
+    else if (key == "position_noise_m")
+      c.position_noise_m = non_negative(key, v);
+    else if (key == "radius_noise_m")
+      c.radius_noise_m = non_negative(key, v);
+    else if (key == "false_positives_per_frame")
+      c.false_positives_per_frame = non_negative(key, v);
+    else if (key == "association_gate_m")
+      c.association_gate_m = non_negative(key, v);
+    else if (key == "process_noise_m")
+      c.process_noise_m = non_negative(key, v);
+    else if (key == "site_detection_probability")
+      c.site_detection_probability = probability(key, v);
     else if (key == "min_observations" || key == "false_positive_sites") {
       const double n = non_negative(key, v);
       const int lowest = key == "min_observations" ? 1 : 0;
       if (n != std::floor(n) || n < lowest || n > 1000) {
-        throw InputError(source, key, "must be an integer >= " + std::to_string(lowest) + ", got " + FormatNumber(n));
+        throw InputError(
+            source, key,
+            "must be an integer >= " + std::to_string(lowest) + ", got " + FormatNumber(n));
       }
-      (key == "min_observations" ? c.min_observations : c.false_positive_sites) = static_cast<int>(n);
+      (key == "min_observations" ? c.min_observations : c.false_positive_sites) =
+          static_cast<int>(n);
     } else if (key == "confusion") {
-      if (!v.IsMap()) throw InputError(source, key, "must map a true crop to {reported crop: probability}");
+      if (!v.IsMap())
+        throw InputError(source, key, "must map a true crop to {reported crop: probability}");
       c.confusion.clear();
       for (const auto& row : v) {
         const std::string from = row.first.as<std::string>();
         const std::string rkey = "confusion." + from;
         if (!KnownCrop(from)) throw InputError(source, rkey, "unknown crop '" + from + "'");
-        if (!row.second.IsMap()) throw InputError(source, rkey, "must map a reported crop to a probability");
+        if (!row.second.IsMap())
+          throw InputError(source, rkey, "must map a reported crop to a probability");
         double sum = 0;
         for (const auto& cell : row.second) {
           const std::string to = cell.first.as<std::string>();
@@ -150,7 +170,9 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
           c.confusion[from][to] = p;
           sum += p;
         }
-        if (sum > 1 + 1e-9) throw InputError(source, rkey, "probabilities sum to " + FormatNumber(sum) + ", more than 1");
+        if (sum > 1 + 1e-9)
+          throw InputError(source, rkey,
+                           "probabilities sum to " + FormatNumber(sum) + ", more than 1");
       }
     } else {
       throw InputError(source, key, "unknown key");
@@ -167,7 +189,8 @@ DetectorConfig LoadDetectorConfig(const std::filesystem::path& path) {
   return ParseDetectorConfig(buffer.str(), path.string());
 }
 
-std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const DetectorConfig& config, Rng& rng) {
+std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const DetectorConfig& config,
+                                            Rng& rng) {
   const auto& meta = world.scene().metadata;
   std::vector<const scenes::GeomInfo*> leaves, structures;
   for (const auto& g : meta.geoms) {
@@ -179,8 +202,10 @@ std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const Detec
   auto other_crop = [&](const std::string& crop) {
     std::vector<std::string> others;
     for (const auto& p : meta.plants)
-      if (p.crop != crop && std::find(others.begin(), others.end(), p.crop) == others.end()) others.push_back(p.crop);
-    if (others.empty()) return crop == "tomato" ? std::string("bell_pepper") : std::string("tomato");
+      if (p.crop != crop && std::find(others.begin(), others.end(), p.crop) == others.end())
+        others.push_back(p.crop);
+    if (others.empty())
+      return crop == "tomato" ? std::string("bell_pepper") : std::string("tomato");
     return others[rng.UniformInt(0, static_cast<int>(others.size()) - 1)];
   };
   for (int i = 0; i < config.false_positive_sites; ++i) {
@@ -193,7 +218,8 @@ std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const Detec
       s.position_W = g->position_W;
       s.crop = other_crop(g->plant_type);
     } else if (kind == 1 && !structures.empty()) {
-      const scenes::GeomInfo* g = structures[rng.UniformInt(0, static_cast<int>(structures.size()) - 1)];
+      const scenes::GeomInfo* g =
+          structures[rng.UniformInt(0, static_cast<int>(structures.size()) - 1)];
       s.kind = "structure";
       s.position_W = g->position_W;
       s.position_W.z() = std::min(s.position_W.z(), 0.8);
@@ -202,7 +228,8 @@ std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const Detec
       const auto& p = meta.plants[rng.UniformInt(0, static_cast<int>(meta.plants.size()) - 1)];
       s.kind = "wrong_row";
       const double side = rng.Bernoulli(0.5) ? 1 : -1;
-      s.position_W = p.position_W + Eigen::Vector3d(rng.Uniform(-0.2, 0.2), side * 0.3, 0.5 * (p.height_m - p.position_W.z()));
+      s.position_W = p.position_W + Eigen::Vector3d(rng.Uniform(-0.2, 0.2), side * 0.3,
+                                                    0.5 * (p.height_m - p.position_W.z()));
       s.crop = other_crop(p.crop);
     }
     sites.push_back(s);
@@ -210,9 +237,11 @@ std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const Detec
   return sites;
 }
 
-std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& frame, const DetectorConfig& config,
+std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& frame,
+                                    const DetectorConfig& config,
                                     const std::vector<PhantomSite>& sites, Rng& rng) {
-  HORTI_CHECK(!frame.depth_m.empty() && !frame.geom_ids.empty(), "the detector needs depth and segmentation");
+  HORTI_CHECK(!frame.depth_m.empty() && !frame.geom_ids.empty(),
+              "the detector needs depth and segmentation");
   const auto& k = frame.intrinsics;
   const auto& meta = world.scene().metadata;
   // Back-projected points of each plant seen in the frame.
@@ -236,9 +265,9 @@ std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& f
     if (pts.size() < config.min_pixels) continue;
     if (rng.Bernoulli(config.miss_probability)) continue;
     // Position: the centroid of the mask's points, pushed back along the line of sight by half the
-    // plant's radius, since the visible surface lies in front of the plant's centre (for a sphere the
-    // visible cap's centroid is half a radius in front). Radius: half the spread of the points across
-    // the line of sight (5th..95th percentile).
+    // plant's radius, since the visible surface lies in front of the plant's centre (for a sphere
+    // the visible cap's centroid is half a radius in front). Radius: half the spread of the points
+    // across the line of sight (5th..95th percentile).
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& q : pts) mean += q;
     mean /= static_cast<double>(pts.size());
@@ -256,11 +285,14 @@ std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& f
     Detection d;
     d.true_plant_id = static_cast<int>(p);
     const scenes::PlantInfo& plant = meta.plants[p];
-    const Eigen::Vector3d truth(plant.position_W.x(), plant.position_W.y(), 0.5 * (plant.position_W.z() + plant.height_m));
+    const Eigen::Vector3d truth(plant.position_W.x(), plant.position_W.y(),
+                                0.5 * (plant.position_W.z() + plant.height_m));
     const Eigen::Vector3d measured(centre.x(), centre.y(), mean.z());
     d.position_W = truth + config.surface_bias * (measured - truth);
-    d.radius_m = plant.footprint_radius_m + config.surface_bias * (radius - plant.footprint_radius_m);
-    for (int axis = 0; axis < 3; ++axis) d.position_W[axis] += config.position_noise_m * rng.Normal();
+    d.radius_m =
+        plant.footprint_radius_m + config.surface_bias * (radius - plant.footprint_radius_m);
+    for (int axis = 0; axis < 3; ++axis)
+      d.position_W[axis] += config.position_noise_m * rng.Normal();
     d.radius_m = std::max(0.05, d.radius_m + config.radius_noise_m * rng.Normal());
     d.crop = meta.plants[p].crop;
     auto row = config.confusion.find(d.crop);
@@ -279,7 +311,8 @@ std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& f
   for (const PhantomSite& site : sites) {
     const auto px = WorldToPixel(k, frame.X_WC, site.position_W);
     if (!px || px->z() > config.max_range_m) continue;
-    const int u = static_cast<int>(std::lround(px->x())), v = static_cast<int>(std::lround(px->y()));
+    const int u = static_cast<int>(std::lround(px->x())),
+              v = static_cast<int>(std::lround(px->y()));
     if (u < 0 || v < 0 || u >= k.width || v >= k.height) continue;
     const float depth = frame.depth_m[static_cast<size_t>(v) * k.width + u];
     if (!(depth > 0) || depth < px->z() - site.radius_m - 0.1) continue;  // hidden behind something
@@ -287,11 +320,13 @@ std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& f
     Detection d;
     d.crop = site.crop;
     d.position_W = site.position_W;
-    for (int axis = 0; axis < 3; ++axis) d.position_W[axis] += config.position_noise_m * rng.Normal();
+    for (int axis = 0; axis < 3; ++axis)
+      d.position_W[axis] += config.position_noise_m * rng.Normal();
     d.radius_m = std::max(0.05, site.radius_m + config.radius_noise_m * rng.Normal());
     out.push_back(d);
   }
-  const int spurious = std::min<int>(Poisson(rng, config.false_positives_per_frame), surface_pixels.size());
+  const int spurious =
+      std::min<int>(Poisson(rng, config.false_positives_per_frame), surface_pixels.size());
   for (int s = 0; s < spurious; ++s) {
     const size_t i = surface_pixels[rng.UniformInt(0, static_cast<int>(surface_pixels.size()) - 1)];
     const int u = static_cast<int>(i % k.width), v = static_cast<int>(i / k.width);

@@ -15,19 +15,20 @@ namespace horti::perception {
 // Settings of the simulated open-vocabulary detector (every one readable from a YAML file; see
 // maps/detector.yaml). Probabilities are per detection; distances in metres.
 struct DetectorConfig {
-  double min_pixels = 150;             // a plant must cover this many pixels of a frame to be seen
-  double max_range_m = 3.5;            // plants farther than this are not detected
-  double miss_probability = 0.10;      // a visible plant is not reported
+  double min_pixels = 150;         // a plant must cover this many pixels of a frame to be seen
+  double max_range_m = 3.5;        // plants farther than this are not detected
+  double miss_probability = 0.10;  // a visible plant is not reported
   // How much of the depth-based estimate's own error is kept (0..1). The detector measures a plant
   // from its mask's 3D points, which only cover the surface facing the camera; 1 keeps that
   // viewpoint-dependent error (a real detector's), 0 reports the plant's true centre and radius.
   double surface_bias = 1.0;
-  double position_noise_m = 0.08;      // standard deviation of the centroid noise, per axis
-  double radius_noise_m = 0.05;        // standard deviation of the size noise
+  double position_noise_m = 0.08;  // standard deviation of the centroid noise, per axis
+  double radius_noise_m = 0.05;    // standard deviation of the size noise
   // confusion[true crop][reported crop] = probability of that mislabel (the rest is correct).
   std::map<std::string, std::map<std::string, double>> confusion;
-  // Spurious detections per frame (Poisson mean), placed on foliage, structures or floor points seen
-  // in the frame, each with a label drawn uniformly from the crops. Rarely seen twice at one place.
+  // Spurious detections per frame (Poisson mean), placed on foliage, structures or floor points
+  // seen in the frame, each with a label drawn uniformly from the crops. Rarely seen twice at one
+  // place.
   double false_positives_per_frame = 0.02;
   // Persistent false positives: places where the detector keeps seeing a plant that is not there
   // (on foliage, on structures, or a plant of another row's crop next to a real one), each reported
@@ -42,8 +43,8 @@ struct DetectorConfig {
   int min_observations = 3;
 
   // The defaults follow the paper's failure analysis: bell pepper <-> eggplant, red pepper or
-  // tomato -> strawberry (and back), and yellow <-> green tomato (a within-class error that does not
-  // change plant labels).
+  // tomato -> strawberry (and back), and yellow <-> green tomato (a within-class error that does
+  // not change plant labels).
   static DetectorConfig Defaults();
   // All noise terms zero: detections are exact, nothing is missed or invented.
   static DetectorConfig Noiseless();
@@ -72,10 +73,12 @@ struct PhantomSite {
   std::string kind;  // "foliage", "structure" or "wrong_row"
 };
 // Draws the persistent false positives of one map from the scene.
-std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const DetectorConfig& config, Rng& rng);
+std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const DetectorConfig& config,
+                                            Rng& rng);
 
 // Detects plants in one frame (RGB not needed; depth and segmentation required).
-std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& frame, const DetectorConfig& config,
+std::vector<Detection> DetectPlants(const sim::World& world, const sim::Frame& frame,
+                                    const DetectorConfig& config,
                                     const std::vector<PhantomSite>& sites, Rng& rng);
 
 }  // namespace horti::perception

@@ -37,7 +37,8 @@ void FillRect(OccupancyGrid& g, const Eigen::Vector2d& c, double hx, double hy, 
       const Eigen::Vector2d d = g.CenterOf(ix, iy) - c;
       const double lx = std::cos(yaw) * d.x() + std::sin(yaw) * d.y();
       const double ly = -std::sin(yaw) * d.x() + std::cos(yaw) * d.y();
-      if (std::abs(lx) <= hx + g.resolution_m / 2 && std::abs(ly) <= hy + g.resolution_m / 2) g.Set(ix, iy, Cell::kOccupied);
+      if (std::abs(lx) <= hx + g.resolution_m / 2 && std::abs(ly) <= hy + g.resolution_m / 2)
+        g.Set(ix, iy, Cell::kOccupied);
     }
   }
 }
@@ -47,7 +48,8 @@ void FillDisc(OccupancyGrid& g, const Eigen::Vector2d& c, double radius) {
   const auto [x1, y1] = g.CellOf(c.x() + radius, c.y() + radius);
   for (int iy = std::max(0, y0); iy <= std::min(g.height - 1, y1); ++iy)
     for (int ix = std::max(0, x0); ix <= std::min(g.width - 1, x1); ++ix)
-      if ((g.CenterOf(ix, iy) - c).norm() <= radius + g.resolution_m / 2) g.Set(ix, iy, Cell::kOccupied);
+      if ((g.CenterOf(ix, iy) - c).norm() <= radius + g.resolution_m / 2)
+        g.Set(ix, iy, Cell::kOccupied);
 }
 
 std::vector<MapObject> GroundTruthObjects(const scenes::Scene& scene) {
@@ -110,10 +112,12 @@ std::vector<MappingPose> MappingRoute(const scenes::Scene& scene, const MapBuild
   int lane = 0;
   for (double y = in.min_y + lattice; y <= in.max_y - lattice + 1e-9; y += lattice, ++lane) {
     std::vector<double> xs;
-    for (double x = in.min_x + lattice; x <= in.max_x - lattice + 1e-9; x += lattice) xs.push_back(x);
+    for (double x = in.min_x + lattice; x <= in.max_x - lattice + 1e-9; x += lattice)
+      xs.push_back(x);
     if (lane % 2) std::reverse(xs.begin(), xs.end());
     for (double x : xs) {
-      if (gt.inflated.AtWorld(x, y) != Cell::kFree || scenes::PoseConflict(scene, x, y, 0)) continue;
+      if (gt.inflated.AtWorld(x, y) != Cell::kFree || scenes::PoseConflict(scene, x, y, 0))
+        continue;
       const Eigen::Vector2d p(x, y);
       const bool crowded = std::any_of(kept.begin(), kept.end(), [&](const Eigen::Vector2d& q) {
         return (q - p).norm() < opt.waypoint_step_m - 1e-9;
@@ -131,7 +135,8 @@ std::vector<MappingPose> MappingRoute(const scenes::Scene& scene, const MapBuild
 }
 
 SemanticMap BuildNoisyMap(const scenes::Scene& scene, uint64_t seed, const DetectorConfig& detector,
-                          const MapBuildOptions& opt, const std::function<void(int, int)>& progress) {
+                          const MapBuildOptions& opt,
+                          const std::function<void(int, int)>& progress) {
   const std::vector<MappingPose> route = MappingRoute(scene, opt);
   sim::World world(scene);
   world.SetArmConfiguration("home");
@@ -156,10 +161,12 @@ SemanticMap BuildNoisyMap(const scenes::Scene& scene, uint64_t seed, const Detec
         const float depth = frame.depth_m[static_cast<size_t>(v) * k.width + u];
         if (!(depth > 0)) continue;
         const Eigen::Vector3d p = PixelToWorld(k, frame.X_WC, u, v, depth);
-        cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+        cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                        static_cast<float>(p.z()));
       }
     }
-    tree.insertPointCloud(cloud, octomap::point3d(origin.x(), origin.y(), origin.z()), opt.max_range_m,
+    tree.insertPointCloud(cloud, octomap::point3d(origin.x(), origin.y(), origin.z()),
+                          opt.max_range_m,
                           /*lazy_eval=*/false, /*discretize=*/true);
     tracker.Update(DetectPlants(world, frame, detector, sites, rng));
     tracker.CountMisses(frame, detector.max_range_m);

@@ -17,9 +17,9 @@ struct MapBuildOptions {
   // Obstacles count when they occupy this band: from just above the floor to the robot's top.
   double band_min_z_m = 0.10;
   double band_max_z_m = 1.40;
-  // Planning inflation: the chassis' half-width (0.19 m) plus 3 cm. Rows are 1.5 m apart and foliage
-  // reaches about 0.45 m into each aisle, so inflating by the half-diagonal (0.31 m) would close them;
-  // the planner checks the full footprint where it matters (turning in place).
+  // Planning inflation: the chassis' half-width (0.19 m) plus 3 cm. Rows are 1.5 m apart and
+  // foliage reaches about 0.45 m into each aisle, so inflating by the half-diagonal (0.31 m) would
+  // close them; the planner checks the full footprint where it matters (turning in place).
   double inflation_radius_m = 0.22;
   // Noisy mode: mapping frames (front camera) and the OctoMap.
   int frame_width = 320, frame_height = 240;
@@ -39,7 +39,8 @@ struct MappingPose {
 };
 // The mapping route: every aisle between rows and the headlands around them, driven in both
 // directions, with the camera turned toward each side at every waypoint. Only free poses.
-std::vector<MappingPose> MappingRoute(const scenes::Scene& scene, const MapBuildOptions& options = {});
+std::vector<MappingPose> MappingRoute(const scenes::Scene& scene,
+                                      const MapBuildOptions& options = {});
 
 // The noisy map: an OctoMap fused from the front camera's depth along the mapping route, projected
 // over the height band, and objects from the simulated detector (see detector.h) fused by Kalman

@@ -6,7 +6,8 @@
 
 namespace horti::perception {
 
-MapStats ComputeMapStats(const SemanticMap& map, const scenes::Scene& scene, double match_distance_m) {
+MapStats ComputeMapStats(const SemanticMap& map, const scenes::Scene& scene,
+                         double match_distance_m) {
   MapStats s;
   s.objects = static_cast<int>(map.objects.size());
   s.plants = static_cast<int>(scene.metadata.plants.size());
@@ -16,7 +17,8 @@ MapStats ComputeMapStats(const SemanticMap& map, const scenes::Scene& scene, dou
     const scenes::PlantInfo* best = nullptr;
     double best_d = match_distance_m;
     for (const scenes::PlantInfo& p : scene.metadata.plants) {
-      const double d = std::hypot(p.position_W.x() - o.position_W.x(), p.position_W.y() - o.position_W.y());
+      const double d =
+          std::hypot(p.position_W.x() - o.position_W.x(), p.position_W.y() - o.position_W.y());
       if (d <= best_d) {
         best_d = d;
         best = &p;
@@ -50,9 +52,9 @@ std::string FormatMapStats(const MapStats& s) {
                 "label accuracy   %.3f  (%d confusions among %d matched objects)\n"
                 "position RMSE    %.3f m\n"
                 "false positives  %d  (no plant within the match distance)\n",
-                s.objects, s.plants, s.precision, s.true_positives, s.recall, s.plants_found, s.plants,
-                s.label_accuracy, s.confusions, s.true_positives + s.confusions, s.position_rmse_m,
-                s.false_positives);
+                s.objects, s.plants, s.precision, s.true_positives, s.recall, s.plants_found,
+                s.plants, s.label_accuracy, s.confusions, s.true_positives + s.confusions,
+                s.position_rmse_m, s.false_positives);
   return buf;
 }
 

@@ -21,10 +21,12 @@ Cell OccupancyGrid::AtWorld(double x_m, double y_m) const {
   return InBounds(ix, iy) ? At(ix, iy) : Cell::kUnknown;
 }
 
-int OccupancyGrid::Count(Cell c) const { return static_cast<int>(std::count(cells.begin(), cells.end(), c)); }
+int OccupancyGrid::Count(Cell c) const {
+  return static_cast<int>(std::count(cells.begin(), cells.end(), c));
+}
 
-OccupancyGrid MakeGrid(double origin_x_m, double origin_y_m, int width, int height, double resolution_m,
-                       Cell fill) {
+OccupancyGrid MakeGrid(double origin_x_m, double origin_y_m, int width, int height,
+                       double resolution_m, Cell fill) {
   HORTI_CHECK(width > 0 && height > 0 && resolution_m > 0, "empty grid");
   OccupancyGrid g;
   g.resolution_m = resolution_m;

@@ -31,11 +31,11 @@ struct OccupancyGrid {
 };
 
 // A grid of `width` x `height` cells, all `fill`.
-OccupancyGrid MakeGrid(double origin_x_m, double origin_y_m, int width, int height, double resolution_m,
-                       Cell fill);
+OccupancyGrid MakeGrid(double origin_x_m, double origin_y_m, int width, int height,
+                       double resolution_m, Cell fill);
 
-// Occupied cells dilated by a disc of `radius_m` (the robot's footprint radius), for planning: a free
-// cell of the result is a position the robot's centre can take. Unknown cells stay unknown.
+// Occupied cells dilated by a disc of `radius_m` (the robot's footprint radius), for planning: a
+// free cell of the result is a position the robot's centre can take. Unknown cells stay unknown.
 OccupancyGrid Inflate(const OccupancyGrid& grid, double radius_m);
 
 }  // namespace horti::perception

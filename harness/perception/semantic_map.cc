@@ -18,10 +18,12 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 const std::map<std::string, std::string>& CropLabels() {
-  static const auto* labels = new std::map<std::string, std::string>{
-      {"tomato", "tomato plant"},         {"bell_pepper", "bell pepper plant"},
-      {"eggplant", "eggplant plant"},     {"strawberry", "strawberry plant"},
-      {"lettuce", "lettuce plant"}};
+  static const auto* labels =
+      new std::map<std::string, std::string>{{"tomato", "tomato plant"},
+                                             {"bell_pepper", "bell pepper plant"},
+                                             {"eggplant", "eggplant plant"},
+                                             {"strawberry", "strawberry plant"},
+                                             {"lettuce", "lettuce plant"}};
   return *labels;
 }
 
@@ -29,9 +31,12 @@ double Round(double v, int decimals) { return std::stod(FormatNumber(v, decimals
 
 char CellChar(Cell c) {
   switch (c) {
-    case Cell::kFree: return '.';
-    case Cell::kOccupied: return '#';
-    case Cell::kUnknown: return '?';
+    case Cell::kFree:
+      return '.';
+    case Cell::kOccupied:
+      return '#';
+    case Cell::kUnknown:
+      return '?';
   }
   HORTI_CHECK(false, "bad cell");
 }
@@ -46,7 +51,9 @@ class ObjectReader {
   [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
     throw InputError(source_, field, problem);
   }
-  std::string Field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string Field(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   const json& Get(const std::string& key) {
     seen_.insert(key);
     auto it = j_.find(key);
@@ -70,10 +77,12 @@ class ObjectReader {
   }
   Eigen::VectorXd Numbers(const std::string& key, int n) {
     const json& v = Get(key);
-    if (!v.is_array() || static_cast<int>(v.size()) != n) Fail(Field(key), "must be a list of " + std::to_string(n) + " numbers");
+    if (!v.is_array() || static_cast<int>(v.size()) != n)
+      Fail(Field(key), "must be a list of " + std::to_string(n) + " numbers");
     Eigen::VectorXd out(n);
     for (int i = 0; i < n; ++i) {
-      if (!v[i].is_number()) Fail(Field(key), "must be a list of " + std::to_string(n) + " numbers");
+      if (!v[i].is_number())
+        Fail(Field(key), "must be a list of " + std::to_string(n) + " numbers");
       out[i] = v[i].get<double>();
     }
     return out;
@@ -106,7 +115,8 @@ std::string CropOfLabel(const std::string& label) {
 
 std::string SceneHash(const scenes::Scene& scene) {
   char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(StableHash(scene.mjcf)));
+  std::snprintf(buf, sizeof(buf), "%016llx",
+                static_cast<unsigned long long>(StableHash(scene.mjcf)));
   return buf;
 }
 
@@ -135,12 +145,14 @@ std::string SemanticMapToJson(const SemanticMap& m) {
   j["grid"] = grid;
   ordered_json objects = ordered_json::array();
   for (const MapObject& o : m.objects) {
-    objects.push_back({{"id", o.id},
-                       {"label", o.label},
-                       {"position", {Round(o.position_W.x(), 4), Round(o.position_W.y(), 4), Round(o.position_W.z(), 4)}},
-                       {"radius_m", Round(o.radius_m, 4)},
-                       {"confidence", Round(o.confidence, 4)},
-                       {"observations", o.observations}});
+    objects.push_back(
+        {{"id", o.id},
+         {"label", o.label},
+         {"position",
+          {Round(o.position_W.x(), 4), Round(o.position_W.y(), 4), Round(o.position_W.z(), 4)}},
+         {"radius_m", Round(o.radius_m, 4)},
+         {"confidence", Round(o.confidence, 4)},
+         {"observations", o.observations}});
   }
   j["objects"] = objects;
   return j.dump(1) + "\n";
@@ -154,14 +166,17 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
     throw InputError(source, "", std::string("malformed JSON: ") + e.what());
   }
   ObjectReader r(root, source, "");
-  if (r.String("format") != "horti-bench semantic map") r.Fail("format", "not a horti-bench semantic map");
+  if (r.String("format") != "horti-bench semantic map")
+    r.Fail("format", "not a horti-bench semantic map");
   const int64_t version = r.Integer("version");
-  if (version != 1) r.Fail("version", "unsupported version " + std::to_string(version) + " (this build reads 1)");
+  if (version != 1)
+    r.Fail("version", "unsupported version " + std::to_string(version) + " (this build reads 1)");
   SemanticMap m;
   m.scene = r.String("scene");
   m.scene_hash = r.String("scene_hash");
   m.mode = r.String("mode");
-  if (m.mode != "gt" && m.mode != "noisy") r.Fail("mode", "must be \"gt\" or \"noisy\", got \"" + m.mode + "\"");
+  if (m.mode != "gt" && m.mode != "noisy")
+    r.Fail("mode", "must be \"gt\" or \"noisy\", got \"" + m.mode + "\"");
   const int64_t seed = r.Integer("seed");
   if (seed < 0) r.Fail("seed", "must be >= 0");
   m.seed = static_cast<uint64_t>(seed);
@@ -172,10 +187,12 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
   if (!(res > 0)) g.Fail("grid.resolution_m", "must be > 0, got " + FormatNumber(res));
   const Eigen::VectorXd origin = g.Numbers("origin", 2);
   const int64_t width = g.Integer("width"), height = g.Integer("height");
-  if (width < 1 || height < 1 || width * height > 100000000) g.Fail("grid.width", "grid size out of range");
+  if (width < 1 || height < 1 || width * height > 100000000)
+    g.Fail("grid.width", "grid size out of range");
   m.inflation_radius_m = g.Number("inflation_radius_m");
   if (m.inflation_radius_m < 0) g.Fail("grid.inflation_radius_m", "must be >= 0");
-  m.grid = MakeGrid(origin[0], origin[1], static_cast<int>(width), static_cast<int>(height), res, Cell::kUnknown);
+  m.grid = MakeGrid(origin[0], origin[1], static_cast<int>(width), static_cast<int>(height), res,
+                    Cell::kUnknown);
   const json& rows = g.Get("rows");
   if (!rows.is_array() || static_cast<int64_t>(rows.size()) != height) {
     g.Fail("grid.rows", "must be a list of " + std::to_string(height) + " strings");
@@ -185,14 +202,20 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
     if (!rows[iy].is_string()) g.Fail(field, "must be a string");
     const std::string row = rows[iy].get<std::string>();
     if (static_cast<int64_t>(row.size()) != width) {
-      g.Fail(field, "has " + std::to_string(row.size()) + " cells, expected " + std::to_string(width));
+      g.Fail(field,
+             "has " + std::to_string(row.size()) + " cells, expected " + std::to_string(width));
     }
     for (int ix = 0; ix < width; ++ix) {
       const char c = row[ix];
-      if (c == '.') m.grid.Set(ix, iy, Cell::kFree);
-      else if (c == '#') m.grid.Set(ix, iy, Cell::kOccupied);
-      else if (c == '?') m.grid.Set(ix, iy, Cell::kUnknown);
-      else g.Fail(field, std::string("unknown cell character '") + c + "' at column " + std::to_string(ix) + " (use . # ?)");
+      if (c == '.')
+        m.grid.Set(ix, iy, Cell::kFree);
+      else if (c == '#')
+        m.grid.Set(ix, iy, Cell::kOccupied);
+      else if (c == '?')
+        m.grid.Set(ix, iy, Cell::kUnknown);
+      else
+        g.Fail(field, std::string("unknown cell character '") + c + "' at column " +
+                          std::to_string(ix) + " (use . # ?)");
     }
   }
   g.Finish();
@@ -208,13 +231,16 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
     obj.id = static_cast<int>(o.Integer("id"));
     if (!ids.insert(obj.id).second) o.Fail(path + ".id", "duplicate id " + std::to_string(obj.id));
     obj.label = o.String("label");
-    if (CropOfLabel(obj.label).empty()) o.Fail(path + ".label", "unknown label \"" + obj.label + "\"");
+    if (CropOfLabel(obj.label).empty())
+      o.Fail(path + ".label", "unknown label \"" + obj.label + "\"");
     const Eigen::VectorXd p = o.Numbers("position", 3);
     obj.position_W = {p[0], p[1], p[2]};
     obj.radius_m = o.Number("radius_m");
-    if (!(obj.radius_m > 0)) o.Fail(path + ".radius_m", "must be > 0, got " + FormatNumber(obj.radius_m));
+    if (!(obj.radius_m > 0))
+      o.Fail(path + ".radius_m", "must be > 0, got " + FormatNumber(obj.radius_m));
     obj.confidence = o.Number("confidence");
-    if (obj.confidence < 0 || obj.confidence > 1) o.Fail(path + ".confidence", "must be in [0, 1], got " + FormatNumber(obj.confidence));
+    if (obj.confidence < 0 || obj.confidence > 1)
+      o.Fail(path + ".confidence", "must be in [0, 1], got " + FormatNumber(obj.confidence));
     obj.observations = static_cast<int>(o.Integer("observations"));
     o.Finish();
     m.objects.push_back(obj);
@@ -230,13 +256,15 @@ SemanticMap LoadSemanticMap(const std::filesystem::path& path, const scenes::Sce
   buffer << in.rdbuf();
   SemanticMap m = SemanticMapFromJson(buffer.str(), path.string());
   if (m.scene != scene.spec.name) {
-    throw InputError(path.string(), "scene", "map was built for scene '" + m.scene + "', not '" + scene.spec.name + "'");
+    throw InputError(path.string(), "scene",
+                     "map was built for scene '" + m.scene + "', not '" + scene.spec.name + "'");
   }
   const std::string hash = SceneHash(scene);
   if (m.scene_hash != hash) {
     throw InputError(path.string(), "scene_hash",
                      m.scene_hash + " does not match scene '" + scene.spec.name + "' (" + hash +
-                         "): the scene changed since the map was built; rebuild it with `horti-bench map build`");
+                         "): the scene changed since the map was built; rebuild it with "
+                         "`horti-bench map build`");
   }
   return m;
 }

@@ -21,14 +21,14 @@ struct MapObject {
   int observations = 0;     // detections fused into it (0 for ground truth)
 };
 
-// The 2D semantic occupancy map the agent and the planner use. `grid` is the occupancy projected over
-// the robot's height band; `inflated` is `grid` dilated by `inflation_radius_m` for planning.
+// The 2D semantic occupancy map the agent and the planner use. `grid` is the occupancy projected
+// over the robot's height band; `inflated` is `grid` dilated by `inflation_radius_m` for planning.
 struct SemanticMap {
   std::string scene;       // scene name
   std::string scene_hash;  // SceneHash() of the scene it was built from
   std::string mode;        // "gt" or "noisy"
   uint64_t seed = 0;
-  std::string detector;    // canonical text of the detector settings (noisy maps), else empty
+  std::string detector;  // canonical text of the detector settings (noisy maps), else empty
   double inflation_radius_m = 0;
   OccupancyGrid grid;
   OccupancyGrid inflated;
@@ -49,7 +49,8 @@ std::string SceneHash(const scenes::Scene& scene);
 std::string SemanticMapToJson(const SemanticMap& map);
 // Parses a map; throws InputError naming `source`, the key and the value on malformed input.
 SemanticMap SemanticMapFromJson(const std::string& text, const std::string& source);
-// Reads a map file and checks that it was built from `scene` (same name and hash); InputError if not.
+// Reads a map file and checks that it was built from `scene` (same name and hash); InputError if
+// not.
 SemanticMap LoadSemanticMap(const std::filesystem::path& path, const scenes::Scene& scene);
 
 }  // namespace horti::perception

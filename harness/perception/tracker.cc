@@ -7,18 +7,19 @@
 
 namespace horti::perception {
 
-Tracker::Tracker(double gate_m, double process_noise_m, double measurement_noise_m, double radius_noise_m)
+Tracker::Tracker(double gate_m, double process_noise_m, double measurement_noise_m,
+                 double radius_noise_m)
     : gate_m_(gate_m),
       q_(process_noise_m * process_noise_m),
-      // A floor on the measurement noise keeps the filter averaging when the simulated noise is zero
-      // (the depth-based centroid still varies with the viewpoint).
+      // A floor on the measurement noise keeps the filter averaging when the simulated noise is
+      // zero (the depth-based centroid still varies with the viewpoint).
       r_position_(std::max(measurement_noise_m * measurement_noise_m, 0.05 * 0.05)),
       r_radius_(std::max(radius_noise_m * radius_noise_m, 0.05 * 0.05)) {}
 
 void Tracker::Update(const std::vector<Detection>& detections) {
   updated_.assign(tracks_.size(), false);
-  // Global nearest neighbour, greedily: closest (detection, track) pairs first, each side used once,
-  // so two plants seen in one frame never feed the same track.
+  // Global nearest neighbour, greedily: closest (detection, track) pairs first, each side used
+  // once, so two plants seen in one frame never feed the same track.
   struct Pair {
     double distance;
     size_t detection, track;
@@ -44,7 +45,8 @@ void Tracker::Update(const std::vector<Detection>& detections) {
   const Eigen::Vector4d r(r_position_, r_position_, r_position_, r_radius_);
   for (size_t d = 0; d < detections.size(); ++d) {
     const Detection& det = detections[d];
-    const Eigen::Vector4d z(det.position_W.x(), det.position_W.y(), det.position_W.z(), det.radius_m);
+    const Eigen::Vector4d z(det.position_W.x(), det.position_W.y(), det.position_W.z(),
+                            det.radius_m);
     if (assigned[d] < 0) {
       Track t;
       t.crop = det.crop;
@@ -72,7 +74,8 @@ void Tracker::CountMisses(const sim::Frame& frame, double max_range_m) {
     Track& t = tracks_[i];
     const auto px = WorldToPixel(k, frame.X_WC, t.state.head<3>());
     if (!px || px->z() > max_range_m) continue;
-    const int u = static_cast<int>(std::lround(px->x())), v = static_cast<int>(std::lround(px->y()));
+    const int u = static_cast<int>(std::lround(px->x())),
+              v = static_cast<int>(std::lround(px->y()));
     if (u < 0 || v < 0 || u >= k.width || v >= k.height) continue;
     const float depth = frame.depth_m[static_cast<size_t>(v) * k.width + u];
     // Occluded when something is clearly nearer than the object's front.

@@ -14,13 +14,15 @@ namespace horti::perception {
 namespace {
 
 const scenes::Scene& Complex() {
-  static const auto* scene = new scenes::Scene(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly")));
+  static const auto* scene =
+      new scenes::Scene(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly")));
   return *scene;
 }
 
 // Built once for the whole binary: a noisy build takes tens of seconds.
 const SemanticMap& NoiselessComplex() {
-  static const auto* map = new SemanticMap(BuildNoisyMap(Complex(), 1, DetectorConfig::Noiseless()));
+  static const auto* map =
+      new SemanticMap(BuildNoisyMap(Complex(), 1, DetectorConfig::Noiseless()));
   return *map;
 }
 
@@ -55,7 +57,8 @@ TEST(MapBuilderTest, GroundTruthGridMarksPlantsWallsAndFreeAisles) {
   for (const auto& p : Complex().metadata.plants) {
     EXPECT_EQ(map.grid.AtWorld(p.position_W.x(), p.position_W.y()), Cell::kOccupied) << p.name;
   }
-  for (const auto& w : Complex().spec.walls) EXPECT_EQ(map.grid.AtWorld(w.x_m, w.y_m), Cell::kOccupied) << w.name;
+  for (const auto& w : Complex().spec.walls)
+    EXPECT_EQ(map.grid.AtWorld(w.x_m, w.y_m), Cell::kOccupied) << w.name;
   EXPECT_EQ(map.grid.AtWorld(0, 0), Cell::kFree) << "the central aisle";
   EXPECT_EQ(map.inflated.AtWorld(0, 0), Cell::kFree);
   EXPECT_EQ(map.grid.Count(Cell::kUnknown), 0);
@@ -92,7 +95,8 @@ TEST(MapBuilderTest, OctomapGridMarksEveryPlantAndFreesTheAisles) {
     bool occupied = false;
     for (double dx = -0.15; dx <= 0.15 + 1e-9; dx += 0.05)
       for (double dy = -0.15; dy <= 0.15 + 1e-9; dy += 0.05)
-        occupied |= map.grid.AtWorld(p.position_W.x() + dx, p.position_W.y() + dy) == Cell::kOccupied;
+        occupied |=
+            map.grid.AtWorld(p.position_W.x() + dx, p.position_W.y() + dy) == Cell::kOccupied;
     EXPECT_TRUE(occupied) << p.name;
   }
   // Aisle midlines between the rows of each column, and the central aisle.
@@ -116,7 +120,8 @@ TEST(MapBuilderTest, NoiselessDetectorReproducesGroundTruth) {
   for (const auto& p : plants) {
     int matches = 0;
     for (const auto& o : map.objects) {
-      const double d = std::hypot(o.position_W.x() - p.position_W.x(), o.position_W.y() - p.position_W.y());
+      const double d =
+          std::hypot(o.position_W.x() - p.position_W.x(), o.position_W.y() - p.position_W.y());
       if (d < 0.05 && o.label == LabelOfCrop(p.crop)) ++matches;
     }
     EXPECT_EQ(matches, 1) << p.name;
@@ -124,11 +129,13 @@ TEST(MapBuilderTest, NoiselessDetectorReproducesGroundTruth) {
 }
 
 TEST(MapBuilderTest, ShippedNoisyMapIsReproducedByteForByte) {
-  const std::filesystem::path shipped = std::filesystem::path(HORTI_SOURCE_DIR) / "maps" / "complex_poly_noisy.json";
+  const std::filesystem::path shipped =
+      std::filesystem::path(HORTI_SOURCE_DIR) / "maps" / "complex_poly_noisy.json";
   ASSERT_TRUE(std::filesystem::exists(shipped)) << shipped;
   const SemanticMap map = BuildNoisyMap(Complex(), 1, DetectorConfig::Defaults());
   EXPECT_EQ(SemanticMapToJson(map), ReadFile(shipped))
-      << "regenerate with: horti-bench map build --env complex_poly --mode noisy --seed 1 --out " << shipped;
+      << "regenerate with: horti-bench map build --env complex_poly --mode noisy --seed 1 --out "
+      << shipped;
   const MapStats stats = ComputeMapStats(map, Complex());
   EXPECT_GE(stats.false_positives, 1);
   EXPECT_GE(stats.confusions, 1);

@@ -15,14 +15,19 @@
 namespace horti::perception {
 namespace {
 
-scenes::Scene Build(const std::string& env) { return scenes::BuildScene(scenes::LoadBuiltinScene(env)); }
+scenes::Scene Build(const std::string& env) {
+  return scenes::BuildScene(scenes::LoadBuiltinScene(env));
+}
 
-void ExpectInputError(const std::function<void()>& fn, std::initializer_list<const char*> fragments) {
+void ExpectInputError(const std::function<void()>& fn,
+                      std::initializer_list<const char*> fragments) {
   try {
     fn();
     FAIL() << "no error";
   } catch (const InputError& e) {
-    for (const char* f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << "'" << f << "' not in: " << e.what();
+    for (const char* f : fragments)
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos)
+          << "'" << f << "' not in: " << e.what();
   }
 }
 
@@ -43,49 +48,70 @@ TEST(SemanticMapTest, MapForAnotherSceneIsRejected) {
   const auto path = std::filesystem::temp_directory_path() / "horti_map_test.json";
   std::ofstream(path) << SemanticMapToJson(BuildGroundTruthMap(complex));
   EXPECT_NO_THROW(LoadSemanticMap(path, complex));
-  ExpectInputError([&] { LoadSemanticMap(path, Build("mono")); }, {"horti_map_test.json: scene: ", "complex_poly", "not 'mono'"});
+  ExpectInputError([&] { LoadSemanticMap(path, Build("mono")); },
+                   {"horti_map_test.json: scene: ", "complex_poly", "not 'mono'"});
   scenes::SceneSpec changed = scenes::LoadBuiltinScene("complex_poly");
   changed.seed += 1;  // same name, different plants
-  ExpectInputError([&] { LoadSemanticMap(path, scenes::BuildScene(changed)); }, {"scene_hash", "rebuild it"});
+  ExpectInputError([&] { LoadSemanticMap(path, scenes::BuildScene(changed)); },
+                   {"scene_hash", "rebuild it"});
   std::filesystem::remove(path);
 }
 
 TEST(SemanticMapTest, CorruptedFilesNameTheProblem) {
   const std::string good = SemanticMapToJson(BuildGroundTruthMap(Build("complex_poly")));
-  ExpectInputError([&] { SemanticMapFromJson(good.substr(0, good.size() / 2), "m.json"); }, {"m.json: malformed JSON"});
+  ExpectInputError([&] { SemanticMapFromJson(good.substr(0, good.size() / 2), "m.json"); },
+                   {"m.json: malformed JSON"});
   auto variant = [&](const std::string& from, const std::string& to) {
     std::string s = good;
     const size_t at = s.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     return s.replace(at, from.size(), to);
   };
-  ExpectInputError([&] { SemanticMapFromJson(variant("\"mode\": \"gt\"", "\"mode\": \"fuzzy\""), "m.json"); },
-                   {"m.json: mode: must be \"gt\" or \"noisy\", got \"fuzzy\""});
-  ExpectInputError([&] { SemanticMapFromJson(variant("\"label\": \"tomato plant\"", "\"label\": \"banana\""), "m.json"); },
-                   {"objects[", "].label: unknown label \"banana\""});
-  ExpectInputError([&] { SemanticMapFromJson(variant("\"seed\": 0", "\"seed\": 0, \"colour\": 1"), "m.json"); },
-                   {"m.json: colour: unknown key"});
-  ExpectInputError([&] { SemanticMapFromJson(variant("\"width\": 186", "\"width\": 185"), "m.json"); },
-                   {"grid.rows[0]: has 186 cells, expected 185"});
-  ExpectInputError([&] { SemanticMapFromJson(variant("\"confidence\": 1", "\"confidence\": 2"), "m.json"); },
-                   {"confidence: must be in [0, 1], got 2"});
-  ExpectInputError([&] { SemanticMapFromJson(variant("\"version\": 1", "\"version\": 7"), "m.json"); },
-                   {"version: unsupported version 7"});
+  ExpectInputError(
+      [&] { SemanticMapFromJson(variant("\"mode\": \"gt\"", "\"mode\": \"fuzzy\""), "m.json"); },
+      {"m.json: mode: must be \"gt\" or \"noisy\", got \"fuzzy\""});
+  ExpectInputError(
+      [&] {
+        SemanticMapFromJson(variant("\"label\": \"tomato plant\"", "\"label\": \"banana\""),
+                            "m.json");
+      },
+      {"objects[", "].label: unknown label \"banana\""});
+  ExpectInputError(
+      [&] { SemanticMapFromJson(variant("\"seed\": 0", "\"seed\": 0, \"colour\": 1"), "m.json"); },
+      {"m.json: colour: unknown key"});
+  ExpectInputError(
+      [&] { SemanticMapFromJson(variant("\"width\": 186", "\"width\": 185"), "m.json"); },
+      {"grid.rows[0]: has 186 cells, expected 185"});
+  ExpectInputError(
+      [&] { SemanticMapFromJson(variant("\"confidence\": 1", "\"confidence\": 2"), "m.json"); },
+      {"confidence: must be in [0, 1], got 2"});
+  ExpectInputError(
+      [&] { SemanticMapFromJson(variant("\"version\": 1", "\"version\": 7"), "m.json"); },
+      {"version: unsupported version 7"});
 }
 
 TEST(SemanticMapTest, DetectorFilesAreChecked) {
   EXPECT_EQ(ParseDetectorConfig("", "d.yaml").Canonical(), DetectorConfig::Defaults().Canonical());
-  const DetectorConfig c = ParseDetectorConfig("miss_probability: 0.3\nconfusion:\n  tomato: {eggplant: 0.1}\n", "d.yaml");
+  const DetectorConfig c = ParseDetectorConfig(
+      "miss_probability: 0.3\nconfusion:\n  tomato: {eggplant: 0.1}\n", "d.yaml");
   EXPECT_DOUBLE_EQ(c.miss_probability, 0.3);
   EXPECT_DOUBLE_EQ(c.confusion.at("tomato").at("eggplant"), 0.1);
   EXPECT_EQ(c.confusion.count("eggplant"), 0u) << "a confusion block replaces the defaults";
-  ExpectInputError([] { ParseDetectorConfig("miss_probabilty: 0.3\n", "d.yaml"); }, {"d.yaml: miss_probabilty: unknown key"});
-  ExpectInputError([] { ParseDetectorConfig("miss_probability: 1.5\n", "d.yaml"); }, {"must be a probability in [0, 1], got 1.5"});
-  ExpectInputError([] { ParseDetectorConfig("confusion:\n  banana: {tomato: 0.1}\n", "d.yaml"); }, {"confusion.banana", "unknown crop"});
-  ExpectInputError([] { ParseDetectorConfig("confusion:\n  tomato: {eggplant: 0.7, lettuce: 0.6}\n", "d.yaml"); },
-                   {"confusion.tomato", "sum to 1.3"});
-  ExpectInputError([] { ParseDetectorConfig("min_observations: 0\n", "d.yaml"); }, {"min_observations", "integer >= 1"});
-  const std::filesystem::path shipped = std::filesystem::path(HORTI_SOURCE_DIR) / "maps" / "detector.yaml";
+  ExpectInputError([] { ParseDetectorConfig("miss_probabilty: 0.3\n", "d.yaml"); },
+                   {"d.yaml: miss_probabilty: unknown key"});
+  ExpectInputError([] { ParseDetectorConfig("miss_probability: 1.5\n", "d.yaml"); },
+                   {"must be a probability in [0, 1], got 1.5"});
+  ExpectInputError([] { ParseDetectorConfig("confusion:\n  banana: {tomato: 0.1}\n", "d.yaml"); },
+                   {"confusion.banana", "unknown crop"});
+  ExpectInputError(
+      [] {
+        ParseDetectorConfig("confusion:\n  tomato: {eggplant: 0.7, lettuce: 0.6}\n", "d.yaml");
+      },
+      {"confusion.tomato", "sum to 1.3"});
+  ExpectInputError([] { ParseDetectorConfig("min_observations: 0\n", "d.yaml"); },
+                   {"min_observations", "integer >= 1"});
+  const std::filesystem::path shipped =
+      std::filesystem::path(HORTI_SOURCE_DIR) / "maps" / "detector.yaml";
   EXPECT_EQ(LoadDetectorConfig(shipped).Canonical(), DetectorConfig::Defaults().Canonical())
       << "maps/detector.yaml documents the defaults";
 }
@@ -106,7 +132,8 @@ TEST(CameraGeometryTest, PixelAndWorldRoundTrip) {
   EXPECT_NEAR(back->x(), 100.25, 1e-9);
   EXPECT_NEAR(back->y(), 400.5, 1e-9);
   EXPECT_NEAR(back->z(), 1.7, 1e-9);
-  EXPECT_FALSE(WorldToPixel(k, X_WC, X_WC * Eigen::Vector3d(0, 0, -1)).has_value()) << "behind the camera";
+  EXPECT_FALSE(WorldToPixel(k, X_WC, X_WC * Eigen::Vector3d(0, 0, -1)).has_value())
+      << "behind the camera";
 }
 
 TEST(CameraGeometryTest, TipPixelMapsOntoTheSurface) {
@@ -127,7 +154,8 @@ walls:
     const Eigen::Vector3d p = FramePixelToWorld(f, u, v);
     EXPECT_NEAR(p.x(), 0.9, 0.02) << u << "," << v;
   }
-  ExpectInputError([&] { FramePixelToWorld(f, 640, 10); }, {"(640, 10) is outside the 640x480 image"});
+  ExpectInputError([&] { FramePixelToWorld(f, 640, 10); },
+                   {"(640, 10) is outside the 640x480 image"});
   ExpectInputError([&] { FramePixelToWorld(f, -1, 10); }, {"outside"});
   sim::Frame no_depth = f;
   no_depth.depth_m.clear();

@@ -46,14 +46,22 @@ bool Project(const Frame& f, const Eigen::Vector3d& p_W, double& u, double& v, d
 TEST_F(RendererTest, DepthOfAKnownWallIsAccurate) {
   World world(scenes::BuildScene(SmallSpec()));
   Renderer renderer(world);
-  for (double x : {0.0, 0.9, 1.7}) {
+  const double pitch = world.scene().robot.front_camera_pitch_deg * M_PI / 180;
+  // Close enough that the tilted optical axis meets the wall before the floor.
+  for (double x : {1.2, 1.6, 2.0}) {
     world.SetBasePose({x, -1.0, 0});  // facing +x, the east wall's inner face at x = 2.9
     const Frame f = renderer.Render(world, {"front", 640, 480, false, true, false});
-    const double expected = 2.9 - f.X_WC.translation().x();
-    const float d = f.depth_m[240 * 640 + 320];
-    EXPECT_NEAR(d, expected, 0.01) << "robot at x=" << x;
-    // Off-centre pixels measure depth along the optical axis too (a plane facing the camera).
-    EXPECT_NEAR(f.depth_m[100 * 640 + 600], expected, 0.01);
+    // Along the optical axis, which meets the wall after (2.9 - camera x) / cos(pitch).
+    const double expected = (2.9 - f.X_WC.translation().x()) / std::cos(pitch);
+    EXPECT_NEAR(f.depth_m[240 * 640 + 320], expected, 0.01) << "robot at x=" << x;
+    // Any pixel on the wall back-projects (depth, intrinsics and pose together) onto its face.
+    for (const auto& [u, v] : std::vector<std::pair<int, int>>{{600, 100}, {30, 60}, {320, 200}}) {
+      const float d = f.depth_m[v * 640 + u];
+      const Eigen::Vector3d p_C((u - f.intrinsics.cx) / f.intrinsics.fx * d,
+                                (v - f.intrinsics.cy) / f.intrinsics.fy * d, d);
+      EXPECT_NEAR((f.X_WC * p_C).x(), 2.9, 0.01)
+          << "pixel " << u << "," << v << " robot at x=" << x;
+    }
   }
 }
 
@@ -88,7 +96,7 @@ TEST_F(RendererTest, SegmentationCarriesTheFruitAtItsProjectedCentre) {
 TEST_F(RendererTest, BackgroundAndWallsAreLabelled) {
   World world(scenes::BuildScene(SmallSpec()));
   Renderer renderer(world);
-  world.SetBasePose({0, -1.0, 0});
+  world.SetBasePose({1.6, -1.0, 0});
   const Frame f = renderer.Render(world, {"front", 320, 240, false, false, true});
   const int centre = f.geom_ids[120 * 320 + 160];
   ASSERT_GE(centre, 0);

@@ -59,10 +59,15 @@ TEST_F(WorldTest, BasePoseMovesTheFrontCamera) {
   EXPECT_DOUBLE_EQ(p.y_m, -0.25);
   EXPECT_NEAR(p.yaw_deg, 90, 1e-12);
   const Eigen::Isometry3d X_WC = world.CameraPose(world.CameraId("front"));
-  // Facing +y: the optical axis (C's z) points north and image right (C's x) east.
-  EXPECT_NEAR(X_WC.linear().col(2).y(), 1.0, 1e-9);
+  // Facing +y: the optical axis (C's z) points north, tilted down by the camera's pitch, and image
+  // right (C's x) points east.
+  const double pitch = world.scene().robot.front_camera_pitch_deg * M_PI / 180;
+  // (The MJCF stores the camera axes with 5 decimals.)
+  EXPECT_NEAR(X_WC.linear().col(2).y(), std::cos(pitch), 1e-5);
+  EXPECT_NEAR(X_WC.linear().col(2).z(), -std::sin(pitch), 1e-5);
   EXPECT_NEAR(X_WC.linear().col(0).x(), 1.0, 1e-9);
-  EXPECT_NEAR(X_WC.linear().col(1).z(), -1.0, 1e-9);  // image down is world down
+  EXPECT_NEAR(X_WC.linear().col(1).z(), -std::cos(pitch),
+              1e-5);  // image down is (mostly) world down
   EXPECT_NEAR(X_WC.translation().x(), 1.0, 1e-9);
   EXPECT_NEAR(X_WC.translation().y(), -0.25 + 0.271, 1e-9);
   EXPECT_NEAR(X_WC.translation().z(), 0.5, 1e-9);
