@@ -894,7 +894,7 @@ ViewImage RenderPolarActions(const sim::Frame& front, const std::vector<PolarAct
     double depth_m;
   };
   std::vector<Placed> placed;
-  std::vector<int> outside, behind;
+  std::vector<int> outside, behind, hidden;
   for (const PolarAction& a : actions) {
     const auto p = WorldToPixel(k, front.X_WC, Eigen::Vector3d(a.end_W.x(), a.end_W.y(), 0.0));
     if (!p) {
@@ -905,6 +905,15 @@ ViewImage RenderPolarActions(const sim::Frame& front, const std::vector<PolarAct
     if (!(u >= 0 && v >= 0 && u < k.width && v < k.height)) {  // also catches NaN
       outside.push_back(a.id);
       continue;
+    }
+    // With depth, a marker is drawn only where the camera sees that floor point: a nearer surface
+    // (a leaf hanging into the aisle) at the pixel hides it.
+    if (!front.depth_m.empty()) {
+      const float seen = front.depth_m[static_cast<size_t>(v) * k.width + static_cast<size_t>(u)];
+      if (seen > 0 && seen < p->z() - 0.1) {
+        hidden.push_back(a.id);
+        continue;
+      }
     }
     placed.push_back({&a, {p->x(), p->y()}, p->z()});
   }
@@ -926,6 +935,7 @@ ViewImage RenderPolarActions(const sim::Frame& front, const std::vector<PolarAct
   for (const PolarAction& a : actions) text += ActionText(a) + "\n";
   if (!outside.empty()) text += "Not drawn (outside the image): " + IdList(outside) + "\n";
   if (!behind.empty()) text += "Not drawn (behind the camera): " + IdList(behind) + "\n";
+  if (!hidden.empty()) text += "Not drawn (hidden behind something nearer): " + IdList(hidden) + "\n";
   return ToView(img, std::move(text));
 }
 

@@ -105,7 +105,8 @@ struct PolarOptions {
 std::vector<PolarAction> CandidatePolarActions(const SemanticMap& map, const sim::BasePose& robot,
                                                const PolarOptions& options = {});
 // Draws each action's end point (on the floor, z = 0) projected through the front camera as a
-// numbered marker; actions outside the image are left out of the picture and the text says so. The
+// numbered marker; actions outside the image, or (when the frame has depth) hidden behind a nearer
+// surface, are left out of the picture and the text says so. The
 // text lists id -> (angle, distance). A marker is centred on WorldToPixel(front.intrinsics,
 // front.X_WC, (end_W, 0)); it is left out when that point is behind the camera or its nearest pixel
 // lies outside the image. Nearer markers are drawn over farther ones. Throws InputError when

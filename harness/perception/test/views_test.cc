@@ -9,9 +9,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <set>
+#include <sstream>
 
 #include "core/error.h"
 #include "harness/perception/camera_geometry.h"
+#include "harness/perception/map_builder.h"
+#include "scenes/builtin_scenes.h"
 
 namespace horti::perception {
 namespace {
@@ -552,6 +556,55 @@ TEST(LabelColorTest, KnownLabelsHaveFixedDistinctColours) {
   EXPECT_EQ(LabelColor("tomato plant"), (std::array<uint8_t, 3>{215, 35, 35}));
   EXPECT_NE(LabelColor("lettuce plant"), LabelColor("tomato plant"));
   EXPECT_EQ(LabelColor("basil"), LabelColor(std::string("bas") + "il"));
+}
+
+}  // namespace
+}  // namespace horti::perception
+
+namespace horti::perception {
+namespace {
+
+// Ids listed on the text's "Not drawn" lines.
+std::set<int> NotDrawn(const std::string& text) {
+  std::set<int> ids;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.rfind("Not drawn", 0) != 0) continue;
+    std::string list = line.substr(line.find(':') + 1);
+    for (char& c : list)
+      if (!std::isdigit(static_cast<unsigned char>(c))) c = ' ';
+    std::istringstream nums(list);
+    int id;
+    while (nums >> id) ids.insert(id);
+  }
+  return ids;
+}
+
+TEST(PolarRenderTest, DrawnMarkersBackProjectOntoTheirEndPoints) {
+  const scenes::Scene scene = scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly"));
+  const SemanticMap map = BuildGroundTruthMap(scene);
+  sim::World world(scene);
+  sim::Renderer renderer(world);
+  int checked = 0;
+  for (const sim::BasePose& pose : {sim::BasePose{0, 0, 90}, sim::BasePose{0, -1.75, 180}, sim::BasePose{-3.8, -1.75, 0}}) {
+    world.SetBasePose(pose);
+    const sim::Frame frame = renderer.Render(world, {"front", 640, 480, true, true, false});
+    const auto actions = CandidatePolarActions(map, pose);
+    const ViewImage view = RenderPolarActions(frame, actions);
+    const std::set<int> hidden = NotDrawn(view.text);
+    for (const PolarAction& a : actions) {
+      if (hidden.count(a.id)) continue;
+      const auto px = WorldToPixel(frame.intrinsics, frame.X_WC, {a.end_W.x(), a.end_W.y(), 0});
+      ASSERT_TRUE(px.has_value());
+      const Eigen::Vector3d p = FramePixelToWorld(frame, static_cast<int>(std::lround(px->x())),
+                                                  static_cast<int>(std::lround(px->y())));
+      EXPECT_LT((p - Eigen::Vector3d(a.end_W.x(), a.end_W.y(), 0)).norm(), 0.10)
+          << "action " << a.id << " from (" << pose.x_m << ", " << pose.y_m << ", " << pose.yaw_deg << ")";
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 10) << "too few drawn markers to check";
 }
 
 }  // namespace
