@@ -104,5 +104,17 @@ check "view tip bad pose" 2 "--pose: .* is inside plant tomato" -- "$BIN" view t
 absent "no file after bad view pose" "$TMP/bad_tip.png"
 check "view bad format" 2 "--format" -- "$BIN" view tip --env mono --format gif --out "$TMP/bad_fmt.png"
 
+# Maps.
+check "map build gt" 0 "wrote .*gt map of mono, 44 objects" -- "$BIN" map build --env mono --mode gt --out "$TMP/mono_gt.json"
+check "map preview" 0 "PNG image data" -- file "$TMP/mono_gt.png"
+check "map stats" 0 "recall +1.000 +\(44 of 44 plants found\)" -- "$BIN" map stats "$TMP/mono_gt.json"
+check "map for another scene" 2 "map was built for scene 'mono', not 'complex_poly'" -- "$BIN" map stats "$TMP/mono_gt.json" --env complex_poly
+head -c 300 "$TMP/mono_gt.json" > "$TMP/broken.json"
+check "corrupted map" 2 "broken.json: malformed JSON" -- "$BIN" map stats "$TMP/broken.json"
+echo "miss_probabilty: 0.2" > "$TMP/det.yaml"
+check "unknown detector key" 2 "det.yaml: miss_probabilty: unknown key" -- "$BIN" map build --env mono --mode noisy --detector "$TMP/det.yaml" --out "$TMP/noisy.json"
+absent "no map after bad detector" "$TMP/noisy.json"
+check "shipped map loads" 0 "noisy, scene complex_poly" -- "$BIN" map stats "$(dirname "$0")/../../../maps/complex_poly_noisy.json"
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]
