@@ -24,5 +24,6 @@ void RegisterSceneCommands(CLI::App& app);
 void RegisterViewCommands(CLI::App& app);
 void RegisterBenchCommands(CLI::App& app);
 void RegisterMapCommands(CLI::App& app);
+void RegisterToolsCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   horti::cli::RegisterSceneCommands(app);
   horti::cli::RegisterMapCommands(app);
   horti::cli::RegisterViewCommands(app);
+  horti::cli::RegisterToolsCommands(app);
   horti::cli::RegisterBenchCommands(app);
   try {
     app.parse(argc, argv);

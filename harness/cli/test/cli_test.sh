@@ -104,6 +104,11 @@ check "view tip bad pose" 2 "--pose: .* is inside plant tomato" -- "$BIN" view t
 absent "no file after bad view pose" "$TMP/bad_tip.png"
 check "view bad format" 2 "--format" -- "$BIN" view tip --env mono --format gif --out "$TMP/bad_fmt.png"
 
+# Tool schemas.
+check "tools polar" 0 '"name": "capture_front_camera_with_potential_actions"' -- "$BIN" tools --mode polar
+check "tools robot_centric" 0 '"name": "rotate_robot_and_move_forward"' -- "$BIN" tools --mode robot_centric
+check "tools bad mode" 2 "unknown mode 'v3' \(known: polar, robot_centric\)" -- "$BIN" tools --mode v3
+
 # Maps.
 check "map build gt" 0 "wrote .*gt map of mono, 44 objects" -- "$BIN" map build --env mono --mode gt --out "$TMP/mono_gt.json"
 check "map preview" 0 "PNG image data" -- file "$TMP/mono_gt.png"
