@@ -8,7 +8,9 @@
 namespace horti::tools {
 namespace {
 
-Validation Fail(const std::string& field, const std::string& message) { return {false, field, message}; }
+Validation Fail(const std::string& field, const std::string& message) {
+  return {false, field, message};
+}
 
 // A short rendering of a model's value for error messages.
 std::string Shown(const nlohmann::json& v) {
@@ -29,7 +31,8 @@ Validation ValidateArguments(const ToolSchema& schema, const std::string& argume
   nlohmann::json args;
   try {
     // Some models send nothing for a call without parameters; that is an empty object.
-    args = arguments_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(arguments_json);
+    args =
+        arguments_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(arguments_json);
   } catch (const nlohmann::json::exception& e) {
     return Fail("arguments", "not valid JSON (" + std::string(e.what()).substr(0, 120) + ")");
   }
@@ -40,7 +43,8 @@ Validation ValidateArguments(const ToolSchema& schema, const std::string& argume
     if (!known) {
       std::vector<std::string> names;
       for (const ParamSpec& p : schema.params) names.push_back(p.name);
-      return Fail(it.key(), "unknown argument for " + schema.name + " (its arguments: " + Known(names) + ")");
+      return Fail(it.key(),
+                  "unknown argument for " + schema.name + " (its arguments: " + Known(names) + ")");
     }
   }
   for (const std::string& name : schema.required) {
@@ -56,7 +60,8 @@ Validation ValidateArguments(const ToolSchema& schema, const std::string& argume
       if (!p.enum_values.empty()) {
         bool allowed = false;
         for (const auto& e : p.enum_values) allowed |= e == s;
-        if (!allowed) return Fail(p.name, "must be one of " + Known(p.enum_values) + ", got " + Shown(v));
+        if (!allowed)
+          return Fail(p.name, "must be one of " + Known(p.enum_values) + ", got " + Shown(v));
       }
       continue;
     }

@@ -28,7 +28,8 @@ struct ToolSchema {
   std::vector<std::string> required;
 };
 
-// Every tool horti-bench offers, with the paper's names, parameters, types, enums and required lists.
+// Every tool horti-bench offers, with the paper's names, parameters, types, enums and required
+// lists.
 const std::vector<ToolSchema>& AllToolSchemas();
 const ToolSchema* FindToolSchema(const std::string& name);
 

@@ -109,6 +109,12 @@ check "tools polar" 0 '"name": "capture_front_camera_with_potential_actions"' --
 check "tools robot_centric" 0 '"name": "rotate_robot_and_move_forward"' -- "$BIN" tools --mode robot_centric
 check "tools bad mode" 2 "unknown mode 'v3' \(known: polar, robot_centric\)" -- "$BIN" tools --mode v3
 
+check "tool map" 0 "status: ok" -- "$BIN" tool --env complex_poly get_occupancy_map_with_objects '{"reasoning": "look"}' --out "$TMP/tool_map.png"
+check "tool image written" 0 "PNG image data" -- file "$TMP/tool_map.png"
+check "tool tip capture" 0 "Photo 1 taken" -- "$BIN" tool --env complex_poly --pose -2,-0.27,90 --arm scanning capture_tip_camera_image '{"reasoning": "photo"}'
+check "tool bad arguments" 2 "ARGUMENTS: reasoning: Invalid arguments for capture_tip_camera_image" -- "$BIN" tool capture_tip_camera_image '{"reasoning": 3}'
+check "tool unknown" 2 "unknown tool 'fly'" -- "$BIN" tool fly '{}'
+
 # Maps.
 check "map build gt" 0 "wrote .*gt map of mono, 44 objects" -- "$BIN" map build --env mono --mode gt --out "$TMP/mono_gt.json"
 check "map preview" 0 "PNG image data" -- file "$TMP/mono_gt.png"

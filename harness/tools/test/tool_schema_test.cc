@@ -1,3 +1,5 @@
+#include "harness/tools/tool_schema.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,7 +10,6 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "harness/tools/argument_validation.h"
-#include "harness/tools/tool_schema.h"
 
 namespace horti::tools {
 namespace {
@@ -19,7 +20,8 @@ const std::filesystem::path kAuthorsTools =
     std::filesystem::path(HORTI_SHARED_DIR) / "seed" / "authors-release" / "tools.json";
 
 TEST(ToolSchemaTest, SchemasEqualTheAuthorsNamesParametersTypesEnumsAndRequired) {
-  if (!std::filesystem::exists(kAuthorsTools)) GTEST_SKIP() << "authors' tools not available: " << kAuthorsTools;
+  if (!std::filesystem::exists(kAuthorsTools))
+    GTEST_SKIP() << "authors' tools not available: " << kAuthorsTools;
   std::ifstream in(kAuthorsTools);
   const json theirs = json::parse(in);
   std::set<std::string> their_names;
@@ -37,15 +39,18 @@ TEST(ToolSchemaTest, SchemasEqualTheAuthorsNamesParametersTypesEnumsAndRequired)
       ASSERT_TRUE(mine["properties"].contains(it.key())) << name << "." << it.key();
       const json& p = mine["properties"][it.key()];
       EXPECT_EQ(p["type"], it.value()["type"]) << name << "." << it.key();
-      EXPECT_EQ(p.value("enum", json()), it.value().value("enum", json())) << name << "." << it.key();
-      EXPECT_NE(p["description"], it.value()["description"]) << "descriptions are our own: " << name;
+      EXPECT_EQ(p.value("enum", json()), it.value().value("enum", json()))
+          << name << "." << it.key();
+      EXPECT_NE(p["description"], it.value()["description"])
+          << "descriptions are our own: " << name;
     }
   }
   std::set<std::string> ours;
   for (const ToolSchema& s : AllToolSchemas()) ours.insert(s.name);
   EXPECT_EQ(ours, their_names);
-  const std::pair<const char*, const char*> modes[] = {{"polar", "navigation_manipulation_mode_v2_tools"},
-                                                       {"robot_centric", "navigation_manipulation_mode_v3_tools"}};
+  const std::pair<const char*, const char*> modes[] = {
+      {"polar", "navigation_manipulation_mode_v2_tools"},
+      {"robot_centric", "navigation_manipulation_mode_v3_tools"}};
   for (const auto& [mode, key] : modes) {
     EXPECT_EQ(json(ModeToolNames(mode)), theirs["modes"][key]) << mode;
   }
@@ -61,7 +66,8 @@ TEST(ToolSchemaTest, ModesServeOpenAiFunctionTools) {
       EXPECT_TRUE(t["function"].contains("description"));
     }
   }
-  EXPECT_EQ(json::parse(ModeToolsJson("polar"))[0]["function"]["name"], "get_occupancy_map_with_objects");
+  EXPECT_EQ(json::parse(ModeToolsJson("polar"))[0]["function"]["name"],
+            "get_occupancy_map_with_objects");
   EXPECT_THROW(ModeToolNames("v9"), InputError);
   // navigate_to_image_point exists but is in neither mode.
   for (const char* mode : {"polar", "robot_centric"}) {
@@ -75,8 +81,11 @@ Validation Check(const std::string& tool, const std::string& args) {
 
 TEST(ArgumentValidationTest, AcceptsWellFormedCalls) {
   EXPECT_TRUE(Check("rotate_robot", R"({"angle": 45, "direction": "left", "reasoning": "r"})").ok);
-  EXPECT_TRUE(Check("rotate_robot", R"({"angle": 20.5, "direction": "right", "reasoning": ""})").ok);
-  EXPECT_TRUE(Check("navigate_to_map_point", R"({"x": -1.5, "y": 2, "object_name": "", "reasoning": "r"})").ok);
+  EXPECT_TRUE(
+      Check("rotate_robot", R"({"angle": 20.5, "direction": "right", "reasoning": ""})").ok);
+  EXPECT_TRUE(
+      Check("navigate_to_map_point", R"({"x": -1.5, "y": 2, "object_name": "", "reasoning": "r"})")
+          .ok);
   EXPECT_TRUE(Check("execute_action_id", R"({"action_id": 3, "reasoning": "r"})").ok);
   EXPECT_TRUE(Check("execute_action_id", R"({"action_id": 3.0, "reasoning": "r"})").ok);
 }
@@ -86,20 +95,29 @@ TEST(ArgumentValidationTest, NamesTheFieldOfEveryViolation) {
     const char *tool, *args, *field, *message;
   };
   const Case cases[] = {
-      {"rotate_robot", R"({"angle": 10, "direction": "left", "reasoning": "r"})", "angle", "must be >= 20, got 10"},
-      {"rotate_robot", R"({"angle": 200, "direction": "left", "reasoning": "r"})", "angle", "must be <= 180, got 200"},
-      {"rotate_robot", R"({"angle": "45", "direction": "left", "reasoning": "r"})", "angle", "must be a number, got \"45\""},
-      {"rotate_robot", R"({"angle": 45, "direction": "up", "reasoning": "r"})", "direction", "must be one of left, right"},
-      {"rotate_robot", R"({"angle": 45, "reasoning": "r"})", "direction", "missing required argument"},
-      {"rotate_robot", R"({"angle": 45, "direction": "left", "reasoning": "r", "speed": 2})", "speed", "unknown argument"},
-      {"rotate_robot_and_move_forward", R"({"angle": 0, "direction": "clockwise", "distance": 7, "reasoning": "r"})",
-       "distance", "must be <= 5"},
-      {"execute_action_id", R"({"action_id": 2.5, "reasoning": "r"})", "action_id", "must be a whole number"},
+      {"rotate_robot", R"({"angle": 10, "direction": "left", "reasoning": "r"})", "angle",
+       "must be >= 20, got 10"},
+      {"rotate_robot", R"({"angle": 200, "direction": "left", "reasoning": "r"})", "angle",
+       "must be <= 180, got 200"},
+      {"rotate_robot", R"({"angle": "45", "direction": "left", "reasoning": "r"})", "angle",
+       "must be a number, got \"45\""},
+      {"rotate_robot", R"({"angle": 45, "direction": "up", "reasoning": "r"})", "direction",
+       "must be one of left, right"},
+      {"rotate_robot", R"({"angle": 45, "reasoning": "r"})", "direction",
+       "missing required argument"},
+      {"rotate_robot", R"({"angle": 45, "direction": "left", "reasoning": "r", "speed": 2})",
+       "speed", "unknown argument"},
+      {"rotate_robot_and_move_forward",
+       R"({"angle": 0, "direction": "clockwise", "distance": 7, "reasoning": "r"})", "distance",
+       "must be <= 5"},
+      {"execute_action_id", R"({"action_id": 2.5, "reasoning": "r"})", "action_id",
+       "must be a whole number"},
       {"execute_action_id", R"({"action_id": 0, "reasoning": "r"})", "action_id", "must be >= 1"},
       {"capture_tip_camera_image", R"([1, 2])", "arguments", "must be a JSON object"},
       {"capture_tip_camera_image", R"({"reasoning": )", "arguments", "not valid JSON"},
       {"capture_tip_camera_image", R"({})", "reasoning", "missing required argument"},
-      {"ask_or_notify_human", R"({"reasoning": "r", "message": null})", "message", "must be a string, got null"},
+      {"ask_or_notify_human", R"({"reasoning": "r", "message": null})", "message",
+       "must be a string, got null"},
   };
   for (const Case& c : cases) {
     const Validation v = Check(c.tool, c.args);
@@ -112,15 +130,25 @@ TEST(ArgumentValidationTest, NamesTheFieldOfEveryViolation) {
 // A random JSON value of any type, sometimes nested.
 json RandomValue(Rng& rng, int depth) {
   switch (rng.UniformInt(0, depth > 1 ? 6 : 8)) {
-    case 0: return nullptr;
-    case 1: return rng.Bernoulli(0.5);
-    case 2: return rng.UniformInt(-1000, 1000);
-    case 3: return rng.Uniform(-1e6, 1e6);
-    case 4: return std::string(static_cast<size_t>(rng.UniformInt(0, 12)), static_cast<char>(rng.UniformInt(32, 126)));
-    case 5: return rng.Bernoulli(0.5) ? json(1e308) : json(-0.0);
-    case 6: return "left";
-    case 7: return json::array({RandomValue(rng, depth + 1), RandomValue(rng, depth + 1)});
-    default: return json{{"k", RandomValue(rng, depth + 1)}};
+    case 0:
+      return nullptr;
+    case 1:
+      return rng.Bernoulli(0.5);
+    case 2:
+      return rng.UniformInt(-1000, 1000);
+    case 3:
+      return rng.Uniform(-1e6, 1e6);
+    case 4:
+      return std::string(static_cast<size_t>(rng.UniformInt(0, 12)),
+                         static_cast<char>(rng.UniformInt(32, 126)));
+    case 5:
+      return rng.Bernoulli(0.5) ? json(1e308) : json(-0.0);
+    case 6:
+      return "left";
+    case 7:
+      return json::array({RandomValue(rng, depth + 1), RandomValue(rng, depth + 1)});
+    default:
+      return json{{"k", RandomValue(rng, depth + 1)}};
   }
 }
 
@@ -134,15 +162,19 @@ TEST(ArgumentValidationTest, FuzzedArgumentsNeverCrashAndAlwaysNameAField) {
     json args = json::object();
     if (rng.Bernoulli(0.1)) {
       // Raw text: truncated or garbled JSON.
-      text = std::string(static_cast<size_t>(rng.UniformInt(0, 30)), static_cast<char>(rng.UniformInt(32, 126)));
+      text = std::string(static_cast<size_t>(rng.UniformInt(0, 30)),
+                         static_cast<char>(rng.UniformInt(32, 126)));
     } else {
       for (const ParamSpec& p : s.params) {
-        if (rng.Bernoulli(0.85)) args[p.name] = rng.Bernoulli(0.5) ? RandomValue(rng, 0) : json(p.enum_values.empty()
-                                                                                                   ? json(rng.Uniform(0, 200))
-                                                                                                   : json(p.enum_values[0]));
-        if (p.type == ParamSpec::Type::kString && p.enum_values.empty() && rng.Bernoulli(0.5)) args[p.name] = "text";
+        if (rng.Bernoulli(0.85))
+          args[p.name] = rng.Bernoulli(0.5) ? RandomValue(rng, 0)
+                                            : json(p.enum_values.empty() ? json(rng.Uniform(0, 200))
+                                                                         : json(p.enum_values[0]));
+        if (p.type == ParamSpec::Type::kString && p.enum_values.empty() && rng.Bernoulli(0.5))
+          args[p.name] = "text";
       }
-      if (rng.Bernoulli(0.1)) args["extra_" + std::to_string(rng.UniformInt(0, 9))] = RandomValue(rng, 0);
+      if (rng.Bernoulli(0.1))
+        args["extra_" + std::to_string(rng.UniformInt(0, 9))] = RandomValue(rng, 0);
       text = rng.Bernoulli(0.05) ? json::array({args}).dump() : args.dump();
     }
     Validation v;

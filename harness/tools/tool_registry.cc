@@ -1,0 +1,213 @@
+#include "harness/tools/tool_registry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/text_format.h"
+
+namespace horti::tools {
+
+const char* StatusName(ToolResult::Status status) {
+  switch (status) {
+    case ToolResult::Status::kOk:
+      return "ok";
+    case ToolResult::Status::kFailed:
+      return "failed";
+    case ToolResult::Status::kInvalidArguments:
+      return "invalid_arguments";
+    case ToolResult::Status::kUnknownTool:
+      return "unknown_tool";
+    case ToolResult::Status::kInternalError:
+      return "internal_error";
+  }
+  HORTI_CHECK(false, "bad status");
+}
+
+std::string ScriptedSupervisor::Reply(const std::string& message) {
+  messages_.push_back(message);
+  return "Message received. Continue with the task; if it is complete, no further action is "
+         "needed.";
+}
+
+void ToolRegistry::Register(const std::string& name, ToolHandler handler) {
+  HORTI_CHECK(FindToolSchema(name) != nullptr, "no schema for tool " + name);
+  HORTI_CHECK(!handlers_.count(name), "tool registered twice: " + name);
+  handlers_.emplace(name, std::move(handler));
+}
+
+std::vector<std::string> ToolRegistry::Names() const {
+  std::vector<std::string> names;
+  for (const auto& [name, handler] : handlers_) names.push_back(name);
+  return names;
+}
+
+ToolResult ToolRegistry::Execute(ToolContext& context, const std::string& name,
+                                 const std::string& arguments_json) const {
+  ++context.call_index;
+  auto it = handlers_.find(name);
+  if (it == handlers_.end()) {
+    std::string known;
+    for (const auto& [n, h] : handlers_) known += (known.empty() ? "" : ", ") + n;
+    return {ToolResult::Status::kUnknownTool,
+            "Unknown tool '" + name + "'. Available tools: " + known + ".",
+            "",
+            {}};
+  }
+  const Validation v = ValidateArguments(*FindToolSchema(name), arguments_json);
+  if (!v.ok) {
+    return {ToolResult::Status::kInvalidArguments,
+            "Invalid arguments for " + name + ": " + v.field + ": " + v.message,
+            v.field,
+            {}};
+  }
+  try {
+    return it->second(context, arguments_json.empty() ? "{}" : arguments_json);
+  } catch (const std::exception& e) {
+    return {ToolResult::Status::kInternalError,
+            std::string("Internal error in ") + name + ": " + e.what(),
+            "",
+            {}};
+  } catch (...) {
+    return {ToolResult::Status::kInternalError, "Internal error in " + name, "", {}};
+  }
+}
+
+namespace {
+
+using Status = ToolResult::Status;
+
+sim::Frame RenderCamera(ToolContext& c, const char* camera, bool segmentation) {
+  return c.renderer.Render(
+      c.world, {camera, c.options.camera_width, c.options.camera_height, true, true, segmentation});
+}
+
+perception::ViewImage PlainImage(const sim::Frame& f) {
+  perception::ViewImage v;
+  v.width = f.intrinsics.width;
+  v.height = f.intrinsics.height;
+  v.rgb = f.rgb;
+  return v;
+}
+
+std::vector<VisibleObject> VisibleObjects(const sim::World& world, const sim::Frame& f) {
+  struct Accumulator {
+    int pixels = 0;
+    double su = 0, sv = 0;
+    std::vector<float> depths;
+    int geom = -1;
+  };
+  std::map<int, Accumulator> by_object;
+  const int w = f.intrinsics.width, h = f.intrinsics.height;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      const int g = f.geom_ids[i];
+      if (g < 0) continue;
+      const scenes::GeomInfo& info = world.GeomSemantics(g);
+      if (info.plant_id < 0) continue;
+      Accumulator& a = by_object[info.object_id];
+      ++a.pixels;
+      a.su += u;
+      a.sv += v;
+      if (f.depth_m[i] > 0) a.depths.push_back(f.depth_m[i]);
+      // The object's main geom (a fruit rather than its calyx) names its part.
+      if (a.geom < 0 || info.part == scenes::Part::kFruit) a.geom = g;
+    }
+  }
+  std::vector<VisibleObject> out;
+  for (auto& [object, a] : by_object) {
+    const scenes::GeomInfo& info = world.GeomSemantics(a.geom);
+    VisibleObject o;
+    o.object_id = object;
+    o.plant_id = info.plant_id;
+    o.plant_type = info.plant_type;
+    o.part = scenes::PartName(info.part);
+    o.color = info.color;
+    o.ripeness = info.ripeness;
+    o.cluster_id = info.cluster_id;
+    o.pixels = a.pixels;
+    o.centroid_dx_px = a.su / a.pixels - f.intrinsics.cx;
+    o.centroid_dy_px = a.sv / a.pixels - f.intrinsics.cy;
+    if (!a.depths.empty()) {
+      std::nth_element(a.depths.begin(), a.depths.begin() + a.depths.size() / 2, a.depths.end());
+      o.distance_m = a.depths[a.depths.size() / 2];
+    }
+    out.push_back(o);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const VisibleObject& a, const VisibleObject& b) {
+    return a.pixels != b.pixels ? a.pixels > b.pixels : a.object_id < b.object_id;
+  });
+  return out;
+}
+
+ToolResult GlobalMap(ToolContext& c, const std::string&) {
+  perception::ViewImage view =
+      perception::RenderGlobalMap(c.map, c.world.base_pose(), c.options.global_map);
+  return {Status::kOk, view.text, "", std::move(view)};
+}
+
+ToolResult RobotCentricMap(ToolContext& c, const std::string&) {
+  perception::ViewImage view =
+      perception::RenderRobotCentricMap(c.map, c.world.base_pose(), c.options.robot_centric);
+  return {Status::kOk, view.text, "", std::move(view)};
+}
+
+ToolResult FrontImage(ToolContext& c, const std::string&) {
+  sim::Frame f = RenderCamera(c, "front", false);
+  perception::ViewImage view = PlainImage(f);
+  const auto& k = f.intrinsics;
+  view.text = "Front camera image (" + std::to_string(k.width) + " x " + std::to_string(k.height) +
+              ", looking forward from 0.5 m above the floor, tilted down). Pixel (0, 0) is the "
+              "top-left corner.";
+  c.last_front_frame = std::move(f);
+  return {Status::kOk, view.text, "", std::move(view)};
+}
+
+ToolResult FrontWithActions(ToolContext& c, const std::string&) {
+  sim::Frame f = RenderCamera(c, "front", false);
+  auto actions = perception::CandidatePolarActions(c.map, c.world.base_pose(), c.options.polar);
+  perception::ViewImage view = perception::RenderPolarActions(f, actions);
+  c.last_polar_actions = std::move(actions);
+  c.last_front_frame = std::move(f);
+  return {Status::kOk, view.text, "", std::move(view)};
+}
+
+ToolResult TipImage(ToolContext& c, const std::string&) {
+  sim::Frame f = RenderCamera(c, "tip", true);
+  perception::ViewImage view = perception::RenderTipGrid(f, c.options.tip_grid);
+  TipCapture capture;
+  capture.call_index = c.call_index;
+  capture.base = c.world.base_pose();
+  capture.arm_joints = c.world.arm_joints();
+  capture.width = f.intrinsics.width;
+  capture.height = f.intrinsics.height;
+  capture.objects = VisibleObjects(c.world, f);
+  c.captures.push_back(std::move(capture));
+  c.last_tip_frame = std::move(f);
+  const std::string text =
+      "Photo " + std::to_string(c.captures.size()) + " taken with the tip camera. " + view.text;
+  return {Status::kOk, text, "", std::move(view)};
+}
+
+ToolResult AskHuman(ToolContext& c, const std::string& arguments_json) {
+  const auto args = nlohmann::json::parse(arguments_json);
+  const std::string reply = c.supervisor.Reply(args.at("message").get<std::string>());
+  return {Status::kOk, "The operator replied: " + reply, "", {}};
+}
+
+}  // namespace
+
+void RegisterObservationTools(ToolRegistry& registry) {
+  registry.Register("get_occupancy_map_with_objects", GlobalMap);
+  registry.Register("get_robot_centric_map_with_objects", RobotCentricMap);
+  registry.Register("capture_front_camera_image", FrontImage);
+  registry.Register("capture_front_camera_with_potential_actions", FrontWithActions);
+  registry.Register("capture_tip_camera_image", TipImage);
+  registry.Register("ask_or_notify_human", AskHuman);
+}
+
+}  // namespace horti::tools

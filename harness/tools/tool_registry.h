@@ -1,0 +1,125 @@
+#pragma once
+
+#include <array>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "harness/perception/semantic_map.h"
+#include "harness/perception/views.h"
+#include "harness/sim/renderer.h"
+#include "harness/sim/world.h"
+#include "harness/tools/argument_validation.h"
+
+namespace horti::tools {
+
+// What a tool call returns to the agent: a status, text for the tool message, and optionally an
+// image (which the agent loop sends in a user message after the tool message).
+struct ToolResult {
+  enum class Status {
+    kOk,      // the tool did what was asked
+    kFailed,  // it ran but could not (a blocked move, no previous image): the text says why
+    kInvalidArguments,  // the call did not match the schema; `field` names the argument
+    kUnknownTool,
+    kInternalError,  // a fault of the harness, never the agent's: recorded, not scored
+  };
+  Status status = Status::kOk;
+  std::string text;
+  std::string field;  // for kInvalidArguments
+  std::optional<perception::ViewImage> image;
+  bool ok() const { return status == Status::kOk; }
+};
+const char* StatusName(ToolResult::Status status);
+
+// The operator on the other end of ask_or_notify_human. The episode runner decides the reply.
+class Supervisor {
+ public:
+  virtual ~Supervisor() = default;
+  virtual std::string Reply(const std::string& message) = 0;
+};
+
+// Acknowledges every message and tells the agent to go on.
+class ScriptedSupervisor : public Supervisor {
+ public:
+  std::string Reply(const std::string& message) override;
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::vector<std::string> messages_;
+};
+
+// One object visible in a tip-camera capture, from the segmentation (ground truth for the judge).
+struct VisibleObject {
+  int object_id = -1;
+  int plant_id = -1;
+  std::string plant_type, part, color, ripeness;
+  int cluster_id = -1;
+  int pixels = 0;
+  double centroid_dx_px = 0, centroid_dy_px = 0;  // mask centroid minus image centre
+  double distance_m = 0;                          // median depth of its pixels
+};
+
+// A photograph taken with capture_tip_camera_image.
+struct TipCapture {
+  int call_index = 0;
+  sim::BasePose base;
+  std::array<double, 6> arm_joints{};
+  int width = 0, height = 0;
+  std::vector<VisibleObject> objects;  // by pixel count, largest first
+};
+
+// Image sizes and view options of the observation tools.
+struct ToolOptions {
+  int camera_width = 640, camera_height = 480;
+  perception::GlobalMapOptions global_map;
+  perception::RobotCentricOptions robot_centric;
+  perception::PolarOptions polar;
+  perception::TipGridOptions tip_grid;
+};
+
+// Everything a tool may read or change during an episode. The world, renderer, map and supervisor
+// are owned by the caller and outlive the context.
+struct ToolContext {
+  sim::World& world;
+  sim::Renderer& renderer;
+  const perception::SemanticMap& map;
+  Supervisor& supervisor;
+  ToolOptions options;
+  int call_index = 0;  // incremented by ToolRegistry::Execute
+  // State carried between calls.
+  std::optional<std::vector<perception::PolarAction>> last_polar_actions;
+  std::optional<sim::Frame> last_front_frame;
+  std::optional<sim::Frame> last_tip_frame;
+  std::vector<TipCapture> captures;
+};
+
+// A handler receives validated arguments (a JSON object's text) and returns a result. Handlers may
+// throw: the registry turns any exception into a kInternalError result.
+using ToolHandler = std::function<ToolResult(ToolContext&, const std::string& arguments_json)>;
+
+class ToolRegistry {
+ public:
+  // Registers a handler for a tool of AllToolSchemas(). Programmer error if the name is unknown or
+  // already registered.
+  void Register(const std::string& name, ToolHandler handler);
+  bool Has(const std::string& name) const { return handlers_.count(name) > 0; }
+  std::vector<std::string> Names() const;
+
+  // Validates the arguments against the tool's schema and runs the handler. Never throws: unknown
+  // tools, invalid arguments and handler exceptions all come back as results. Deterministic.
+  ToolResult Execute(ToolContext& context, const std::string& name,
+                     const std::string& arguments_json) const;
+
+ private:
+  std::map<std::string, ToolHandler> handlers_;
+};
+
+// Registers the perception tools: get_occupancy_map_with_objects,
+// get_robot_centric_map_with_objects, capture_front_camera_image,
+// capture_front_camera_with_potential_actions, capture_tip_camera_image, and ask_or_notify_human.
+void RegisterObservationTools(ToolRegistry& registry);
+
+}  // namespace horti::tools
