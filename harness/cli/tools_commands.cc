@@ -31,6 +31,7 @@ void RunTool(const ToolArgs& a) {
   }
   tools::ToolRegistry registry;
   tools::RegisterObservationTools(registry);
+  tools::RegisterArmTools(registry);
   if (!registry.Has(a.name)) {
     std::string available;
     for (const auto& n : registry.Names()) available += (available.empty() ? "" : ", ") + n;
@@ -48,7 +49,9 @@ void RunTool(const ToolArgs& a) {
   world.SetArmConfiguration(scenes::FindArmConfiguration(a.arm, "--arm").name);
   sim::Renderer renderer(world);
   tools::ScriptedSupervisor supervisor;
+  control::ArmController arm(world);
   tools::ToolContext context{world, renderer, map, supervisor};
+  context.arm = &arm;
   const tools::ToolResult r = registry.Execute(context, a.name, a.arguments);
   if (r.status == tools::ToolResult::Status::kInvalidArguments ||
       r.status == tools::ToolResult::Status::kUnknownTool) {

@@ -935,7 +935,8 @@ ViewImage RenderPolarActions(const sim::Frame& front, const std::vector<PolarAct
   for (const PolarAction& a : actions) text += ActionText(a) + "\n";
   if (!outside.empty()) text += "Not drawn (outside the image): " + IdList(outside) + "\n";
   if (!behind.empty()) text += "Not drawn (behind the camera): " + IdList(behind) + "\n";
-  if (!hidden.empty()) text += "Not drawn (hidden behind something nearer): " + IdList(hidden) + "\n";
+  if (!hidden.empty())
+    text += "Not drawn (hidden behind something nearer): " + IdList(hidden) + "\n";
   return ToView(img, std::move(text));
 }
 

@@ -199,7 +199,55 @@ ToolResult AskHuman(ToolContext& c, const std::string& arguments_json) {
   return {Status::kOk, "The operator replied: " + reply, "", {}};
 }
 
+control::ArmController& Arm(ToolContext& c) {
+  HORTI_CHECK(c.arm != nullptr, "arm tools need ToolContext::arm");
+  return *c.arm;
+}
+
+ToolResult FromArm(const control::ArmResult& r) {
+  return {r.ok() ? Status::kOk : Status::kFailed, r.message, "", {}};
+}
+
+ToolResult SetJointConfiguration(ToolContext& c, const std::string& arguments_json) {
+  const std::string mode = nlohmann::json::parse(arguments_json).at("configuration_mode");
+  return FromArm(Arm(c).GoToConfiguration(mode == "home_position" ? "home" : "scanning"));
+}
+
+ToolResult MoveTipCamera(ToolContext& c, const std::string& arguments_json) {
+  const std::string direction = nlohmann::json::parse(arguments_json).at("direction");
+  const auto dir = control::ParseTipDirection(direction);
+  HORTI_CHECK(dir.has_value(), "schema admitted direction " + direction);
+  ToolResult r = FromArm(Arm(c).MoveTip(*dir));
+  c.last_tip_frame.reset();  // pixels of the old image no longer match the camera
+  return r;
+}
+
+ToolResult CenterTipCamera(ToolContext& c, const std::string& arguments_json) {
+  if (!c.last_tip_frame) {
+    return {Status::kFailed,
+            "false: there is no tip image to point at yet; call capture_tip_camera_image first.",
+            "",
+            {}};
+  }
+  const auto args = nlohmann::json::parse(arguments_json);
+  control::ArmResult r;
+  try {
+    r = Arm(c).CenterOn(*c.last_tip_frame, args.at("x").get<double>(), args.at("y").get<double>());
+  } catch (const InputError& e) {
+    // A pixel outside the image or without depth is the agent's mistake, reported to it.
+    return {Status::kFailed, std::string("false: ") + e.what(), "", {}};
+  }
+  c.last_tip_frame.reset();
+  return FromArm(r);
+}
+
 }  // namespace
+
+void RegisterArmTools(ToolRegistry& registry) {
+  registry.Register("set_joint_configuration", SetJointConfiguration);
+  registry.Register("move_tip_camera", MoveTipCamera);
+  registry.Register("center_tip_camera_on_target_point", CenterTipCamera);
+}
 
 void RegisterObservationTools(ToolRegistry& registry) {
   registry.Register("get_occupancy_map_with_objects", GlobalMap);

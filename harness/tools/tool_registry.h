@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/control/arm_controller.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/perception/views.h"
 #include "harness/sim/renderer.h"
@@ -88,7 +89,8 @@ struct ToolContext {
   const perception::SemanticMap& map;
   Supervisor& supervisor;
   ToolOptions options;
-  int call_index = 0;  // incremented by ToolRegistry::Execute
+  control::ArmController* arm = nullptr;  // required by the arm tools
+  int call_index = 0;                     // incremented by ToolRegistry::Execute
   // State carried between calls.
   std::optional<std::vector<perception::PolarAction>> last_polar_actions;
   std::optional<sim::Frame> last_front_frame;
@@ -121,5 +123,9 @@ class ToolRegistry {
 // get_robot_centric_map_with_objects, capture_front_camera_image,
 // capture_front_camera_with_potential_actions, capture_tip_camera_image, and ask_or_notify_human.
 void RegisterObservationTools(ToolRegistry& registry);
+
+// Registers the arm tools: set_joint_configuration, move_tip_camera (5 cm steps) and
+// center_tip_camera_on_target_point (on the last tip image). They need ToolContext::arm.
+void RegisterArmTools(ToolRegistry& registry);
 
 }  // namespace horti::tools

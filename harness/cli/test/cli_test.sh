@@ -112,6 +112,7 @@ check "tools bad mode" 2 "unknown mode 'v3' \(known: polar, robot_centric\)" -- 
 check "tool map" 0 "status: ok" -- "$BIN" tool --env complex_poly get_occupancy_map_with_objects '{"reasoning": "look"}' --out "$TMP/tool_map.png"
 check "tool image written" 0 "PNG image data" -- file "$TMP/tool_map.png"
 check "tool tip capture" 0 "Photo 1 taken" -- "$BIN" tool --env complex_poly --pose -2,-0.27,90 --arm scanning capture_tip_camera_image '{"reasoning": "photo"}'
+check "tool move tip" 0 "move_tip_camera: done, the tip camera moved 5 cm" -- "$BIN" tool --arm scanning move_tip_camera '{"direction": "up", "reasoning": "r"}'
 check "tool bad arguments" 2 "ARGUMENTS: reasoning: Invalid arguments for capture_tip_camera_image" -- "$BIN" tool capture_tip_camera_image '{"reasoning": 3}'
 check "tool unknown" 2 "unknown tool 'fly'" -- "$BIN" tool fly '{}'
 

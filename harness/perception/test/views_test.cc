@@ -587,7 +587,8 @@ TEST(PolarRenderTest, DrawnMarkersBackProjectOntoTheirEndPoints) {
   sim::World world(scene);
   sim::Renderer renderer(world);
   int checked = 0;
-  for (const sim::BasePose& pose : {sim::BasePose{0, 0, 90}, sim::BasePose{0, -1.75, 180}, sim::BasePose{-3.8, -1.75, 0}}) {
+  for (const sim::BasePose& pose :
+       {sim::BasePose{0, 0, 90}, sim::BasePose{0, -1.75, 180}, sim::BasePose{-3.8, -1.75, 0}}) {
     world.SetBasePose(pose);
     const sim::Frame frame = renderer.Render(world, {"front", 640, 480, true, true, false});
     const auto actions = CandidatePolarActions(map, pose);
@@ -600,7 +601,8 @@ TEST(PolarRenderTest, DrawnMarkersBackProjectOntoTheirEndPoints) {
       const Eigen::Vector3d p = FramePixelToWorld(frame, static_cast<int>(std::lround(px->x())),
                                                   static_cast<int>(std::lround(px->y())));
       EXPECT_LT((p - Eigen::Vector3d(a.end_W.x(), a.end_W.y(), 0)).norm(), 0.10)
-          << "action " << a.id << " from (" << pose.x_m << ", " << pose.y_m << ", " << pose.yaw_deg << ")";
+          << "action " << a.id << " from (" << pose.x_m << ", " << pose.y_m << ", " << pose.yaw_deg
+          << ")";
       ++checked;
     }
   }

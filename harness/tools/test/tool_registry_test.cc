@@ -18,8 +18,11 @@ class ToolRegistryTest : public ::testing::Test {
         world_(scene_),
         renderer_(world_),
         map_(perception::BuildGroundTruthMap(scene_)),
+        arm_(world_),
         context_{world_, renderer_, map_, supervisor_} {
+    context_.arm = &arm_;
     RegisterObservationTools(registry_);
+    RegisterArmTools(registry_);
     world_.SetBasePose({0, 0, 90});
   }
 
@@ -32,6 +35,7 @@ class ToolRegistryTest : public ::testing::Test {
   sim::Renderer renderer_;
   perception::SemanticMap map_;
   ScriptedSupervisor supervisor_;
+  control::ArmController arm_;
   ToolContext context_;
   ToolRegistry registry_;
 };
@@ -76,6 +80,24 @@ TEST_F(ToolRegistryTest, TipCaptureRecordsWhatTheCameraSees) {
   EXPECT_LE(total, 640 * 480);
   EXPECT_EQ(c.call_index, 1);
   EXPECT_NE(r.text.find("Photo 1"), std::string::npos);
+}
+
+TEST_F(ToolRegistryTest, ArmToolsMoveTheTipCamera) {
+  ToolResult r =
+      Call("center_tip_camera_on_target_point", R"({"x": 320, "y": 240, "reasoning": "r"})");
+  EXPECT_EQ(r.status, ToolResult::Status::kFailed) << "no tip image yet";
+  r = Call("set_joint_configuration",
+           R"({"configuration_mode": "scanning_position", "reasoning": "r"})");
+  ASSERT_TRUE(r.ok()) << r.text;
+  const Eigen::Vector3d before = world_.CameraPose(world_.CameraId("tip")).translation();
+  r = Call("move_tip_camera", R"({"direction": "up", "reasoning": "r"})");
+  ASSERT_TRUE(r.ok()) << r.text;
+  EXPECT_NEAR(world_.CameraPose(world_.CameraId("tip")).translation().z() - before.z(), 0.05,
+              0.005);
+  ASSERT_TRUE(Call("capture_tip_camera_image").ok());
+  r = Call("center_tip_camera_on_target_point", R"({"x": 9000, "y": 240, "reasoning": "r"})");
+  EXPECT_EQ(r.status, ToolResult::Status::kFailed);
+  EXPECT_NE(r.text.find("outside"), std::string::npos) << r.text;
 }
 
 TEST_F(ToolRegistryTest, HumanChannelGoesThroughTheSupervisor) {
