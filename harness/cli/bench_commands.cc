@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "harness/cli/commands.h"
+#include "harness/control/arm_controller.h"
 #include "harness/perception/map_builder.h"
 #include "harness/perception/map_stats.h"
 #include "harness/perception/views.h"
@@ -181,6 +182,40 @@ void BenchMaps(const std::vector<std::string>& env_list, uint64_t seed) {
   std::printf("Goal: noisy map build <= 60 s per env on 2 cores.\n");
 }
 
+void BenchArm(int trials) {
+  if (trials < 1) throw InputError("--trials", "", "must be >= 1, got " + std::to_string(trials));
+  sim::World world(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly")));
+  world.SetBasePose({-2.0, -1.73, -90});  // facing a tomato plant
+  world.SetArmConfiguration("scanning");
+  control::ArmController arm(world);
+  const auto start = world.arm_joints();
+  const double move_ms = TimeMedianMs(trials,
+                                      [&] {
+                                        arm.MoveTip(control::TipDirection::kUp);
+                                        arm.MoveTip(control::TipDirection::kDown);
+                                      }) /
+                         2;
+  world.SetArmJoints(start);
+  sim::Renderer renderer(world);
+  const sim::Frame tip = renderer.Render(world, {"tip", 640, 480, false, true, false});
+  const double center_ms = TimeMedianMs(trials, [&] {
+    world.SetArmJoints(start);
+    arm.CenterOn(tip, 420, 180);
+  });
+  world.SetArmJoints(start);
+  const double config_ms = TimeMedianMs(trials,
+                                        [&] {
+                                          arm.GoToConfiguration("home");
+                                          arm.GoToConfiguration("scanning");
+                                        }) /
+                           2;
+  std::printf("arm benchmark (complex_poly, facing a tomato plant, %d trials, median)\n", trials);
+  std::printf("move_tip_camera (5 cm, IK + collision sweep)   %8.2f ms   goal <= 10 ms\n", move_ms);
+  std::printf("center_tip_camera_on_target_point              %8.2f ms   goal <= 20 ms\n",
+              center_ms);
+  std::printf("set_joint_configuration (home <-> scanning)    %8.2f ms\n", config_ms);
+}
+
 void RegisterBenchCommands(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "benchmarks (figures printed, not asserted)");
   bench->require_subcommand(1);
@@ -213,6 +248,12 @@ void RegisterBenchCommands(CLI::App& app) {
   maps->add_option("--env", *m_envs, "environments (default: all built-in)");
   maps->add_option("--seed", *m_seed, "detector seed")->capture_default_str();
   maps->final_callback([m_envs, m_seed] { BenchMaps(*m_envs, *m_seed); });
+
+  auto arm_trials = std::make_shared<int>(50);
+  CLI::App* arm = bench->add_subcommand(
+      "arm", "time of the arm tools (IK and collision checks, rendering excluded)");
+  arm->add_option("--trials", *arm_trials, "timed runs per figure")->capture_default_str();
+  arm->final_callback([arm_trials] { BenchArm(*arm_trials); });
 }
 
 }  // namespace horti::cli
