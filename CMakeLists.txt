@@ -41,6 +41,15 @@ add_library(octomap::octomap INTERFACE IMPORTED)
 set_target_properties(octomap::octomap PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${OCTOMAP_INCLUDE_DIRS}"
   INTERFACE_LINK_LIBRARIES "${OCTOMAP_LIBRARIES}")
+# Debian's OMPL config appends the development symlinks of Boost libraries (libboost_serialization.so,
+# ...) and ODE to OMPL_LIBRARIES although libompl-dev does not depend on their -dev packages; we use
+# none of them directly and libompl.so names its runtime Boost libraries itself, so link only it.
+find_package(ompl REQUIRED)
+list(GET OMPL_LIBRARIES 0 OMPL_LIBRARY)
+add_library(ompl::ompl INTERFACE IMPORTED)
+set_target_properties(ompl::ompl PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIRS}"
+  INTERFACE_LINK_LIBRARIES "${OMPL_LIBRARY}")
 # Only the OpenCV modules we use (core, imgproc, imgcodecs), from their Debian -dev packages; the
 # full libopencv-dev would pull in hundreds of megabytes for nothing.
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
@@ -63,5 +72,6 @@ add_subdirectory(core)
 add_subdirectory(scenes)
 add_subdirectory(harness/sim)
 add_subdirectory(harness/perception)
+add_subdirectory(harness/control)
 add_subdirectory(harness/tools)
 add_subdirectory(harness/cli)

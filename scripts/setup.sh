@@ -14,7 +14,7 @@ PACKAGES=(
   build-essential cmake pkg-config git file
   libmujoco-dev libosmesa6-dev
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtinyxml2-dev libstb-dev
-  liboctomap-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  liboctomap-dev libompl-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libgtest-dev libgmock-dev
 )
 
