@@ -25,5 +25,6 @@ void RegisterViewCommands(CLI::App& app);
 void RegisterBenchCommands(CLI::App& app);
 void RegisterMapCommands(CLI::App& app);
 void RegisterToolsCommands(CLI::App& app);
+void RegisterNavCommands(CLI::App& app);
 
 }  // namespace horti::cli

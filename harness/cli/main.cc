@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   horti::cli::RegisterMapCommands(app);
   horti::cli::RegisterViewCommands(app);
   horti::cli::RegisterToolsCommands(app);
+  horti::cli::RegisterNavCommands(app);
   horti::cli::RegisterBenchCommands(app);
   try {
     app.parse(argc, argv);

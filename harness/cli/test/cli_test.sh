@@ -121,5 +121,14 @@ check "unknown detector key" 2 "det.yaml: miss_probabilty: unknown key" -- "$BIN
 absent "no map after bad detector" "$TMP/noisy.json"
 check "shipped map loads" 0 "noisy, scene complex_poly" -- "$BIN" map stats "$(dirname "$0")/../../../maps/complex_poly_noisy.json"
 
+# Base navigation.
+check "nav plan" 0 "motion +ok: followed the path" -- "$BIN" nav plan --env complex_poly --to -2,1.25
+check "nav plan traveled" 0 "^traveled [0-9.]+ m" -- "$BIN" nav plan --env mono --from -3.3,0.25,0 --to 2,-1.5
+check "nav plan unreachable" 0 "plan +unreachable: the goal \(20, 0\) is not free space" -- "$BIN" nav plan --env mono --to 20,0
+check "nav plan bad goal" 2 "--to: expected x,y" -- "$BIN" nav plan --env mono --to 1
+check "nav plan bad start" 2 "--from: 9,0,0 is outside the greenhouse" -- "$BIN" nav plan --env mono --from 9,0,0 --to 0,0
+check "nav bench" 0 "median [0-9.]+ ms" -- "$BIN" nav bench --trials 5
+check "nav bench bad trials" 2 "--trials: must be >= 1, got 0" -- "$BIN" nav bench --trials 0
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]
