@@ -1,6 +1,7 @@
 horti_library(NAME control
-  SRCS arm_controller.cc
+  SRCS arm_controller.cc motion.cc navigation.cc planning_grid.cc
   DEPS core scenes sim perception
-  PRIVATE_DEPS mujoco::mujoco fcl)
+  PRIVATE_DEPS mujoco::mujoco fcl ompl::ompl)
 
 horti_test(NAME arm_controller_test SRCS test/arm_controller_test.cc DEPS control mujoco::mujoco)
+horti_test(NAME navigation_test SRCS test/navigation_test.cc DEPS control)
