@@ -32,6 +32,7 @@ void RunTool(const ToolArgs& a) {
   tools::ToolRegistry registry;
   tools::RegisterObservationTools(registry);
   tools::RegisterArmTools(registry);
+  tools::RegisterBaseTools(registry);
   if (!registry.Has(a.name)) {
     std::string available;
     for (const auto& n : registry.Names()) available += (available.empty() ? "" : ", ") + n;

@@ -8,6 +8,9 @@
 
 #include "core/error.h"
 #include "core/text_format.h"
+#include "harness/control/motion.h"
+#include "harness/control/planning_grid.h"
+#include "harness/perception/camera_geometry.h"
 
 namespace horti::tools {
 
@@ -241,7 +244,95 @@ ToolResult CenterTipCamera(ToolContext& c, const std::string& arguments_json) {
   return FromArm(r);
 }
 
+// The map's inflated grid with the building's walls and tables kept a turning radius away.
+const perception::OccupancyGrid& PlanningGridOf(ToolContext& c) {
+  if (!c.planning_grid) c.planning_grid = control::PlanningGrid(c.map.inflated, c.world.scene());
+  return *c.planning_grid;
+}
+
+ToolResult FromMotion(ToolContext& c, const control::MotionResult& r) {
+  c.traveled_m += r.traveled_m;
+  return {r.ok() ? Status::kOk : Status::kFailed, r.message, "", {}};
+}
+
+// Turn then drive, as one motion: stops (and reports) at the first part that does not complete.
+ToolResult TurnAndDrive(ToolContext& c, double angle_deg, double distance_m) {
+  control::MotionResult turn = control::RotateInPlace(c.world, angle_deg);
+  if (!turn.ok() || distance_m == 0) return FromMotion(c, turn);
+  control::MotionResult drive = control::DriveForward(c.world, distance_m);
+  drive.rotated_deg += turn.rotated_deg;
+  drive.message = turn.message + " " + drive.message;
+  return FromMotion(c, drive);
+}
+
+ToolResult NavigateToMapPoint(ToolContext& c, const std::string& arguments_json) {
+  const auto args = nlohmann::json::parse(arguments_json);
+  const Eigen::Vector2d goal(args.at("x").get<double>(), args.at("y").get<double>());
+  return FromMotion(c, control::Navigate(c.world, PlanningGridOf(c), goal));
+}
+
+ToolResult RotateRobot(ToolContext& c, const std::string& arguments_json) {
+  const auto args = nlohmann::json::parse(arguments_json);
+  const double angle = args.at("angle").get<double>();
+  return TurnAndDrive(c, args.at("direction") == "left" ? angle : -angle, 0);
+}
+
+ToolResult RotateAndMove(ToolContext& c, const std::string& arguments_json) {
+  const auto args = nlohmann::json::parse(arguments_json);
+  const double angle = args.at("angle").get<double>();
+  return TurnAndDrive(c, args.at("direction") == "counterclockwise" ? angle : -angle,
+                      args.at("distance").get<double>());
+}
+
+ToolResult ExecuteActionId(ToolContext& c, const std::string& arguments_json) {
+  if (!c.last_polar_actions) {
+    return {Status::kFailed,
+            "false: there are no numbered actions yet; call "
+            "capture_front_camera_with_potential_actions first.",
+            "",
+            {}};
+  }
+  const int id =
+      static_cast<int>(nlohmann::json::parse(arguments_json).at("action_id").get<double>());
+  for (const perception::PolarAction& a : *c.last_polar_actions) {
+    if (a.id != id) continue;
+    const perception::PolarAction chosen = a;  // copied: the list is dropped next
+    c.last_polar_actions.reset();              // the numbers belong to the image they were drawn on
+    return TurnAndDrive(c, chosen.angle_deg, chosen.distance_m);
+  }
+  return {Status::kFailed,
+          "false: there is no action " + std::to_string(id) + " in the last image (ids 1 to " +
+              std::to_string(c.last_polar_actions->size()) + ").",
+          "",
+          {}};
+}
+
+ToolResult NavigateToImagePoint(ToolContext& c, const std::string& arguments_json) {
+  if (!c.last_front_frame) {
+    return {Status::kFailed, "false: there is no front image yet; capture one first.", "", {}};
+  }
+  const auto args = nlohmann::json::parse(arguments_json);
+  Eigen::Vector3d p;
+  try {
+    p = perception::FramePixelToWorld(*c.last_front_frame,
+                                      static_cast<int>(std::lround(args.at("x").get<double>())),
+                                      static_cast<int>(std::lround(args.at("y").get<double>())));
+  } catch (const InputError& e) {
+    return {Status::kFailed, std::string("false: ") + e.what(), "", {}};
+  }
+  c.last_front_frame.reset();
+  return FromMotion(c, control::Navigate(c.world, PlanningGridOf(c), p.head<2>()));
+}
+
 }  // namespace
+
+void RegisterBaseTools(ToolRegistry& registry) {
+  registry.Register("navigate_to_map_point", NavigateToMapPoint);
+  registry.Register("navigate_to_image_point", NavigateToImagePoint);
+  registry.Register("rotate_robot", RotateRobot);
+  registry.Register("rotate_robot_and_move_forward", RotateAndMove);
+  registry.Register("execute_action_id", ExecuteActionId);
+}
 
 void RegisterArmTools(ToolRegistry& registry) {
   registry.Register("set_joint_configuration", SetJointConfiguration);

@@ -90,7 +90,9 @@ struct ToolContext {
   Supervisor& supervisor;
   ToolOptions options;
   control::ArmController* arm = nullptr;  // required by the arm tools
-  int call_index = 0;                     // incremented by ToolRegistry::Execute
+  double traveled_m = 0;                  // base translation driven by the tools so far (for SPL)
+  std::optional<perception::OccupancyGrid> planning_grid;  // computed on first use
+  int call_index = 0;                                      // incremented by ToolRegistry::Execute
   // State carried between calls.
   std::optional<std::vector<perception::PolarAction>> last_polar_actions;
   std::optional<sim::Frame> last_front_frame;
@@ -123,6 +125,12 @@ class ToolRegistry {
 // get_robot_centric_map_with_objects, capture_front_camera_image,
 // capture_front_camera_with_potential_actions, capture_tip_camera_image, and ask_or_notify_human.
 void RegisterObservationTools(ToolRegistry& registry);
+
+// Registers the base tools: navigate_to_map_point (on the map's inflated grid), rotate_robot,
+// rotate_robot_and_move_forward, execute_action_id (on the last potential-actions image) and
+// navigate_to_image_point (on the last front image). Blocked or refused motions are kFailed
+// results saying why; every one adds the distance it drove to ToolContext::traveled_m.
+void RegisterBaseTools(ToolRegistry& registry);
 
 // Registers the arm tools: set_joint_configuration, move_tip_camera (5 cm steps) and
 // center_tip_camera_on_target_point (on the last tip image). They need ToolContext::arm.

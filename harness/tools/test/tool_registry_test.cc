@@ -23,6 +23,7 @@ class ToolRegistryTest : public ::testing::Test {
     context_.arm = &arm_;
     RegisterObservationTools(registry_);
     RegisterArmTools(registry_);
+    RegisterBaseTools(registry_);
     world_.SetBasePose({0, 0, 90});
   }
 
@@ -98,6 +99,37 @@ TEST_F(ToolRegistryTest, ArmToolsMoveTheTipCamera) {
   r = Call("center_tip_camera_on_target_point", R"({"x": 9000, "y": 240, "reasoning": "r"})");
   EXPECT_EQ(r.status, ToolResult::Status::kFailed);
   EXPECT_NE(r.text.find("outside"), std::string::npos) << r.text;
+}
+
+TEST_F(ToolRegistryTest, BaseToolsDriveAndCountTheDistance) {
+  ToolResult r = Call("execute_action_id", R"({"action_id": 1, "reasoning": "r"})");
+  EXPECT_EQ(r.status, ToolResult::Status::kFailed) << "no potential-actions image yet";
+  ASSERT_TRUE(Call("capture_front_camera_with_potential_actions").ok());
+  const perception::PolarAction action = context_.last_polar_actions->front();
+  r = Call("execute_action_id",
+           R"({"action_id": )" + std::to_string(action.id) + R"(, "reasoning": "r"})");
+  ASSERT_TRUE(r.ok()) << r.text;
+  EXPECT_NEAR(world_.base_pose().x_m, action.end_W.x(), 0.03) << r.text;
+  EXPECT_NEAR(world_.base_pose().y_m, action.end_W.y(), 0.03);
+  EXPECT_NEAR(context_.traveled_m, action.distance_m, 0.03);
+  r = Call("execute_action_id", R"({"action_id": 1, "reasoning": "r"})");
+  EXPECT_EQ(r.status, ToolResult::Status::kFailed) << "the numbers expire with their image";
+
+  r = Call("rotate_robot", R"({"angle": 90, "direction": "right", "reasoning": "r"})");
+  ASSERT_TRUE(r.ok()) << r.text;
+  r = Call("navigate_to_map_point", R"({"x": 0, "y": -1.75, "object_name": "", "reasoning": "r"})");
+  ASSERT_TRUE(r.ok()) << r.text;
+  EXPECT_NEAR(world_.base_pose().x_m, 0, 0.05);
+  EXPECT_NEAR(world_.base_pose().y_m, -1.75, 0.05);
+  // Driving with the arm out is refused and drives nothing.
+  ASSERT_TRUE(Call("set_joint_configuration",
+                   R"({"configuration_mode": "scanning_position", "reasoning": "r"})")
+                  .ok());
+  const double traveled = context_.traveled_m;
+  r = Call("rotate_robot_and_move_forward",
+           R"({"angle": 0, "direction": "clockwise", "distance": 1, "reasoning": "r"})");
+  EXPECT_EQ(r.status, ToolResult::Status::kFailed);
+  EXPECT_DOUBLE_EQ(context_.traveled_m, traveled);
 }
 
 TEST_F(ToolRegistryTest, HumanChannelGoesThroughTheSupervisor) {
