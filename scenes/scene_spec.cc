@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/text_format.h"
 
 namespace horti::scenes {
@@ -259,11 +260,7 @@ SceneSpec ParseSceneSpec(const std::string& yaml_text, const std::string& source
 }
 
 SceneSpec LoadSceneSpec(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot read scene file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return ParseSceneSpec(buffer.str(), path.string());
+  return ParseSceneSpec(ReadFileOrThrow(path, "scene file"), path.string());
 }
 
 std::vector<PlantSpec> ExpandPlants(const SceneSpec& spec) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "harness/cli/commands.h"
 #include "harness/perception/detector.h"
 #include "harness/perception/map_builder.h"
@@ -122,11 +123,8 @@ void RegisterMapCommands(CLI::App& app) {
     SceneSource source = *s_source;
     if (source.env.empty() && source.scene_file.empty()) {
       // The map names its built-in scene.
-      std::ifstream in(*s_file);
-      if (!in) throw InputError(*s_file, "", "cannot read map file");
-      std::stringstream text;
-      text << in.rdbuf();
-      source.env = perception::SemanticMapFromJson(text.str(), *s_file).scene;
+      source.env =
+          perception::SemanticMapFromJson(ReadFileOrThrow(*s_file, "map file"), *s_file).scene;
     }
     MapStats(source, *s_file);
   });

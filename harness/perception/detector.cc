@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/text_format.h"
 #include "harness/perception/camera_geometry.h"
 #include "scenes/scene_spec.h"
@@ -182,11 +183,7 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
 }
 
 DetectorConfig LoadDetectorConfig(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot read detector file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return ParseDetectorConfig(buffer.str(), path.string());
+  return ParseDetectorConfig(ReadFileOrThrow(path, "detector file"), path.string());
 }
 
 std::vector<PhantomSite> SamplePhantomSites(const sim::World& world, const DetectorConfig& config,

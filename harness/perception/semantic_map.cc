@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/rng.h"
 #include "core/text_format.h"
 
@@ -250,11 +251,7 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
 }
 
 SemanticMap LoadSemanticMap(const std::filesystem::path& path, const scenes::Scene& scene) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot read map file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  SemanticMap m = SemanticMapFromJson(buffer.str(), path.string());
+  SemanticMap m = SemanticMapFromJson(ReadFileOrThrow(path, "map file"), path.string());
   if (m.scene != scene.spec.name) {
     throw InputError(path.string(), "scene",
                      "map was built for scene '" + m.scene + "', not '" + scene.spec.name + "'");
