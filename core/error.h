@@ -31,6 +31,11 @@ class InternalError : public std::runtime_error {
 
 }  // namespace horti
 
+// Marks a point the program can never reach (after a switch over every enum value, say); aborts
+// with the message if it does. Unlike HORTI_CHECK(false, ...), the compiler knows it never returns.
+#define HORTI_UNREACHABLE(message) \
+  ::horti::CheckFailed(__FILE__, __LINE__, "unreachable", std::string(message))
+
 #define HORTI_CHECK(condition, ...)                                                   \
   do {                                                                                \
     if (!(condition)) {                                                               \

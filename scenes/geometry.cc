@@ -25,7 +25,7 @@ const char* PartName(Part part) {
     case Part::kRobot:
       return "robot";
   }
-  HORTI_CHECK(false, "unknown part");
+  HORTI_UNREACHABLE("unknown part");
 }
 
 const char* ShapeName(Shape shape) {
@@ -46,7 +46,7 @@ const char* ShapeName(Shape shape) {
     case Shape::kRod:
       return "mesh";
   }
-  HORTI_CHECK(false, "unknown shape");
+  HORTI_UNREACHABLE("unknown shape");
 }
 
 GeomSpec SegmentGeom(Shape shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -94,7 +94,7 @@ double BoundingRadius(const GeomSpec& geom) {
     case Shape::kPlane:
       return std::hypot(geom.size.x(), geom.size.y());
   }
-  HORTI_CHECK(false, "unknown shape");
+  HORTI_UNREACHABLE("unknown shape");
 }
 
 }  // namespace horti::scenes

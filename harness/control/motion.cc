@@ -154,7 +154,7 @@ bool ArmIsHome(const sim::World& world) {
     }
     return true;
   }
-  HORTI_CHECK(false, "no \"home\" arm configuration");
+  HORTI_UNREACHABLE("no \"home\" arm configuration");
 }
 
 MotionResult FollowPath(sim::World& world, const std::vector<Eigen::Vector2d>& path,

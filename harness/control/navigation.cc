@@ -235,7 +235,7 @@ std::optional<std::vector<Eigen::Vector2d>> PlanWithOmpl(const OccupancyGrid& gr
     for (const ob::State* s : it->getStates()) points.push_back(GridMotionValidator::Point(s));
     if (AllSegmentsFree(grid, points)) return points;
   }
-  HORTI_CHECK(false, "RRT-Connect returned a path with a blocked segment");
+  HORTI_UNREACHABLE("RRT-Connect returned a path with a blocked segment");
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ char CellChar(Cell c) {
     case Cell::kUnknown:
       return '?';
   }
-  HORTI_CHECK(false, "bad cell");
+  HORTI_UNREACHABLE("bad cell");
 }
 
 // Strict reader of one JSON object: remembers the keys it read and rejects the rest.

@@ -27,7 +27,7 @@ const char* StatusName(ToolResult::Status status) {
     case ToolResult::Status::kInternalError:
       return "internal_error";
   }
-  HORTI_CHECK(false, "bad status");
+  HORTI_UNREACHABLE("bad status");
 }
 
 std::string ScriptedSupervisor::Reply(const std::string& message) {

@@ -21,7 +21,7 @@ void OnMujocoError(const char* msg) {
   if (t_error_jump != nullptr) std::longjmp(*t_error_jump, 1);
   // Outside a guarded call there is nothing to unwind to: report and abort rather than let MuJoCo
   // call exit() silently.
-  HORTI_CHECK(false, std::string("MuJoCo error outside a guarded call: ") + msg);
+  HORTI_UNREACHABLE(std::string("MuJoCo error outside a guarded call: ") + msg);
 }
 
 void OnMujocoWarning(const char* msg) { t_warnings.emplace_back(msg); }
