@@ -54,15 +54,20 @@ TEST_F(ArmControllerTest, MoveTipStepsFiveCentimetresInTheCameraFrame) {
   }
 }
 
+// Steps the tip camera forward until a step is refused (at most 40 steps, 2 m); the last result.
+ArmResult ForwardUntilRefused(ArmController& arm) {
+  ArmResult r;
+  for (int steps = 0; steps < 40; ++steps) {
+    r = arm.MoveTip(TipDirection::kForward);
+    if (!r.ok()) break;
+  }
+  return r;
+}
+
 TEST_F(ArmControllerTest, FullForwardReachReturnsFalseAsCloseAsPossible) {
   world_.SetArmConfiguration("scanning");
   ArmController arm(world_);
-  ArmResult r;
-  int steps = 0;
-  do {
-    r = arm.MoveTip(TipDirection::kForward);
-    ++steps;
-  } while (r.ok() && steps < 40);
+  const ArmResult r = ForwardUntilRefused(arm);
   EXPECT_FALSE(r.ok()) << "the arm never ran out of reach";
   EXPECT_NE(r.message.find("false"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("reach"), std::string::npos) << r.message;
@@ -74,12 +79,7 @@ TEST_F(ArmControllerTest, StopsBeforeHittingAWall) {
   world_.SetBasePose({0, 4.35 - 0.9, 90});
   world_.SetArmConfiguration("scanning");
   ArmController arm(world_);
-  ArmResult r;
-  int steps = 0;
-  do {
-    r = arm.MoveTip(TipDirection::kForward);
-    ++steps;
-  } while (r.ok() && steps < 40);
+  const ArmResult r = ForwardUntilRefused(arm);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message.find("would hit wall/north"), std::string::npos) << r.message;
   EXPECT_EQ(arm.CollisionAtCurrentPose(), "") << "left at the last safe pose";
