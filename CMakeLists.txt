@@ -71,6 +71,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(scenes)
+add_subdirectory(tasks)
 add_subdirectory(harness/sim)
 add_subdirectory(harness/perception)
 add_subdirectory(harness/control)

@@ -1,0 +1,841 @@
+#include "tasks/prompt_parser.h"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <optional>
+#include <set>
+
+namespace horti::tasks {
+namespace {
+
+// --- lexicon ------------------------------------------------------------------------------------
+
+struct CropWord {
+  std::string crop;
+  bool plural = false;
+};
+
+std::optional<CropWord> CropOf(const std::string& w) {
+  static const auto* words = new std::map<std::string, CropWord>{
+      {"tomato", {"tomato", false}},          {"tomatoes", {"tomato", true}},
+      {"bell_pepper", {"bell_pepper", false}}, {"bell_peppers", {"bell_pepper", true}},
+      {"pepper", {"bell_pepper", false}},      {"peppers", {"bell_pepper", true}},
+      {"capsicum", {"bell_pepper", false}},    {"capsicums", {"bell_pepper", true}},
+      {"eggplant", {"eggplant", false}},       {"eggplants", {"eggplant", true}},
+      {"aubergine", {"eggplant", false}},      {"aubergines", {"eggplant", true}},
+      {"strawberry", {"strawberry", false}},   {"strawberries", {"strawberry", true}},
+      {"lettuce", {"lettuce", false}},         {"lettuces", {"lettuce", true}},
+  };
+  auto it = words->find(w);
+  if (it == words->end()) return std::nullopt;
+  return it->second;
+}
+
+// Part nouns; "cluster" and "flower" are resolved later.
+std::optional<std::pair<std::string, bool>> PartOf(const std::string& w) {
+  static const auto* words = new std::map<std::string, std::pair<std::string, bool>>{
+      {"leaf", {"leaf", false}},
+      {"leaves", {"leaf", true}},
+      {"foliage", {"leaf", false}},
+      {"stem", {"stem", false}},
+      {"stems", {"stem", true}},
+      {"stalk", {"stem", false}},
+      {"stalks", {"stem", true}},
+      {"cluster", {"cluster", false}},
+      {"clusters", {"cluster", true}},
+      {"truss", {"cluster", false}},
+      {"trusses", {"cluster", true}},
+      {"bunch", {"cluster", false}},
+      {"bunches", {"cluster", true}},
+      {"fruit", {"fruit", false}},
+      {"fruits", {"fruit", true}},
+      {"lettuce_head", {"lettuce_head", false}},
+      {"lettuce_heads", {"lettuce_head", true}},
+      {"head", {"lettuce_head", false}},
+      {"heads", {"lettuce_head", true}},
+      {"flower", {"flower", false}},
+      {"flowers", {"flower", true}},
+      {"blossom", {"flower", false}},
+      {"blossoms", {"flower", true}},
+  };
+  auto it = words->find(w);
+  if (it == words->end()) return std::nullopt;
+  return it->second;
+}
+
+bool IsAttribute(const std::string& w) {
+  static const auto* words = new std::set<std::string>{"ripe",  "unripe", "red",    "green",
+                                                       "yellow", "orange", "purple", "white"};
+  return words->count(w) > 0;
+}
+
+std::optional<int> NumberOf(const std::string& w) {
+  static const auto* words = new std::map<std::string, int>{
+      {"a", 1},   {"an", 1},     {"one", 1},  {"single", 1},  {"two", 2},
+      {"three", 3}, {"both", 2}, {"pair", 2}, {"another", 1}, {"1", 1},
+      {"2", 2},   {"3", 3}};
+  auto it = words->find(w);
+  if (it == words->end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<int> OrdinalOf(const std::string& w) {
+  static const auto* words = new std::map<std::string, int>{
+      {"first", 0}, {"second", 1}, {"third", 2}, {"1st", 0}, {"2nd", 1}, {"3rd", 2}};
+  auto it = words->find(w);
+  if (it == words->end()) return std::nullopt;
+  return it->second;
+}
+
+bool IsPhotoNoun(const std::string& w) {
+  static const auto* words = new std::set<std::string>{
+      "photo",  "photos",  "picture",  "pictures",  "image",       "images",  "view",
+      "views",  "shot",    "shots",    "closeup",   "closeups",    "snapshot", "snapshots",
+      "photographs"};
+  return words->count(w) > 0;
+}
+
+bool IsPhotoVerb(const std::string& w) {
+  static const auto* words = new std::set<std::string>{
+      "take", "capture", "photograph", "snap", "shoot", "focus", "record", "image", "inspect"};
+  return words->count(w) > 0;
+}
+
+bool IsPlantNoun(const std::string& w) { return w == "plant" || w == "plants"; }
+
+// Words that may stand between a determiner and a noun without changing what is meant.
+bool IsFiller(const std::string& w) {
+  static const auto* words = new std::set<std::string>{
+      "different", "detailed", "closeup", "close", "broad",   "thin",    "thick",   "main",
+      "visible",   "clear",    "good",    "nice",  "healthy", "full",    "whole",   "individual",
+      "separate",  "distinct", "other",   "new",   "more",    "large",   "small",   "big",
+      "fresh",     "mature",   "young",   "entire", "fully",  "sharp",   "focused", "quick",
+      "the",       "a",        "an",      "single", "nearby", "close",   "some",    "its",
+      "their",     "tip",      "camera",  "up"};
+  return words->count(w) > 0;
+}
+
+std::optional<std::string> DirectionOf(const std::string& w) {
+  static const auto* words = new std::map<std::string, std::string>{
+      {"northernmost", "northernmost"}, {"northern", "northernmost"}, {"north", "northernmost"},
+      {"southernmost", "southernmost"}, {"southern", "southernmost"}, {"south", "southernmost"},
+      {"easternmost", "easternmost"},   {"eastern", "easternmost"},   {"east", "easternmost"},
+      {"westernmost", "westernmost"},   {"western", "westernmost"},   {"west", "westernmost"},
+      {"middle", "middle"},             {"central", "middle"},        {"center", "middle"},
+      {"centre", "middle"}};
+  auto it = words->find(w);
+  if (it == words->end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<std::string> Tokenize(const std::string& prompt) {
+  std::string s;
+  for (size_t i = 0; i < prompt.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(prompt[i]);
+    // Em and en dashes (UTF-8 E2 80 93/94) introduce a list, like a colon.
+    if (c == 0xE2 && i + 2 < prompt.size() && static_cast<unsigned char>(prompt[i + 1]) == 0x80 &&
+        (static_cast<unsigned char>(prompt[i + 2]) == 0x93 ||
+         static_cast<unsigned char>(prompt[i + 2]) == 0x94)) {
+      s += " : ";
+      i += 2;
+      continue;
+    }
+    if (std::isalnum(c)) {
+      s += static_cast<char>(std::tolower(c));
+    } else if (c == ',' || c == ';' || c == ':' || c == '.' || c == '!' || c == '?') {
+      s += ' ';
+      s += (c == '!' || c == '?') ? '.' : static_cast<char>(c);
+      s += ' ';
+    } else if (c == '\'') {
+      // "plant's" -> "plants" would change the number: drop the possessive.
+      if (i + 1 < prompt.size() && prompt[i + 1] == 's') ++i;
+    } else {
+      s += ' ';
+    }
+  }
+  std::vector<std::string> raw;
+  size_t pos = 0;
+  while (pos < s.size()) {
+    while (pos < s.size() && s[pos] == ' ') ++pos;
+    size_t end = pos;
+    while (end < s.size() && s[end] != ' ') ++end;
+    if (end > pos) raw.push_back(s.substr(pos, end - pos));
+    pos = end;
+  }
+  std::vector<std::string> out;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const std::string& w = raw[i];
+    const std::string next = i + 1 < raw.size() ? raw[i + 1] : "";
+    if (w == "bell" && (next == "pepper" || next == "peppers")) {
+      out.push_back(next == "pepper" ? "bell_pepper" : "bell_peppers");
+      ++i;
+    } else if (w == "lettuce" && (next == "head" || next == "heads")) {
+      out.push_back(next == "head" ? "lettuce_head" : "lettuce_heads");
+      ++i;
+    } else if ((w == "northern" || w == "southern" || w == "eastern" || w == "western") &&
+               next == "most") {
+      out.push_back(w + "most");
+      ++i;
+    } else if (w == "northenmost" || w == "nothernmost") {
+      out.push_back("northernmost");
+    } else if (w == "close" && (next == "up" || next == "ups")) {
+      out.push_back(next == "up" ? "closeup" : "closeups");
+      ++i;
+    } else if (w == "tip" && next == "camera") {
+      ++i;  // "the tip camera" names the tool, not a target
+    } else if (w == "then" || w == "also" || w == "finally" || w == "please") {
+      continue;
+    } else {
+      out.push_back(w);
+    }
+  }
+  return out;
+}
+
+// --- items ----------------------------------------------------------------------------------------
+
+struct PlantItem {
+  std::string crop;
+  int count = 1;
+  PlantSelector selector;
+};
+
+struct TargetItem {
+  std::string part;  // a PartNames() value, or "plant" for "a photo of a lettuce plant"
+  std::string crop;  // crop the target implies ("" for leaf, stem...)
+  std::string attribute;
+  int count = 1;
+  bool count_open = false;  // plural without a number: "photos of leaves"
+  int sentence = 0, group = 0;
+  std::optional<int> photo_count;  // "three pictures: ..." in force when it was named
+  // A reference to the plant it belongs to: ordinal among plants (of `ref_crop` if set).
+  bool has_ref = false;
+  int ref_ordinal = -1;
+  std::string ref_crop;
+};
+
+struct EachItem {
+  int sentence = 0;
+  std::optional<int> photo_count;
+  size_t targets_before = 0;  // targets listed before the marker
+};
+
+struct Ref {
+  int ordinal = -1;  // -1: "the tomato" (the first plant of that crop not referred to yet)
+  std::string crop;
+};
+
+class Parser {
+ public:
+  explicit Parser(std::vector<std::string> tokens) : t_(std::move(tokens)) {}
+  ParsedPrompt Run();
+
+ private:
+  const std::string& At(size_t i) const {
+    static const std::string kEmpty;
+    return i < t_.size() ? t_[i] : kEmpty;
+  }
+  void Fail(const std::string& why) {
+    if (problem_.empty()) problem_ = why;
+  }
+  void Scan();
+  bool TryEach(size_t& i);
+  bool TryRef(size_t& i);
+  bool TrySelector(size_t& i);
+  bool TryNounPhrase(size_t& i);
+  void BindPending(const Ref& ref);
+  void AddTarget(TargetItem item);
+  std::optional<int> ResolveRef(const Ref& ref, std::vector<bool>& referred) const;
+
+  std::vector<std::string> t_;
+  std::string problem_;
+  std::vector<PlantItem> plants_;
+  std::vector<TargetItem> targets_;
+  std::vector<EachItem> each_;
+  std::vector<size_t> pending_;  // targets waiting for a post-positioned reference
+  std::optional<Ref> pre_ref_;   // "At the first tomato plant, ..." until the sentence ends
+  bool photo_region_ = false;
+  bool last_was_target_ = false;
+  int sentence_ = 0, group_ = 0;
+  std::optional<int> photo_count_;
+  std::vector<Ref> refs_;  // every reference, to map to plants after the scan
+  std::vector<int> target_ref_;
+};
+
+void Parser::AddTarget(TargetItem item) {
+  item.sentence = sentence_;
+  item.group = group_;
+  item.photo_count = photo_count_;
+  targets_.push_back(item);
+  target_ref_.push_back(-1);
+  last_was_target_ = true;
+  if (pre_ref_) {
+    refs_.push_back(*pre_ref_);
+    target_ref_.back() = static_cast<int>(refs_.size()) - 1;
+  } else {
+    pending_.push_back(targets_.size() - 1);
+  }
+}
+
+void Parser::BindPending(const Ref& ref) {
+  refs_.push_back(ref);
+  for (size_t idx : pending_) target_ref_[idx] = static_cast<int>(refs_.size()) - 1;
+  pending_.clear();
+}
+
+bool Parser::TryEach(size_t& i) {
+  const std::string& w = At(i);
+  const bool prep = w == "from" || w == "on" || w == "of" || w == "at" || w == "for" || w == "in";
+  size_t j = i;
+  if (prep && At(i + 1) == "each") {
+    j = i + 2;
+  } else if (w == "each" && IsPlantNoun(At(i + 1))) {
+    j = i + 1;
+  } else if (w == "per" && IsPlantNoun(At(i + 1))) {
+    j = i + 2;
+  } else {
+    return false;
+  }
+  while (IsPlantNoun(At(j)) || At(j) == "one") ++j;
+  if (At(j) == "of" && At(j + 1) == "them") j += 2;
+  if (CropOf(At(j)) && IsPlantNoun(At(j + 1))) j += 2;  // "from each tomato plant"
+  each_.push_back({sentence_, photo_count_, targets_.size()});
+  i = j;
+  return true;
+}
+
+bool Parser::TryRef(size_t& i) {
+  const std::string& w = At(i);
+  const bool pre = w == "at";
+  if (!(pre || w == "on" || w == "from" || w == "for" || w == "of" || w == "in")) return false;
+  if (At(i + 1) != "the") return false;
+  size_t j = i + 2;
+  Ref ref;
+  if (auto ord = OrdinalOf(At(j))) {
+    ref.ordinal = *ord;
+    ++j;
+  } else if (w == "of" || w == "in") {
+    return false;  // "of the main stem", "in the middle row" are not references
+  }
+  if (auto crop = CropOf(At(j)); crop && !crop->plural) {
+    ref.crop = crop->crop;
+    ++j;
+  }
+  if (IsPlantNoun(At(j))) ++j;
+  if (ref.ordinal < 0 && ref.crop.empty()) return false;
+  // "a leaf on the tomato plant in the middle row" is a selector, not a reference: leave "in".
+  if (pre) {
+    pre_ref_ = ref;
+    if (At(j) == ",") ++j;
+  } else if ((At(j).empty() || At(j) == ";" || At(j) == ".") &&
+             std::all_of(pending_.begin(), pending_.end(), [&](size_t k) {
+               return ref.crop.empty() || targets_[k].crop.empty() || targets_[k].crop == ref.crop;
+             })) {
+    BindPending(ref);  // "a ripe tomato, a leaf, and a stem on the first plant;": the whole group
+  } else if (!pending_.empty()) {
+    // "a ripe tomato, a leaf on the second tomato, and an eggplant": the target just before.
+    const size_t last = pending_.back();
+    pending_.pop_back();
+    std::vector<size_t> rest = pending_;
+    pending_ = {last};
+    BindPending(ref);
+    pending_ = rest;
+  }
+  i = j;
+  return true;
+}
+
+bool Parser::TrySelector(size_t& i) {
+  const std::string& w = At(i);
+  if (w != "in" && w != "on" && w != "from") return false;
+  size_t j = i + 1;
+  if (At(j) == "the") ++j;
+  PlantSelector sel;
+  if (At(j) == "different" || At(j) == "separate" || At(j) == "distinct") {
+    if (At(j + 1) != "rows" && At(j + 1) != "row") return false;
+    sel.different_row = true;
+    j += 2;
+  } else if (auto dir = DirectionOf(At(j)); dir && (At(j + 1) == "row" || At(j + 1) == "rows")) {
+    sel.row = *dir;
+    j += 2;
+  } else {
+    return false;
+  }
+  if (plants_.empty()) {
+    Fail("a row is named before any plant");
+  } else {
+    PlantSelector& s = plants_.back().selector;
+    if (sel.different_row) s.different_row = true;
+    if (!sel.row.empty()) s.row = sel.row;
+  }
+  i = j;
+  return true;
+}
+
+bool Parser::TryNounPhrase(size_t& i) {
+  size_t j = i;
+  std::optional<int> count;
+  bool definite = false, another = false;
+  std::vector<std::string> attributes;
+  std::string superlative;
+  // Determiners, numbers and modifiers.
+  for (;; ++j) {
+    const std::string& w = At(j);
+    if (w.empty()) break;
+    if (w == "the") {
+      definite = true;
+      continue;
+    }
+    if (auto n = NumberOf(w)) {
+      // "another one for leaves", "another of leaves".
+      if (w == "another") {
+        another = true;
+        if (At(j + 1) == "one" || At(j + 1) == "for" || At(j + 1) == "of") {
+          count = 1;
+          while (At(j + 1) == "one" || At(j + 1) == "for" || At(j + 1) == "of") ++j;
+          continue;
+        }
+      }
+      // "one of a green tomato": the number belongs to the phrase after "of".
+      if (At(j + 1) == "of" && At(j + 2) != "them") {
+        ++j;
+        continue;
+      }
+      if (!count || *count == 1) count = *n;
+      continue;
+    }
+    if (IsAttribute(w)) {
+      attributes.push_back(w);
+      continue;
+    }
+    if (auto dir = DirectionOf(w); dir && *dir != "middle" && w.size() > 6 &&
+                                   w.substr(w.size() - 4) == "most") {
+      superlative = *dir;
+      continue;
+    }
+    if (IsFiller(w)) continue;
+    break;
+  }
+  const std::string& head = At(j);
+  // "two of them": heads on the plant just named ("the lettuce plants ... two of them").
+  if (count && At(j) == "of" && At(j + 1) == "them") {
+    TargetItem t;
+    t.part = "plant";
+    t.crop = plants_.empty() ? "" : plants_.back().crop;
+    t.count = *count;
+    AddTarget(t);
+    i = j + 2;
+    return true;
+  }
+  if (IsPhotoNoun(head)) {
+    photo_region_ = true;
+    if (count && (At(j - 1) != "a" || *count != 1)) photo_count_ = count;
+    if (count && *count == 1) photo_count_ = 1;
+    i = j + 1;
+    // "photos of ...": a following plural without a number takes the photo count.
+    if (At(i) == "of") ++i;
+    return true;
+  }
+  auto crop = CropOf(head);
+  auto part = PartOf(head);
+  if (!crop && !part) {
+    if (j == i) return false;
+    // Modifiers without a noun: "a green and a ripe tomato" -> the noun comes later.
+    if (!attributes.empty() && At(j) == "and") {
+      size_t k = j + 1;
+      while (NumberOf(At(k)) || IsFiller(At(k)) || IsAttribute(At(k))) ++k;
+      if (auto c = CropOf(At(k))) {
+        TargetItem t;
+        t.part = c->crop == "lettuce" ? "lettuce_head" : "fruit";
+        t.crop = c->crop;
+        t.attribute = attributes.front();
+        t.count = count.value_or(1);
+        AddTarget(t);
+        i = j + 1;
+        return true;
+      }
+    }
+    i = j;  // modifiers without a noun: nothing to record
+    return true;
+  }
+  j += 1;
+  // Compound heads: "tomato plant", "tomato leaf", "tomato cluster", "lettuce clusters".
+  std::string crop_name = crop ? crop->crop : "";
+  bool plural = crop ? crop->plural : part->second;
+  std::string part_name = part ? part->first : "";
+  bool plant_noun = false;
+  if (crop && IsPlantNoun(At(j))) {
+    plant_noun = true;
+    plural = At(j) == "plants";
+    ++j;
+  } else if (crop) {
+    if (auto p2 = PartOf(At(j))) {
+      part_name = p2->first;
+      plural = p2->second;
+      ++j;
+    }
+  }
+  // "cluster of strawberries", "clusters of lettuce plants", "cluster of leaves".
+  if (part_name == "cluster" && !crop && At(j) == "of") {
+    size_t k = j + 1;
+    while (IsFiller(At(k)) || IsAttribute(At(k))) {
+      if (IsAttribute(At(k))) attributes.push_back(At(k));
+      ++k;
+    }
+    if (auto c = CropOf(At(k))) {
+      crop_name = c->crop;
+      j = k + 1;
+      if (IsPlantNoun(At(j))) {
+        plant_noun = true;
+        ++j;
+      }
+    } else if (auto p2 = PartOf(At(k)); p2 && p2->first == "leaf") {
+      part_name = "leaf";
+      j = k + 1;
+    }
+  }
+  if (At(j) == "junction" || At(j) == "junctions") {
+    i = j + 1;  // "a stem at a leaf junction": the leaf only says where
+    return true;
+  }
+  std::string attribute;
+  for (const auto& a : attributes) {
+    // A colour says more than ripeness ("a ripe yellow tomato" is a yellow one).
+    if (attribute.empty() || (attribute == "ripe" || attribute == "unripe")) attribute = a;
+  }
+  const int n = count.value_or(1);
+  const bool lettuce_group = crop_name == "lettuce" && (part_name == "cluster" || plant_noun);
+  const bool after_photo_of = At(i - 1) == "of" && i >= 2 && IsPhotoNoun(At(i - 2));
+  // A bare crop names a plant in the navigation part of a prompt ("move to an eggplant, a tomato
+  // plant, ..."), unless it carries an attribute or continues a list of targets.
+  const bool in_target_list =
+      !targets_.empty() && (At(i - 1) == "," || At(i - 1) == "and") && last_was_target_;
+  const bool bare_crop_plant =
+      crop && part_name.empty() && !photo_region_ && attributes.empty() && !in_target_list;
+  if (plant_noun || bare_crop_plant || (lettuce_group && !photo_region_)) {
+    if (after_photo_of) {
+      // "a photo of a lettuce plant", "views of different lettuce plants".
+      TargetItem t;
+      t.part = "plant";
+      t.crop = crop_name;
+      t.count = count ? n : (plural ? photo_count_.value_or(1) : 1);
+      AddTarget(t);
+      i = j;
+      return true;
+    }
+    PlantItem p;
+    p.crop = crop_name;
+    p.count = (definite && plural && !count) ? 1 : n;
+    p.selector.plant = superlative;
+    if (another) p.count = 1;
+    plants_.push_back(p);
+    last_was_target_ = false;
+    i = j;
+    return true;
+  }
+  TargetItem t;
+  t.crop = crop_name;
+  t.attribute = attribute;
+  if (part_name.empty()) {
+    t.part = crop_name == "lettuce" ? "lettuce_head" : "fruit";
+  } else if (part_name == "cluster") {
+    t.part = crop_name == "lettuce" ? "lettuce_head" : "fruit_cluster";
+  } else {
+    t.part = part_name;
+  }
+  if (t.part == "lettuce_head") t.crop = "lettuce";
+  if (t.part == "flower") {
+    Fail("flowers are not a part the judge scores");
+  }
+  if (count) {
+    t.count = n;
+  } else if (plural) {
+    t.count_open = true;
+  }
+  AddTarget(t);
+  i = j;
+  return true;
+}
+
+void Parser::Scan() {
+  for (size_t i = 0; i < t_.size();) {
+    const std::string& w = t_[i];
+    if (w == ".") {
+      ++sentence_;
+      ++group_;
+      pre_ref_.reset();
+      pending_.clear();
+      photo_count_.reset();
+      ++i;
+      continue;
+    }
+    if (w == ";") {
+      ++group_;
+      pending_.clear();
+      ++i;
+      continue;
+    }
+    if (w == ":") {
+      pending_.clear();
+      ++i;
+      continue;
+    }
+    if (IsPhotoVerb(w)) photo_region_ = true;
+    if (TryEach(i) || TryRef(i) || TrySelector(i) || TryNounPhrase(i)) continue;
+    ++i;
+  }
+}
+
+std::optional<int> Parser::ResolveRef(const Ref& ref, std::vector<bool>& referred) const {
+  // Plant slots in order; `referred` marks the slots a crop-only reference has used.
+  std::vector<int> slots;
+  int slot = 0;
+  for (const auto& p : plants_) {
+    for (int k = 0; k < p.count; ++k, ++slot) {
+      if (ref.crop.empty() || p.crop == ref.crop) slots.push_back(slot);
+    }
+  }
+  if (ref.ordinal >= 0) {
+    if (ref.ordinal >= static_cast<int>(slots.size())) return std::nullopt;
+    return slots[ref.ordinal];
+  }
+  for (int s : slots) {
+    if (!referred[s]) {
+      referred[s] = true;
+      return s;
+    }
+  }
+  return slots.empty() ? std::nullopt : std::optional<int>(slots.front());
+}
+
+ParsedPrompt Parser::Run() {
+  ParsedPrompt out;
+  Scan();
+  // Plural targets without a number share what is left of the photo count ("three pictures: two
+  // strawberry clusters and leaves").
+  for (auto& t : targets_) {
+    if (!t.count_open) continue;
+    t.count = 1;
+    if (!t.photo_count) continue;
+    int named = 0, open = 0;
+    for (const auto& o : targets_) {
+      if (o.sentence != t.sentence) continue;
+      if (o.count_open) {
+        ++open;
+      } else {
+        named += o.count;
+      }
+    }
+    if (open == 1 && *t.photo_count > named) t.count = *t.photo_count - named;
+  }
+  // Plants: named, or implied by the targets ("focus the camera on a strawberry").
+  if (plants_.empty()) {
+    for (const auto& t : targets_) {
+      if (t.crop.empty()) continue;
+      const bool known = std::any_of(plants_.begin(), plants_.end(),
+                                     [&](const PlantItem& p) { return p.crop == t.crop; });
+      if (!known) plants_.push_back({t.crop, 1, {}});
+    }
+  }
+  if (!problem_.empty()) {
+    out.problem = problem_;
+    return out;
+  }
+  if (plants_.empty()) {
+    out.problem = targets_.empty() ? "names neither a plant nor a target"
+                                   : "names no plant and no target implies one";
+    return out;
+  }
+  if (targets_.empty()) {
+    out.problem = "names no target to photograph";
+    return out;
+  }
+  std::vector<NavigationSubgoal> navs;
+  std::vector<std::string> slot_crop;
+  for (const auto& p : plants_) {
+    for (int k = 0; k < p.count; ++k) {
+      navs.push_back({p.crop, p.selector});
+      slot_crop.push_back(p.crop);
+    }
+  }
+  const int n_slots = static_cast<int>(navs.size());
+  if (n_slots > 3) {
+    out.problem = "names " + std::to_string(n_slots) + " plants (at most 3 are supported)";
+    return out;
+  }
+  // Expand target items into single targets, remembering their item.
+  struct Single {
+    size_t item;
+    int slot = -1;
+  };
+  std::vector<Single> singles;
+  for (size_t k = 0; k < targets_.size(); ++k) {
+    for (int c = 0; c < targets_[k].count; ++c) singles.push_back({k});
+  }
+  auto compatible = [&](size_t item, int slot) {
+    const TargetItem& t = targets_[item];
+    return t.crop.empty() || t.crop == slot_crop[slot];
+  };
+  // 1. Explicit references.
+  std::vector<bool> referred(n_slots, false);
+  std::map<int, int> ref_slot;
+  for (auto& s : singles) {
+    const int r = target_ref_[s.item];
+    if (r < 0) continue;
+    if (!ref_slot.count(r)) {
+      auto slot = ResolveRef(refs_[r], referred);
+      if (!slot) {
+        out.problem = "refers to a plant that was not named";
+        return out;
+      }
+      ref_slot[r] = *slot;
+    }
+    s.slot = ref_slot[r];
+  }
+  auto unbound = [&]() {
+    std::vector<size_t> idx;
+    for (size_t k = 0; k < singles.size(); ++k) {
+      if (singles[k].slot < 0) idx.push_back(k);
+    }
+    return idx;
+  };
+  auto slots_without_targets = [&]() {
+    std::vector<int> free;
+    for (int s = 0; s < n_slots; ++s) {
+      const bool used = std::any_of(singles.begin(), singles.end(),
+                                    [&](const Single& x) { return x.slot == s; });
+      if (!used) free.push_back(s);
+    }
+    return free;
+  };
+  // 2. Groups separated by semicolons, one per plant.
+  {
+    std::vector<int> groups;
+    for (size_t k : unbound()) {
+      const int g = targets_[singles[k].item].group;
+      if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+    }
+    if (groups.size() >= 2 && static_cast<int>(groups.size()) == n_slots &&
+        static_cast<int>(slots_without_targets().size()) == n_slots) {
+      for (size_t k : unbound()) {
+        const int g = targets_[singles[k].item].group;
+        singles[k].slot = static_cast<int>(std::find(groups.begin(), groups.end(), g) -
+                                           groups.begin());
+      }
+    }
+  }
+  // 3. "from each": the targets of that sentence go to every plant, unless one photo per plant
+  // is asked and there are as many targets as plants.
+  for (const EachItem& e : each_) {
+    std::vector<size_t> scope;
+    for (size_t k : unbound()) {
+      if (targets_[singles[k].item].sentence == e.sentence) scope.push_back(k);
+    }
+    if (scope.empty()) continue;
+    const bool one_each = e.photo_count.value_or(0) == 1 ||
+                          (!e.photo_count && static_cast<int>(scope.size()) == n_slots &&
+                           n_slots > 1 && scope.size() > 1);
+    if (one_each && static_cast<int>(scope.size()) == n_slots) continue;  // distributed below
+    std::vector<Single> added;
+    for (size_t k : scope) {
+      bool first = true;
+      for (int s = 0; s < n_slots; ++s) {
+        if (!compatible(singles[k].item, s)) continue;
+        if (first) {
+          singles[k].slot = s;
+          first = false;
+        } else {
+          added.push_back({singles[k].item, s});
+        }
+      }
+    }
+    singles.insert(singles.end(), added.begin(), added.end());
+  }
+  // 4. Distribute what is left, in the prompt's order, one target per plant without a target: a
+  // target that implies a crop takes the first such plant of that crop; the others take the first
+  // plant whose crop no later crop-bound target still needs.
+  {
+    const std::vector<size_t> rest = unbound();
+    for (size_t r = 0; r < rest.size(); ++r) {
+      const size_t k = rest[r];
+      const std::vector<int> free = slots_without_targets();
+      std::map<std::string, int> demand;  // later targets bound to a crop
+      for (size_t q = r + 1; q < rest.size(); ++q) {
+        const std::string& c = targets_[singles[rest[q]].item].crop;
+        if (!c.empty()) ++demand[c];
+      }
+      for (int s : free) {
+        if (!compatible(singles[k].item, s)) continue;
+        if (targets_[singles[k].item].crop.empty()) {
+          int supply = 0;
+          for (int f : free) supply += slot_crop[f] == slot_crop[s] ? 1 : 0;
+          if (demand.count(slot_crop[s]) && supply <= demand[slot_crop[s]]) continue;
+        }
+        singles[k].slot = s;
+        break;
+      }
+    }
+  }
+  for (size_t k : unbound()) {
+    const TargetItem& t = targets_[singles[k].item];
+    int candidate = -1, candidates = 0;
+    for (int s = 0; s < n_slots; ++s) {
+      if (compatible(singles[k].item, s)) {
+        candidate = s;
+        ++candidates;
+      }
+    }
+    if (candidates == 1) {
+      singles[k].slot = candidate;
+    } else {
+      out.problem = "cannot tell which plant the " + t.part +
+                    (t.attribute.empty() ? "" : " (" + t.attribute + ")") + " belongs to";
+      return out;
+    }
+  }
+  // Checks: every plant gets a target; every target fits its plant.
+  if (!slots_without_targets().empty()) {
+    out.problem = "plant " + std::to_string(slots_without_targets().front() + 1) +
+                  " has no target to photograph";
+    return out;
+  }
+  std::stable_sort(singles.begin(), singles.end(),
+                   [](const Single& a, const Single& b) { return a.slot < b.slot; });
+  for (const Single& s : singles) {
+    const TargetItem& t = targets_[s.item];
+    if (!compatible(s.item, s.slot)) {
+      out.problem = "a " + t.crop + " target is assigned to a " + slot_crop[s.slot] + " plant";
+      return out;
+    }
+    InspectionSubgoal insp;
+    insp.navigation = s.slot;
+    insp.attribute = t.attribute;
+    insp.part = t.part;
+    if (t.part == "plant") {
+      if (slot_crop[s.slot] != "lettuce") {
+        out.problem = "a photo of a whole " + slot_crop[s.slot] + " plant names no part";
+        return out;
+      }
+      insp.part = "lettuce_head";
+    }
+    if (insp.part == "lettuce_head" && slot_crop[s.slot] != "lettuce") {
+      out.problem = "a lettuce head is asked on a " + slot_crop[s.slot] + " plant";
+      return out;
+    }
+    out.inspection.push_back(insp);
+  }
+  out.navigation = navs;
+  out.annotated = true;
+  Task probe;
+  probe.navigation = out.navigation;
+  probe.inspection = out.inspection;
+  out.category = CategoryOf(probe);
+  return out;
+}
+
+}  // namespace
+
+ParsedPrompt ParsePrompt(const std::string& prompt) { return Parser(Tokenize(prompt)).Run(); }
+
+}  // namespace horti::tasks
