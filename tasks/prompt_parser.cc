@@ -74,7 +74,8 @@ std::optional<int> NumberOf(const std::string& w) {
   static const auto* words = new std::map<std::string, int>{
       {"a", 1},   {"an", 1},     {"one", 1},  {"single", 1},  {"two", 2},
       {"three", 3}, {"both", 2}, {"pair", 2}, {"another", 1}, {"1", 1},
-      {"2", 2},   {"3", 3}};
+      {"2", 2},   {"3", 3},      {"four", 4}, {"five", 5},    {"six", 6},
+      {"4", 4},   {"5", 5},      {"6", 6}};
   auto it = words->find(w);
   if (it == words->end()) return std::nullopt;
   return it->second;
@@ -182,6 +183,9 @@ std::vector<std::string> Tokenize(const std::string& prompt) {
     } else if (w == "close" && (next == "up" || next == "ups")) {
       out.push_back(next == "up" ? "closeup" : "closeups");
       ++i;
+    } else if (w == "head" && (next == "to" || next == "over" || next == "toward" ||
+                               next == "towards" || next == "for" || next == "back")) {
+      continue;  // "head to the tomato plants" is a verb
     } else if (w == "tip" && next == "camera") {
       ++i;  // "the tip camera" names the tool, not a target
     } else if (w == "then" || w == "also" || w == "finally" || w == "please") {
@@ -677,6 +681,13 @@ ParsedPrompt Parser::Run() {
     const TargetItem& t = targets_[item];
     return t.crop.empty() || t.crop == slot_crop[slot];
   };
+  for (const auto& t : targets_) {
+    if (!t.crop.empty() &&
+        std::find(slot_crop.begin(), slot_crop.end(), t.crop) == slot_crop.end()) {
+      out.problem = "asks for a " + t.crop + " target but names no " + t.crop + " plant";
+      return out;
+    }
+  }
   // 1. Explicit references.
   std::vector<bool> referred(n_slots, false);
   std::map<int, int> ref_slot;

@@ -96,7 +96,8 @@ std::vector<SubgoalRef> SubgoalOrder(const Task& task) {
 std::string Describe(const Task& task, const SubgoalRef& ref) {
   if (ref.kind == SubgoalRef::Kind::kNavigation) {
     const NavigationSubgoal& nav = task.navigation.at(ref.index);
-    std::string out = "navigate to a " + CropWords(nav.crop) + " plant";
+    const std::string crop = CropWords(nav.crop);
+    std::string out = std::string("navigate to ") + (crop[0] == 'e' ? "an " : "a ") + crop + " plant";
     if (!nav.selector.plant.empty()) {
       out = "navigate to the " + nav.selector.plant + " " + CropWords(nav.crop) + " plant";
     }
@@ -107,8 +108,10 @@ std::string Describe(const Task& task, const SubgoalRef& ref) {
   const InspectionSubgoal& insp = task.inspection.at(ref.index);
   std::string part = insp.part;
   std::replace(part.begin(), part.end(), '_', ' ');
-  return "photograph " + std::string(insp.attribute.empty() ? "a" : "a " + insp.attribute) + " " +
-         part + " on plant " + std::to_string(insp.navigation + 1);
+  const std::string what = insp.attribute.empty() ? part : insp.attribute + " " + part;
+  const bool vowel = std::string("aeiou").find(what[0]) != std::string::npos;
+  return std::string("photograph ") + (vowel ? "an " : "a ") + what + " on plant " +
+         std::to_string(insp.navigation + 1);
 }
 
 Category CategoryOf(const Task& task) {

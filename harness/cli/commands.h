@@ -26,5 +26,6 @@ void RegisterBenchCommands(CLI::App& app);
 void RegisterMapCommands(CLI::App& app);
 void RegisterToolsCommands(CLI::App& app);
 void RegisterNavCommands(CLI::App& app);
+void RegisterTaskCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   horti::cli::RegisterViewCommands(app);
   horti::cli::RegisterToolsCommands(app);
   horti::cli::RegisterNavCommands(app);
+  horti::cli::RegisterTaskCommands(app);
   horti::cli::RegisterBenchCommands(app);
   try {
     app.parse(argc, argv);
