@@ -28,7 +28,7 @@ struct Demand {
 // The (part, attribute) pairs a crop's tasks may ask for, in a fixed order.
 std::vector<Demand> MenuOf(const std::string& crop) {
   if (crop == "tomato") {
-    return {{"fruit", "ripe"}, {"fruit", "green"},      {"fruit", "yellow"}, {"fruit", "unripe"},
+    return {{"fruit", "ripe"}, {"fruit", "green"},    {"fruit", "yellow"}, {"fruit", "unripe"},
             {"fruit", ""},     {"fruit_cluster", ""}, {"leaf", ""},        {"stem", ""}};
   }
   if (crop == "bell_pepper") {
@@ -65,8 +65,7 @@ std::string Capitalized(std::string s) {
 }
 
 std::string Article(const std::string& word) {
-  return std::string("aeiou").find(word.empty() ? 'x' : word[0]) != std::string::npos ? "an"
-                                                                                     : "a";
+  return std::string("aeiou").find(word.empty() ? 'x' : word[0]) != std::string::npos ? "an" : "a";
 }
 
 std::string NumberWord(int n, const std::string& next_word, Rng& rng) {
@@ -149,24 +148,25 @@ std::vector<std::string> TargetList(const std::string& crop, const std::vector<D
 
 const std::vector<std::string>& NavVerbs() {
   static const auto* v = new std::vector<std::string>{
-      "go to",      "move to",        "navigate to", "approach",     "drive up to",
-      "head to",    "get close to",   "go near",     "move toward",  "position yourself by",
-      "travel to",  "make your way to"};
+      "go to",     "move to",         "navigate to", "approach",    "drive up to",
+      "head to",   "get close to",    "go near",     "move toward", "position yourself by",
+      "travel to", "make your way to"};
   return *v;
 }
 
 const std::vector<std::string>& PhotoVerbs() {
-  static const auto* v = new std::vector<std::string>{
-      "take a photo of",       "photograph",          "capture an image of",
-      "take a picture of",     "get a close-up photo of", "snap a picture of",
-      "take a detailed photo of", "capture a close-up of"};
+  static const auto* v =
+      new std::vector<std::string>{"take a photo of",          "photograph",
+                                   "capture an image of",      "take a picture of",
+                                   "get a close-up photo of",  "snap a picture of",
+                                   "take a detailed photo of", "capture a close-up of"};
   return *v;
 }
 
 const std::vector<std::string>& PhotosVerbs() {
   static const auto* v = new std::vector<std::string>{
-      "take photos of",         "capture images of",       "photograph",
-      "take pictures of",       "get close-up photos of",  "take detailed photos of"};
+      "take photos of",   "capture images of",      "photograph",
+      "take pictures of", "get close-up photos of", "take detailed photos of"};
   return *v;
 }
 
@@ -186,7 +186,8 @@ std::string PlantPhrase(const NavigationSubgoal& nav, int count, Rng& rng) {
     out = NumberWord(count, crop, rng) + " " + crop + " plants";
   }
   if (!nav.selector.row.empty()) out += " in the " + nav.selector.row + " row";
-  if (nav.selector.different_row) out += rng.Bernoulli(0.5) ? " in different rows" : " on different rows";
+  if (nav.selector.different_row)
+    out += rng.Bernoulli(0.5) ? " in different rows" : " on different rows";
   return out;
 }
 
@@ -247,7 +248,8 @@ bool Assign(const Task& task, const scenes::SceneMetadata& scene,
       const int row = FindPlant(scene, plant_id)->row_id;
       bool clash = false;
       for (size_t k = 0; k < chosen.size(); ++k) {
-        clash |= task.navigation[k].selector.different_row && FindPlant(scene, chosen[k])->row_id == row;
+        clash |=
+            task.navigation[k].selector.different_row && FindPlant(scene, chosen[k])->row_id == row;
       }
       if (clash) continue;
     }
@@ -275,13 +277,15 @@ bool SameSubgoals(const ParsedPrompt& p, const Task& t) {
   for (size_t i = 0; i < t.navigation.size(); ++i) {
     const auto &a = p.navigation[i], &b = t.navigation[i];
     if (a.crop != b.crop || a.selector.row != b.selector.row ||
-        a.selector.plant != b.selector.plant || a.selector.different_row != b.selector.different_row) {
+        a.selector.plant != b.selector.plant ||
+        a.selector.different_row != b.selector.different_row) {
       return false;
     }
   }
   for (size_t i = 0; i < t.inspection.size(); ++i) {
     const auto &a = p.inspection[i], &b = t.inspection[i];
-    if (a.navigation != b.navigation || a.part != b.part || a.attribute != b.attribute) return false;
+    if (a.navigation != b.navigation || a.part != b.part || a.attribute != b.attribute)
+      return false;
   }
   return true;
 }
@@ -300,10 +304,15 @@ std::string SinglePlantPrompt(const Task& t, const std::vector<Demand>& demands,
   const std::string n_word = TotalTargets(demands) == 2 ? "two" : "three";
   std::vector<std::function<std::string()>> frames = {
       [&] { return Capitalized(nav) + " " + plant + " and " + photo + " " + targets + cam + "."; },
-      [&] { return Capitalized(nav) + " " + plant + ", then " + photo + " " + targets + cam + "."; },
+      [&] {
+        return Capitalized(nav) + " " + plant + ", then " + photo + " " + targets + cam + ".";
+      },
       [&] { return Capitalized(photo) + " " + targets + " on " + plant + cam + "."; },
       [&] { return "Use the tip camera to photograph " + targets + " on " + plant + "."; },
-      [&] { return Capitalized(nav) + " " + plant + ". " + Capitalized(photo) + " " + targets + cam + "."; },
+      [&] {
+        return Capitalized(nav) + " " + plant + ". " + Capitalized(photo) + " " + targets + cam +
+               ".";
+      },
       [&] { return "Find " + plant + " and " + photo + " " + targets + cam + "."; },
       [&] {
         return std::string(several ? "I need close-up photos of " : "I need a close-up photo of ") +
@@ -314,14 +323,17 @@ std::string SinglePlantPrompt(const Task& t, const std::vector<Demand>& demands,
                (several ? "close-up views of " : "a close-up view of ") + targets + ".";
       },
       [&] { return "Inspect " + plant + ": " + photo + " " + targets + "."; },
-      [&] { return "Your task is to " + nav + " " + plant + " and " + photo + " " + targets + cam + "."; },
+      [&] {
+        return "Your task is to " + nav + " " + plant + " and " + photo + " " + targets + cam + ".";
+      },
       [&] { return "Head over to " + plant + " and " + photo + " " + targets + cam + "."; },
       [&] { return "Take the robot to " + plant + " and " + photo + " " + targets + "."; },
       [&] { return "Go and check " + plant + ": " + photo + " " + targets + "."; },
   };
   if (several) {
     frames.push_back([&] {
-      return Capitalized(nav) + " " + plant + " and capture " + n_word + " pictures: " + targets + ".";
+      return Capitalized(nav) + " " + plant + " and capture " + n_word + " pictures: " + targets +
+             ".";
     });
     frames.push_back([&] {
       return "Find " + plant + " and take " + n_word + " close-up photos: " + targets + cam + ".";
@@ -336,23 +348,28 @@ std::string MultiPlantPrompt(const Task& t, const std::vector<std::vector<Demand
   const std::string nav = Pick(rng, NavVerbs());
   const int n = static_cast<int>(t.navigation.size());
   std::vector<std::string> groups;
-  for (int k = 0; k < n; ++k) groups.push_back(List(TargetList(t.navigation[k].crop, per_plant[k], rng)));
+  for (int k = 0; k < n; ++k)
+    groups.push_back(List(TargetList(t.navigation[k].crop, per_plant[k], rng)));
   const bool same_everywhere =
-      std::all_of(per_plant.begin(), per_plant.end(), [&](const std::vector<Demand>& d) {
-        if (d.size() != per_plant[0].size()) return false;
-        for (size_t i = 0; i < d.size(); ++i) {
-          if (d[i].part != per_plant[0][i].part || d[i].attribute != per_plant[0][i].attribute) {
-            return false;
-          }
-        }
-        return true;
-      }) &&
+      std::all_of(per_plant.begin(), per_plant.end(),
+                  [&](const std::vector<Demand>& d) {
+                    if (d.size() != per_plant[0].size()) return false;
+                    for (size_t i = 0; i < d.size(); ++i) {
+                      if (d[i].part != per_plant[0][i].part ||
+                          d[i].attribute != per_plant[0][i].attribute) {
+                        return false;
+                      }
+                    }
+                    return true;
+                  }) &&
       std::all_of(t.navigation.begin(), t.navigation.end(),
                   [&](const NavigationSubgoal& g) { return g.crop == t.navigation[0].crop; });
   const bool equal_counts =
       std::all_of(per_plant.begin(), per_plant.end(),
                   [&](const std::vector<Demand>& d) { return d.size() == per_plant[0].size(); });
-  const std::string per = per_plant[0].size() == 1 ? "one" : per_plant[0].size() == 2 ? "two" : "three";
+  const std::string per = per_plant[0].size() == 1   ? "one"
+                          : per_plant[0].size() == 2 ? "two"
+                                                     : "three";
   const std::string photo_noun = Pick(rng, std::vector<std::string>{"photo", "image", "picture"});
   std::vector<std::function<std::string()>> dist;
   // "... on the first plant, ... on the second plant, and ... on the third plant"
@@ -367,13 +384,13 @@ std::string MultiPlantPrompt(const Task& t, const std::vector<std::vector<Demand
     const std::string sep = several ? ";" : ",";
     for (int k = 0; k < n; ++k) items.push_back(groups[k] + " from the " + OrdinalWord(k));
     if (!equal_counts) return "take " + photo_noun + "s from each plant: " + List(items, sep);
-    return "take " + per + " " + photo_noun + (per == "one" ? "" : "s") + " from each plant: " +
-           List(items, sep);
+    return "take " + per + " " + photo_noun + (per == "one" ? "" : "s") +
+           " from each plant: " + List(items, sep);
   });
   if (equal_counts) {
     dist.push_back([&] {
-      return "take " + per + " " + photo_noun + (per == "one" ? "" : "s") + " from each: " +
-             List(groups, several ? ";" : ",");
+      return "take " + per + " " + photo_noun + (per == "one" ? "" : "s") +
+             " from each: " + List(groups, several ? ";" : ",");
     });
   }
   if (!several) {
@@ -381,12 +398,12 @@ std::string MultiPlantPrompt(const Task& t, const std::vector<std::vector<Demand
   }
   if (same_everywhere) {
     dist.push_back([&] {
-      return Pick(rng, several ? PhotosVerbs() : PhotoVerbs()) + " " + groups[0] + " on each of them";
+      return Pick(rng, several ? PhotosVerbs() : PhotoVerbs()) + " " + groups[0] +
+             " on each of them";
     });
     if (several) {
-      dist.push_back([&] {
-        return "take " + per + " " + photo_noun + "s from each: " + groups[0];
-      });
+      dist.push_back(
+          [&] { return "take " + per + " " + photo_noun + "s from each: " + groups[0]; });
     }
   }
   const std::string d = Pick(rng, dist)();
@@ -429,7 +446,8 @@ void GeneratorOptions::Validate() const {
     total += counts[c];
   }
   if (total == 0 || total > 500) {
-    throw InputError("--counts", "", "must ask for 1..500 tasks in all, got " + std::to_string(total));
+    throw InputError("--counts", "",
+                     "must ask for 1..500 tasks in all, got " + std::to_string(total));
   }
   if (selector_probability < 0 || selector_probability > 1) {
     throw InputError("selector_probability", "", "must be in [0, 1]");
@@ -548,7 +566,8 @@ Suite GenerateSuite(const scenes::Scene& scene, const GeneratorOptions& options)
           if (n_plants == 1) {
             PlantSelector& s = task.navigation[0].selector;
             s.row = Pick(rng, std::vector<std::string>{"northernmost", "southernmost", "middle"});
-            if (rng.Bernoulli(0.35)) s.plant = Pick(rng, std::vector<std::string>{"easternmost", "westernmost"});
+            if (rng.Bernoulli(0.35))
+              s.plant = Pick(rng, std::vector<std::string>{"easternmost", "westernmost"});
           } else if (one_crop) {
             for (auto& nav : task.navigation) nav.selector.different_row = true;
           }
@@ -562,9 +581,9 @@ Suite GenerateSuite(const scenes::Scene& scene, const GeneratorOptions& options)
             // that read alike.
             Demand d = Pick(rng, menu);
             for (int retry = 0; retry < 8; ++retry) {
-              const bool repeated = std::any_of(per_plant[k].begin(), per_plant[k].end(), [&](const Demand& e) {
-                return e.part == d.part && e.attribute == d.attribute;
-              });
+              const bool repeated = std::any_of(
+                  per_plant[k].begin(), per_plant[k].end(),
+                  [&](const Demand& e) { return e.part == d.part && e.attribute == d.attribute; });
               const bool confusing = std::any_of(per_plant[k].begin(), per_plant[k].end(),
                                                  [&](const Demand& e) { return Overlap(e, d); });
               if (!confusing && (!repeated || rng.Bernoulli(0.2))) break;
@@ -577,15 +596,17 @@ Suite GenerateSuite(const scenes::Scene& scene, const GeneratorOptions& options)
             per_plant[k].push_back(d);
           }
           // Equal demands next to each other, so that "two ripe tomatoes" reads as one phrase.
-          std::stable_sort(per_plant[k].begin(), per_plant[k].end(), [&](const Demand& a, const Demand& b) {
-            auto first = [&](const Demand& x) {
-              for (size_t i = 0; i < per_plant[k].size(); ++i) {
-                if (per_plant[k][i].part == x.part && per_plant[k][i].attribute == x.attribute) return i;
-              }
-              return per_plant[k].size();
-            };
-            return first(a) < first(b);
-          });
+          std::stable_sort(
+              per_plant[k].begin(), per_plant[k].end(), [&](const Demand& a, const Demand& b) {
+                auto first = [&](const Demand& x) {
+                  for (size_t i = 0; i < per_plant[k].size(); ++i) {
+                    if (per_plant[k][i].part == x.part && per_plant[k][i].attribute == x.attribute)
+                      return i;
+                  }
+                  return per_plant[k].size();
+                };
+                return first(a) < first(b);
+              });
           for (const auto& d : per_plant[k]) task.inspection.push_back({k, d.part, d.attribute});
         }
         if (CategoryOf(task) != task.category) continue;
@@ -594,8 +615,12 @@ Suite GenerateSuite(const scenes::Scene& scene, const GeneratorOptions& options)
         // A start pose on free floor, clear of plants and structures, with a random heading.
         bool placed = false;
         for (int p = 0; p < 200 && !placed; ++p) {
-          const double x = std::round(rng.Uniform(meta.interior.min_x + 0.5, meta.interior.max_x - 0.5) * 100) / 100;
-          const double y = std::round(rng.Uniform(meta.interior.min_y + 0.5, meta.interior.max_y - 0.5) * 100) / 100;
+          const double x =
+              std::round(rng.Uniform(meta.interior.min_x + 0.5, meta.interior.max_x - 0.5) * 100) /
+              100;
+          const double y =
+              std::round(rng.Uniform(meta.interior.min_y + 0.5, meta.interior.max_y - 0.5) * 100) /
+              100;
           const double yaw = rng.UniformInt(-179, 180);
           bool clear = !PoseConflict(scene, x, y, yaw);
           for (int c = 0; c < 4 && clear; ++c) {

@@ -13,7 +13,7 @@ namespace horti::tasks {
 struct GeneratorOptions {
   uint64_t seed = 1;
   std::array<int, 4> counts{20, 20, 10, 10};  // tasks per category, as in the paper
-  double selector_probability = 0.3;  // chance that a task names a row or an extreme plant
+  double selector_probability = 0.3;          // chance that a task names a row or an extreme plant
   // Throws InputError (source "--counts"/"--seed") for negative counts or more than 500 tasks.
   void Validate() const;
 };

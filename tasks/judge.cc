@@ -24,12 +24,11 @@ double WrapDeg(double a) {
 void JudgeOptions::Validate(const std::string& source) const {
   auto check = [&](bool ok, const char* field, double value, const char* range) {
     if (!ok) {
-      throw InputError(source, field, std::string("must be ") + range + ", got " +
-                                          FormatNumber(value));
+      throw InputError(source, field,
+                       std::string("must be ") + range + ", got " + FormatNumber(value));
     }
   };
-  check(reach_radius_m > 0 && reach_radius_m <= 5, "reach_radius_m", reach_radius_m,
-        "in (0, 5]");
+  check(reach_radius_m > 0 && reach_radius_m <= 5, "reach_radius_m", reach_radius_m, "in (0, 5]");
   check(front_half_angle_deg > 0 && front_half_angle_deg <= 180, "front_half_angle_deg",
         front_half_angle_deg, "in (0, 180]");
   check(min_area_fraction >= 0 && min_area_fraction < 1, "min_area_fraction", min_area_fraction,
@@ -54,7 +53,8 @@ Judge::Judge(Task task, const scenes::SceneMetadata& metadata, JudgeOptions opti
     : task_(std::move(task)), metadata_(metadata), options_(options) {
   order_ = SubgoalOrder(task_);
   states_.resize(order_.size());
-  for (const auto& nav : task_.navigation) accepted_.push_back(tasks::AcceptedPlants(nav, metadata));
+  for (const auto& nav : task_.navigation)
+    accepted_.push_back(tasks::AcceptedPlants(nav, metadata));
   nav_plant_.assign(task_.navigation.size(), -1);
 }
 

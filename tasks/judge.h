@@ -12,10 +12,10 @@ namespace horti::tasks {
 // Thresholds of the automatic judge. Defaults follow the paper's notion of "a close-up photo of
 // the target": the target fills a visible share of the image near its centre.
 struct JudgeOptions {
-  double reach_radius_m = 1.0;         // base centre to plant stem, in the floor plane
-  double front_half_angle_deg = 45;    // the plant must lie within this angle of the heading
-  double min_area_fraction = 0.03;     // target pixels / image pixels
-  double central_fraction = 0.6;       // the target's centroid must lie in the middle 60% (w and h)
+  double reach_radius_m = 1.0;       // base centre to plant stem, in the floor plane
+  double front_half_angle_deg = 45;  // the plant must lie within this angle of the heading
+  double min_area_fraction = 0.03;   // target pixels / image pixels
+  double central_fraction = 0.6;     // the target's centroid must lie in the middle 60% (w and h)
   // Throws InputError naming `source` and the field for a value out of range.
   void Validate(const std::string& source) const;
 };
@@ -43,16 +43,16 @@ struct BasePose {
 struct SubgoalState {
   enum class Status { kPending, kAchieved, kSkipped };
   Status status = Status::kPending;
-  int step = -1;      // the step that achieved or skipped it
-  int plant_id = -1;  // navigation: the bound plant; inspection: the plant photographed
+  int step = -1;       // the step that achieved or skipped it
+  int plant_id = -1;   // navigation: the bound plant; inspection: the plant photographed
   std::string target;  // inspection: the object that achieved it ("object 412", "cluster 17")
 };
 const char* SubgoalStatusName(SubgoalState::Status status);
 
 // What one step changed.
 struct StepVerdict {
-  std::vector<int> achieved;    // indices into Judge::order()
-  std::optional<int> current;   // the first pending subgoal after this step, if any
+  std::vector<int> achieved;   // indices into Judge::order()
+  std::optional<int> current;  // the first pending subgoal after this step, if any
 };
 
 // Judges one episode online, from ground truth, deterministically:

@@ -18,7 +18,7 @@ struct CropWord {
 
 std::optional<CropWord> CropOf(const std::string& w) {
   static const auto* words = new std::map<std::string, CropWord>{
-      {"tomato", {"tomato", false}},          {"tomatoes", {"tomato", true}},
+      {"tomato", {"tomato", false}},           {"tomatoes", {"tomato", true}},
       {"bell_pepper", {"bell_pepper", false}}, {"bell_peppers", {"bell_pepper", true}},
       {"pepper", {"bell_pepper", false}},      {"peppers", {"bell_pepper", true}},
       {"capsicum", {"bell_pepper", false}},    {"capsicums", {"bell_pepper", true}},
@@ -65,17 +65,16 @@ std::optional<std::pair<std::string, bool>> PartOf(const std::string& w) {
 }
 
 bool IsAttribute(const std::string& w) {
-  static const auto* words = new std::set<std::string>{"ripe",  "unripe", "red",    "green",
+  static const auto* words = new std::set<std::string>{"ripe",   "unripe", "red",    "green",
                                                        "yellow", "orange", "purple", "white"};
   return words->count(w) > 0;
 }
 
 std::optional<int> NumberOf(const std::string& w) {
   static const auto* words = new std::map<std::string, int>{
-      {"a", 1},   {"an", 1},     {"one", 1},  {"single", 1},  {"two", 2},
-      {"three", 3}, {"both", 2}, {"pair", 2}, {"another", 1}, {"1", 1},
-      {"2", 2},   {"3", 3},      {"four", 4}, {"five", 5},    {"six", 6},
-      {"4", 4},   {"5", 5},      {"6", 6}};
+      {"a", 1},    {"an", 1},   {"one", 1},     {"single", 1}, {"two", 2}, {"three", 3},
+      {"both", 2}, {"pair", 2}, {"another", 1}, {"1", 1},      {"2", 2},   {"3", 3},
+      {"four", 4}, {"five", 5}, {"six", 6},     {"4", 4},      {"5", 5},   {"6", 6}};
   auto it = words->find(w);
   if (it == words->end()) return std::nullopt;
   return it->second;
@@ -91,9 +90,8 @@ std::optional<int> OrdinalOf(const std::string& w) {
 
 bool IsPhotoNoun(const std::string& w) {
   static const auto* words = new std::set<std::string>{
-      "photo",  "photos",  "picture",  "pictures",  "image",       "images",  "view",
-      "views",  "shot",    "shots",    "closeup",   "closeups",    "snapshot", "snapshots",
-      "photographs"};
+      "photo", "photos", "picture", "pictures", "image",    "images",    "view",       "views",
+      "shot",  "shots",  "closeup", "closeups", "snapshot", "snapshots", "photographs"};
   return words->count(w) > 0;
 }
 
@@ -108,23 +106,33 @@ bool IsPlantNoun(const std::string& w) { return w == "plant" || w == "plants"; }
 // Words that may stand between a determiner and a noun without changing what is meant.
 bool IsFiller(const std::string& w) {
   static const auto* words = new std::set<std::string>{
-      "different", "detailed", "closeup", "close", "broad",   "thin",    "thick",   "main",
-      "visible",   "clear",    "good",    "nice",  "healthy", "full",    "whole",   "individual",
-      "separate",  "distinct", "other",   "new",   "more",    "large",   "small",   "big",
-      "fresh",     "mature",   "young",   "entire", "fully",  "sharp",   "focused", "quick",
-      "the",       "a",        "an",      "single", "nearby", "close",   "some",    "its",
+      "different", "detailed", "closeup", "close",  "broad",   "thin",  "thick",   "main",
+      "visible",   "clear",    "good",    "nice",   "healthy", "full",  "whole",   "individual",
+      "separate",  "distinct", "other",   "new",    "more",    "large", "small",   "big",
+      "fresh",     "mature",   "young",   "entire", "fully",   "sharp", "focused", "quick",
+      "the",       "a",        "an",      "single", "nearby",  "close", "some",    "its",
       "their",     "tip",      "camera",  "up"};
   return words->count(w) > 0;
 }
 
 std::optional<std::string> DirectionOf(const std::string& w) {
-  static const auto* words = new std::map<std::string, std::string>{
-      {"northernmost", "northernmost"}, {"northern", "northernmost"}, {"north", "northernmost"},
-      {"southernmost", "southernmost"}, {"southern", "southernmost"}, {"south", "southernmost"},
-      {"easternmost", "easternmost"},   {"eastern", "easternmost"},   {"east", "easternmost"},
-      {"westernmost", "westernmost"},   {"western", "westernmost"},   {"west", "westernmost"},
-      {"middle", "middle"},             {"central", "middle"},        {"center", "middle"},
-      {"centre", "middle"}};
+  static const auto* words =
+      new std::map<std::string, std::string>{{"northernmost", "northernmost"},
+                                             {"northern", "northernmost"},
+                                             {"north", "northernmost"},
+                                             {"southernmost", "southernmost"},
+                                             {"southern", "southernmost"},
+                                             {"south", "southernmost"},
+                                             {"easternmost", "easternmost"},
+                                             {"eastern", "easternmost"},
+                                             {"east", "easternmost"},
+                                             {"westernmost", "westernmost"},
+                                             {"western", "westernmost"},
+                                             {"west", "westernmost"},
+                                             {"middle", "middle"},
+                                             {"central", "middle"},
+                                             {"center", "middle"},
+                                             {"centre", "middle"}};
   auto it = words->find(w);
   if (it == words->end()) return std::nullopt;
   return it->second;
@@ -197,7 +205,8 @@ std::vector<std::string> Tokenize(const std::string& prompt) {
   return out;
 }
 
-// --- items ----------------------------------------------------------------------------------------
+// --- items
+// ----------------------------------------------------------------------------------------
 
 struct PlantItem {
   std::string crop;
@@ -413,8 +422,8 @@ bool Parser::TryNounPhrase(size_t& i) {
       attributes.push_back(w);
       continue;
     }
-    if (auto dir = DirectionOf(w); dir && *dir != "middle" && w.size() > 6 &&
-                                   w.substr(w.size() - 4) == "most") {
+    if (auto dir = DirectionOf(w);
+        dir && *dir != "middle" && w.size() > 6 && w.substr(w.size() - 4) == "most") {
       superlative = *dir;
       continue;
     }
@@ -714,8 +723,8 @@ ParsedPrompt Parser::Run() {
   auto slots_without_targets = [&]() {
     std::vector<int> free;
     for (int s = 0; s < n_slots; ++s) {
-      const bool used = std::any_of(singles.begin(), singles.end(),
-                                    [&](const Single& x) { return x.slot == s; });
+      const bool used =
+          std::any_of(singles.begin(), singles.end(), [&](const Single& x) { return x.slot == s; });
       if (!used) free.push_back(s);
     }
     return free;
@@ -731,8 +740,8 @@ ParsedPrompt Parser::Run() {
         static_cast<int>(slots_without_targets().size()) == n_slots) {
       for (size_t k : unbound()) {
         const int g = targets_[singles[k].item].group;
-        singles[k].slot = static_cast<int>(std::find(groups.begin(), groups.end(), g) -
-                                           groups.begin());
+        singles[k].slot =
+            static_cast<int>(std::find(groups.begin(), groups.end(), g) - groups.begin());
       }
     }
   }

@@ -39,18 +39,21 @@ std::vector<double> Tuple(const std::string& text, size_t n, const std::string& 
   size_t pos = 0;
   while (pos <= s.size() && out.size() < n + 1) {
     const size_t comma = s.find(',', pos);
-    const std::string item = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    const std::string item =
+        s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
     try {
       size_t used = 0;
       out.push_back(std::stod(item, &used));
     } catch (const std::exception&) {
-      throw InputError(source, field, "expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
+      throw InputError(source, field,
+                       "expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
     }
     if (comma == std::string::npos) break;
     pos = comma + 1;
   }
   if (out.size() != n) {
-    throw InputError(source, field, "expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
+    throw InputError(source, field,
+                     "expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
   }
   return out;
 }
@@ -66,7 +69,8 @@ std::vector<SeedTask> ReadPrompts(const std::filesystem::path& path) {
   if (!root.is_object()) throw InputError(source, "", "must be an object of worlds");
   std::vector<SeedTask> out;
   for (auto w = root.begin(); w != root.end(); ++w) {
-    if (!w.value().is_object()) throw InputError(source, w.key(), "must be an object of categories");
+    if (!w.value().is_object())
+      throw InputError(source, w.key(), "must be an object of categories");
     for (auto c = w.value().begin(); c != w.value().end(); ++c) {
       const std::string field = w.key() + "." + c.key();
       if (!c.value().is_array()) throw InputError(source, field, "must be a list of tasks");
@@ -76,10 +80,11 @@ std::vector<SeedTask> ReadPrompts(const std::filesystem::path& path) {
         if (!t.is_object() || !t.contains("task_id") || !t.contains("task_prompt") ||
             !t.contains("task_category") || !t["task_id"].is_string() ||
             !t["task_prompt"].is_string() || !t["task_category"].is_number_integer()) {
-          throw InputError(source, f, "needs task_id (text), task_category (integer) and task_prompt (text)");
+          throw InputError(source, f,
+                           "needs task_id (text), task_category (integer) and task_prompt (text)");
         }
-        out.push_back({t["task_id"].get<std::string>(), w.key(), t["task_prompt"].get<std::string>(),
-                       t["task_category"].get<int>(), false});
+        out.push_back({t["task_id"].get<std::string>(), w.key(),
+                       t["task_prompt"].get<std::string>(), t["task_category"].get<int>(), false});
       }
     }
   }
@@ -121,11 +126,13 @@ std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json
     const std::string field = "[" + std::to_string(i) + "]";
     const std::string id = Scalar(e, "task_id", ysource, field);
     if (!poses.count(id)) {
-      const auto p = Tuple(Scalar(e, "robot_position", ysource, field), 3, ysource, field + ".robot_position");
+      const auto p =
+          Tuple(Scalar(e, "robot_position", ysource, field), 3, ysource, field + ".robot_position");
       const auto q = Tuple(Scalar(e, "robot_orientation", ysource, field), 4, ysource,
                            field + ".robot_orientation");
       // (x, y, z, w): heading = rotation about the vertical axis.
-      const double yaw = std::atan2(2 * (q[3] * q[2] + q[0] * q[1]), 1 - 2 * (q[1] * q[1] + q[2] * q[2]));
+      const double yaw =
+          std::atan2(2 * (q[3] * q[2] + q[0] * q[1]), 1 - 2 * (q[1] * q[1] + q[2] * q[2]));
       poses[id] = {p[0], p[1], yaw * 180.0 / M_PI};
     }
     if (!known.count(id)) {
@@ -137,15 +144,17 @@ std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json
     }
   }
   std::stable_sort(seeds.begin(), seeds.end(), [](const SeedTask& a, const SeedTask& b) {
-    return a.world != b.world ? a.world < b.world
-                              : a.category != b.category ? a.category < b.category : a.id < b.id;
+    return a.world != b.world         ? a.world < b.world
+           : a.category != b.category ? a.category < b.category
+                                      : a.id < b.id;
   });
   std::vector<Suite> suites;
   std::map<std::string, scenes::Scene> scenes_by_env;
   for (const auto& seed : seeds) {
     const std::string env = EnvOfAuthorsWorld(seed.world);
     if (env.empty()) {
-      throw InputError(prompts_json.string(), seed.world, "unknown world (expected greenhouse10, 11 or 12)");
+      throw InputError(prompts_json.string(), seed.world,
+                       "unknown world (expected greenhouse10, 11 or 12)");
     }
     if (!scenes_by_env.count(env)) {
       scenes_by_env.emplace(env, scenes::BuildScene(scenes::LoadBuiltinScene(env)));
@@ -156,11 +165,13 @@ std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json
       suites.push_back(s);
     }
     const scenes::Scene& scene = scenes_by_env.at(env);
-    Suite& suite = *std::find_if(suites.begin(), suites.end(), [&](const Suite& s) { return s.env == env; });
+    Suite& suite =
+        *std::find_if(suites.begin(), suites.end(), [&](const Suite& s) { return s.env == env; });
     const ParsedPrompt parsed = ParsePrompt(seed.prompt);
     if (!parsed.annotated || seed.category < 0 || seed.category > 3 || !poses.count(seed.id)) {
       std::string reason = parsed.annotated ? "" : parsed.problem;
-      if (reason.empty() && !poses.count(seed.id)) reason = "no episode summary gives its start pose";
+      if (reason.empty() && !poses.count(seed.id))
+        reason = "no episode summary gives its start pose";
       if (reason.empty()) reason = "category out of range";
       suite.unannotated.push_back({seed.id, seed.category, seed.prompt, reason});
       continue;

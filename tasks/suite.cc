@@ -24,8 +24,9 @@ ordered_json Body(const Suite& suite) {
   j["origin"] = suite.origin;
   if (suite.generator) {
     j["generator"] = {{"seed", suite.generator->seed},
-                      {"counts", {suite.generator->counts[0], suite.generator->counts[1],
-                                  suite.generator->counts[2], suite.generator->counts[3]}}};
+                      {"counts",
+                       {suite.generator->counts[0], suite.generator->counts[1],
+                        suite.generator->counts[2], suite.generator->counts[3]}}};
   }
   ordered_json tasks = ordered_json::array();
   for (const auto& t : suite.tasks) tasks.push_back(internal::TaskJson(t));
@@ -74,8 +75,8 @@ Suite ParseSuite(const std::string& text, const std::string& source, bool check_
   }
   const int64_t version = r.Integer("schema_version");
   if (version != kSuiteSchemaVersion) {
-    r.Fail("schema_version", "unsupported version " + std::to_string(version) + " (this build reads " +
-                                 std::to_string(kSuiteSchemaVersion) + ")");
+    r.Fail("schema_version", "unsupported version " + std::to_string(version) +
+                                 " (this build reads " + std::to_string(kSuiteSchemaVersion) + ")");
   }
   const std::string hash = r.String("content_hash");
   Suite s;

@@ -27,10 +27,11 @@ struct Unannotated {
   std::string reason;
 };
 
-// A set of tasks for one env: the unit `horti-bench run --suite` takes. Stored as JSON with a schema
-// version and a content hash over everything else, so that results can name exactly what ran.
+// A set of tasks for one env: the unit `horti-bench run --suite` takes. Stored as JSON with a
+// schema version and a content hash over everything else, so that results can name exactly what
+// ran.
 struct Suite {
-  std::string name;    // "complex_poly", "authors_complex_poly"
+  std::string name;  // "complex_poly", "authors_complex_poly"
   std::string env;
   std::string origin;  // "generated" or "authors"
   std::optional<GeneratorRecord> generator;

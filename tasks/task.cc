@@ -14,8 +14,8 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 const std::vector<std::string>& Crops() {
-  static const auto* crops = new std::vector<std::string>{"tomato", "bell_pepper", "eggplant",
-                                                          "strawberry", "lettuce"};
+  static const auto* crops =
+      new std::vector<std::string>{"tomato", "bell_pepper", "eggplant", "strawberry", "lettuce"};
   return *crops;
 }
 
@@ -33,8 +33,9 @@ void CheckName(const std::vector<std::string>& names, const std::string& value, 
                const std::string& source, const std::string& field) {
   if (allow_empty && value.empty()) return;
   if (!Contains(names, value)) {
-    throw InputError(source, field, "unknown value \"" + value + "\" (expected one of " +
-                                        Joined(names) + (allow_empty ? ", or empty" : "") + ")");
+    throw InputError(source, field,
+                     "unknown value \"" + value + "\" (expected one of " + Joined(names) +
+                         (allow_empty ? ", or empty" : "") + ")");
   }
 }
 
@@ -77,8 +78,8 @@ const std::vector<std::string>& RowSelectorNames() {
 }
 
 const std::vector<std::string>& PlantSelectorNames() {
-  static const auto* names = new std::vector<std::string>{"easternmost", "westernmost",
-                                                          "northernmost", "southernmost"};
+  static const auto* names =
+      new std::vector<std::string>{"easternmost", "westernmost", "northernmost", "southernmost"};
   return *names;
 }
 
@@ -97,7 +98,8 @@ std::string Describe(const Task& task, const SubgoalRef& ref) {
   if (ref.kind == SubgoalRef::Kind::kNavigation) {
     const NavigationSubgoal& nav = task.navigation.at(ref.index);
     const std::string crop = CropWords(nav.crop);
-    std::string out = std::string("navigate to ") + (crop[0] == 'e' ? "an " : "a ") + crop + " plant";
+    std::string out =
+        std::string("navigate to ") + (crop[0] == 'e' ? "an " : "a ") + crop + " plant";
     if (!nav.selector.plant.empty()) {
       out = "navigate to the " + nav.selector.plant + " " + CropWords(nav.crop) + " plant";
     }

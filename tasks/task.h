@@ -60,7 +60,8 @@ struct Task {
   StartPose start;
   std::vector<NavigationSubgoal> navigation;
   std::vector<InspectionSubgoal> inspection;
-  std::vector<std::string> notes;  // provenance and adjustments (e.g. an attribute mapped to the env)
+  std::vector<std::string>
+      notes;  // provenance and adjustments (e.g. an attribute mapped to the env)
 };
 
 // A subgoal in judging order: navigation i, then the inspections linked to it (in their order),

@@ -150,18 +150,19 @@ void RegisterTaskCommands(CLI::App& app) {
   import->add_option("--summaries", *summaries, "human_tasks_summary.yaml (start poses)")
       ->required();
   import->add_option("--out", *out_dir, "directory for authors_<env>.json")->required();
-  import->final_callback([prompts, summaries, out_dir] { ImportSeed(*prompts, *summaries, *out_dir); });
+  import->final_callback([prompts, summaries, out_dir] { ImportSeed(*prompts, *summaries, *out_dir);
+});
 
-  auto show_file = std::make_shared<std::string>();
-  CLI::App* show = tasks_cmd->add_subcommand("show", "check a suite file and list its tasks");
-  show->add_option("file", *show_file, "suite file")->required();
-  show->final_callback([show_file] { Show(*show_file); });
+auto show_file = std::make_shared<std::string>();
+CLI::App* show = tasks_cmd->add_subcommand("show", "check a suite file and list its tasks");
+show->add_option("file", *show_file, "suite file")->required();
+show->final_callback([show_file] { Show(*show_file); });
 
-  auto rehash_file = std::make_shared<std::string>();
-  CLI::App* rehash = tasks_cmd->add_subcommand(
-      "rehash", "accept a hand-edited suite: validate it and write its new content hash");
-  rehash->add_option("file", *rehash_file, "suite file")->required();
-  rehash->final_callback([rehash_file] { Rehash(*rehash_file); });
-}
+auto rehash_file = std::make_shared<std::string>();
+CLI::App* rehash = tasks_cmd->add_subcommand(
+    "rehash", "accept a hand-edited suite: validate it and write its new content hash");
+rehash->add_option("file", *rehash_file, "suite file")->required();
+rehash->final_callback([rehash_file] { Rehash(*rehash_file); });
+}  // namespace horti::cli
 
 }  // namespace horti::cli

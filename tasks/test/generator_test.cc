@@ -89,11 +89,29 @@ TEST(GeneratorTest, UsesManySentenceFramesPerCategory) {
   std::array<std::set<std::string>, 4> shapes;
   for (const Task& t : suite.tasks) {
     std::string shape;
-    for (const char* marker : {"Use the tip camera", "I need", "Please", "Inspect", "Your task",
-                               "Head over", "Take the robot", "Go and check", "Find", "Visit",
-                               "Go around", "One after another", "Drive to", "Make a tour",
-                               "Check", ", then", ". ", "pictures:", "photos:", "At the",
-                               "from each", "on the first", "per plant"}) {
+    for (const char* marker : {"Use the tip camera",
+                               "I need",
+                               "Please",
+                               "Inspect",
+                               "Your task",
+                               "Head over",
+                               "Take the robot",
+                               "Go and check",
+                               "Find",
+                               "Visit",
+                               "Go around",
+                               "One after another",
+                               "Drive to",
+                               "Make a tour",
+                               "Check",
+                               ", then",
+                               ". ",
+                               "pictures:",
+                               "photos:",
+                               "At the",
+                               "from each",
+                               "on the first",
+                               "per plant"}) {
       if (t.prompt.find(marker) != std::string::npos) shape += std::string(marker) + "|";
     }
     if (shape.empty()) shape = t.prompt.substr(0, t.prompt.find(' '));
@@ -136,7 +154,8 @@ TEST(SuiteTest, RoundTripsAndChecksItsHash) {
   }
 }
 
-const std::filesystem::path kSeed = std::filesystem::path(HORTI_SHARED_DIR) / "seed/authors-release";
+const std::filesystem::path kSeed =
+    std::filesystem::path(HORTI_SHARED_DIR) / "seed/authors-release";
 
 TEST(SeedImportTest, ImportsTheAuthorsTasksAsOneSuitePerEnv) {
   if (!std::filesystem::exists(kSeed / "unique_tasks_prompts.json")) {
@@ -185,7 +204,8 @@ TEST(SeedImportTest, NamesTheFileAndFieldOfBadInput) {
   std::filesystem::create_directories(dir);
   const auto prompts = dir / "prompts.json";
   const auto summaries = dir / "summaries.yaml";
-  std::ofstream(prompts) << R"({"greenhouse10": {"category_0": [{"task_id": "a", "task_category": 0}]}})";
+  std::ofstream(prompts)
+      << R"({"greenhouse10": {"category_0": [{"task_id": "a", "task_category": 0}]}})";
   std::ofstream(summaries) << "[]\n";
   try {
     ImportAuthorsSuites(prompts, summaries);
@@ -196,7 +216,8 @@ TEST(SeedImportTest, NamesTheFileAndFieldOfBadInput) {
         << e.what();
   }
   std::ofstream(prompts) << R"({"greenhouse10": {"category_0": []}})";
-  std::ofstream(summaries) << "- task_id: x\n  robot_position: (1, 2)\n  robot_orientation: (0, 0, 0, 1)\n";
+  std::ofstream(summaries)
+      << "- task_id: x\n  robot_position: (1, 2)\n  robot_orientation: (0, 0, 0, 1)\n";
   try {
     ImportAuthorsSuites(prompts, summaries);
     FAIL();

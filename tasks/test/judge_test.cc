@@ -131,8 +131,8 @@ TEST_F(JudgeTest, CountsAnObjectOnceAndACaptureForOneSubgoal) {
   // The same tomato again: rejected.
   EXPECT_TRUE(judge.Observe(3, Facing(plant), &first).achieved.empty());
   // Two new ripe tomatoes in one photo: one subgoal per capture.
-  const auto both = Capture({Sized(Fruit(plant.id, "red", 1), kCloseUp),
-                             Sized(Fruit(plant.id, "red", 2), kCloseUp)});
+  const auto both = Capture(
+      {Sized(Fruit(plant.id, "red", 1), kCloseUp), Sized(Fruit(plant.id, "red", 2), kCloseUp)});
   EXPECT_EQ(judge.Observe(4, Facing(plant), &both).achieved.size(), 1u);
   EXPECT_TRUE(judge.AllAchieved());
 }
@@ -198,8 +198,8 @@ TEST_F(JudgeTest, ClustersAreTheUnionOfTheirFruits) {
     if (g.plant_id == plant.id && g.part == scenes::Part::kFruit && g.cluster_id >= 0 &&
         (truss.empty() || truss[0].cluster_id == g.cluster_id) &&
         (truss.empty() || truss.back().object_id != g.object_id) && truss.size() < 2) {
-      truss.push_back(Sized({g.object_id, plant.id, "fruit", g.color, g.ripeness, g.cluster_id}, 6000,
-                            truss.empty() ? -40 : 40, 0));
+      truss.push_back(Sized({g.object_id, plant.id, "fruit", g.color, g.ripeness, g.cluster_id},
+                            6000, truss.empty() ? -40 : 40, 0));
     }
   }
   ASSERT_EQ(truss.size(), 2u);

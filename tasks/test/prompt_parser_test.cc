@@ -24,7 +24,8 @@ std::string Summary(const ParsedPrompt& p) {
   }
   out += " |";
   for (const auto& i : p.inspection) {
-    out += " " + std::to_string(i.navigation) + ":" + i.part + (i.attribute.empty() ? "" : "/" + i.attribute);
+    out += " " + std::to_string(i.navigation) + ":" + i.part +
+           (i.attribute.empty() ? "" : "/" + i.attribute);
   }
   return out;
 }
@@ -102,7 +103,8 @@ std::map<std::string, std::string> AuthorsPrompts() {
 }
 
 TEST(PromptParserTest, MatchesHandCheckedAnnotationsOfTwentyAuthorsPrompts) {
-  if (!std::filesystem::exists(kPrompts)) GTEST_SKIP() << "authors' release not found at " << kPrompts;
+  if (!std::filesystem::exists(kPrompts))
+    GTEST_SKIP() << "authors' release not found at " << kPrompts;
   const std::map<std::string, std::string> expected = {
       {"20250922_122157", "tomato | 0:fruit/ripe"},
       {"20250924_230716", "strawberry | 0:fruit"},
@@ -135,7 +137,8 @@ TEST(PromptParserTest, MatchesHandCheckedAnnotationsOfTwentyAuthorsPrompts) {
 }
 
 TEST(PromptParserTest, AnnotatesAtLeast95PercentOfTheAuthorsPrompts) {
-  if (!std::filesystem::exists(kPrompts)) GTEST_SKIP() << "authors' release not found at " << kPrompts;
+  if (!std::filesystem::exists(kPrompts))
+    GTEST_SKIP() << "authors' release not found at " << kPrompts;
   int annotated = 0, total = 0;
   for (const auto& [id, prompt] : AuthorsPrompts()) {
     ++total;
