@@ -1,0 +1,247 @@
+#include "harness/episode/episode_runner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <functional>
+
+#include "core/error.h"
+#include "harness/perception/map_builder.h"
+#include "scenes/builtin_scenes.h"
+
+namespace horti::episode {
+namespace {
+
+// An agent whose turns come from a function of the step number; it records what it was told.
+class FunctionAgent : public agent::Agent {
+ public:
+  using Script = std::function<agent::Turn(int step, const EpisodeView& view)>;
+  FunctionAgent(Script script, const EpisodeView& view, std::vector<std::string>* notes)
+      : script_(std::move(script)), view_(view), notes_(notes) {}
+  void Begin(const agent::EpisodeStart& start) override {
+    if (notes_) notes_->push_back("begin " + start.mode + " " + std::to_string(start.tools.size()));
+  }
+  agent::Turn Next() override { return script_(++step_, view_); }
+  void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
+    if (notes_) notes_->push_back("observe " + call.name + " " + o.status);
+  }
+  void Notify(const std::string& message) override {
+    if (notes_) notes_->push_back("notify " + message);
+  }
+
+ private:
+  Script script_;
+  EpisodeView view_;
+  int step_ = 0;
+  std::vector<std::string>* notes_;
+};
+
+agent::Turn Call(const std::string& name, const std::string& args) {
+  agent::Turn t;
+  t.call = {"", name, args, ""};
+  return t;
+}
+
+agent::Turn LookAtMap(int, const EpisodeView&) {
+  return Call("get_occupancy_map_with_objects", R"({"reasoning": "look"})");
+}
+
+class RecordingSink : public EpisodeSink {
+ public:
+  void OnStep(const StepRecord& step) override { steps.push_back(step); }
+  void OnFinish(const EpisodeOutcome& outcome) override { finished.push_back(outcome); }
+  std::vector<StepRecord> steps;
+  std::vector<EpisodeOutcome> finished;
+};
+
+class EpisodeRunnerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    world_ = new sim::World(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly")));
+    renderer_ = new sim::Renderer(*world_);
+    map_ = new perception::SemanticMap(perception::BuildGroundTruthMap(world_->scene()));
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    delete map_;
+    delete world_;
+  }
+  static tasks::Task OneTomato() {
+    tasks::Task t;
+    t.id = "one-tomato";
+    t.env = "complex_poly";
+    t.prompt = "Go to a tomato plant and photograph a ripe tomato.";
+    t.start = {0, -3.2, 180};
+    t.navigation = {{"tomato", {}}};
+    t.inspection = {{0, "fruit", "ripe"}};
+    return t;
+  }
+  EpisodeOutcome Run(const tasks::Task& task, FunctionAgent::Script script,
+                     RunnerOptions options = {}, std::vector<std::string>* notes = nullptr) {
+    Workbench bench{*world_, *renderer_, *map_};
+    return RunEpisode(
+        task, bench,
+        [&](const EpisodeView& view) {
+          return std::make_unique<FunctionAgent>(script, view, notes);
+        },
+        options, &sink_);
+  }
+  RecordingSink sink_;
+  static sim::World* world_;
+  static sim::Renderer* renderer_;
+  static perception::SemanticMap* map_;
+};
+sim::World* EpisodeRunnerTest::world_ = nullptr;
+sim::Renderer* EpisodeRunnerTest::renderer_ = nullptr;
+perception::SemanticMap* EpisodeRunnerTest::map_ = nullptr;
+
+TEST_F(EpisodeRunnerTest, EarlyStopFiresExactlyAtTheNinthCallWithoutProgress) {
+  std::vector<std::string> notes;
+  const EpisodeOutcome out = Run(OneTomato(), LookAtMap, {}, &notes);
+  ASSERT_EQ(sink_.steps.size(), 18u);
+  for (size_t i = 0; i < sink_.steps.size(); ++i) {
+    const bool skip_here = i == 8 || i == 17;
+    EXPECT_EQ(sink_.steps[i].skipped.has_value(), skip_here) << "step " << i + 1;
+  }
+  EXPECT_EQ(*sink_.steps[8].skipped, 0);   // the navigation subgoal
+  EXPECT_EQ(*sink_.steps[17].skipped, 1);  // then the inspection
+  EXPECT_EQ(out.termination, Termination::kAllSkipped);
+  EXPECT_EQ(out.tool_calls, 18);
+  EXPECT_FALSE(out.success);
+  EXPECT_DOUBLE_EQ(out.completion, 0.0);
+  // The agent heard about the first skip (the second leaves nothing to do).
+  int notified = 0;
+  for (const auto& n : notes) notified += n.rfind("notify Nine tool calls", 0) == 0;
+  EXPECT_EQ(notified, 1);
+  EXPECT_EQ(notes.front(), "begin polar 10");
+  ASSERT_EQ(sink_.finished.size(), 1u);
+  EXPECT_EQ(sink_.finished[0].termination, Termination::kAllSkipped);
+}
+
+TEST_F(EpisodeRunnerTest, StepCapIsNineTimesSubgoalsPlusNine) {
+  RunnerOptions options;
+  options.early_stop_calls = 0;
+  const EpisodeOutcome out = Run(OneTomato(), LookAtMap, options);
+  EXPECT_EQ(out.termination, Termination::kStepCap);
+  EXPECT_EQ(out.steps, 9 * 2 + 9);
+}
+
+TEST_F(EpisodeRunnerTest, ProgressResetsTheCountAndSuccessStopsTheEpisode) {
+  // Drive next to tomato_03 at (-2, -2.5), face it, then wait: the navigation subgoal completes
+  // at step 2 and the early stop counts from there.
+  auto script = [](int step, const EpisodeView& view) -> agent::Turn {
+    if (step == 1) {
+      return Call("navigate_to_map_point",
+                  R"({"x": -2.0, "y": -3.3, "object_name": "tomato plant", "reasoning": "go"})");
+    }
+    if (step == 2) {
+      const double yaw = view.tools.world.base_pose().yaw_deg;
+      double turn = std::remainder(90.0 - yaw, 360.0);
+      char args[160];
+      std::snprintf(args, sizeof(args),
+                    R"({"angle": %.3f, "direction": "%s", "reasoning": "face the plant"})",
+                    std::max(20.0, std::abs(turn)), turn >= 0 ? "left" : "right");
+      return Call("rotate_robot", args);
+    }
+    return LookAtMap(step, view);
+  };
+  const EpisodeOutcome out = Run(OneTomato(), script);
+  ASSERT_GE(sink_.steps.size(), 2u);
+  int nav_step = -1;
+  for (const auto& s : sink_.steps) {
+    if (!s.achieved.empty()) nav_step = s.index;
+  }
+  ASSERT_GT(nav_step, 0) << sink_.steps[0].result_text << " / " << sink_.steps[1].result_text;
+  EXPECT_GT(sink_.steps[0].traveled_m, 0.5);
+  // The skip comes nine calls after the navigation subgoal.
+  for (const auto& s : sink_.steps) {
+    if (s.skipped) {
+      EXPECT_EQ(s.index, nav_step + 9);
+    }
+  }
+  EXPECT_EQ(out.termination, Termination::kAllSkipped);
+  EXPECT_DOUBLE_EQ(out.completion, 0.5);
+  EXPECT_GT(out.traveled_m, 0.5);
+}
+
+TEST_F(EpisodeRunnerTest, UnknownToolsAndBadArgumentsAreToolCallsWithErrorResults) {
+  auto script = [](int step, const EpisodeView&) -> agent::Turn {
+    if (step == 1) return Call("fly_to_the_moon", "{}");
+    if (step == 2) return Call("rotate_robot", R"({"angle": "ninety"})");
+    if (step == 3) return Call("get_robot_centric_map_with_objects", R"({"reasoning": "x"})");
+    agent::Turn done;
+    done.kind = agent::Turn::Kind::kDone;
+    done.message = "finished";
+    return done;
+  };
+  const EpisodeOutcome out = Run(OneTomato(), script);
+  ASSERT_EQ(sink_.steps.size(), 3u);
+  EXPECT_EQ(sink_.steps[0].status, "unknown_tool");
+  EXPECT_EQ(sink_.steps[1].status, "invalid_arguments");
+  // Not served in polar mode.
+  EXPECT_EQ(sink_.steps[2].status, "unknown_tool");
+  EXPECT_EQ(out.tool_calls, 3);
+  EXPECT_EQ(out.termination, Termination::kAgentDeclaredDone);
+  EXPECT_EQ(out.message, "finished");
+}
+
+TEST_F(EpisodeRunnerTest, InfrastructureFaultsEndTheEpisodeAsSuch) {
+  auto script = [](int step, const EpisodeView& view) -> agent::Turn {
+    if (step < 3) return LookAtMap(step, view);
+    agent::Turn t;
+    t.kind = agent::Turn::Kind::kInfraError;
+    t.message = "model server returned 503 five times";
+    return t;
+  };
+  const EpisodeOutcome out = Run(OneTomato(), script);
+  EXPECT_EQ(out.termination, Termination::kInfraError);
+  EXPECT_TRUE(IsInfrastructureFault(out.termination));
+  EXPECT_EQ(out.message, "model server returned 503 five times");
+  EXPECT_EQ(out.tool_calls, 2);
+  // An agent that throws is an infrastructure fault too.
+  const EpisodeOutcome thrown = Run(OneTomato(), [](int, const EpisodeView&) -> agent::Turn {
+    throw std::runtime_error("boom");
+  });
+  EXPECT_EQ(thrown.termination, Termination::kInfraError);
+}
+
+TEST_F(EpisodeRunnerTest, RepliesWithoutAToolCallAreStepsButNotToolCalls) {
+  auto script = [](int step, const EpisodeView&) -> agent::Turn {
+    agent::Turn t;
+    t.kind = step < 5 ? agent::Turn::Kind::kNoToolCall : agent::Turn::Kind::kDone;
+    t.message = "I think I should look around.";
+    return t;
+  };
+  const EpisodeOutcome out = Run(OneTomato(), script);
+  EXPECT_EQ(out.steps, 4);
+  EXPECT_EQ(out.tool_calls, 0);
+  EXPECT_EQ(sink_.steps[0].status, "no_tool_call");
+}
+
+TEST_F(EpisodeRunnerTest, ImagesAreEncodedOnlyWhenAsked) {
+  RunnerOptions options;
+  options.encode_images = true;
+  auto script = [](int step, const EpisodeView& view) -> agent::Turn {
+    if (step == 1) return Call("capture_tip_camera_image", R"({"reasoning": "look"})");
+    agent::Turn t;
+    t.kind = agent::Turn::Kind::kDone;
+    return t;
+    (void)view;
+  };
+  Run(OneTomato(), script, options);
+  ASSERT_EQ(sink_.steps.size(), 1u);
+  ASSERT_TRUE(sink_.steps[0].image.has_value());
+  EXPECT_EQ(sink_.steps[0].image->mime, "image/jpeg");
+  EXPECT_GT(sink_.steps[0].image->bytes.size(), 1000u);
+  ASSERT_TRUE(sink_.steps[0].capture.has_value());
+}
+
+TEST_F(EpisodeRunnerTest, RejectsAStartPoseTheRobotCannotTake) {
+  tasks::Task t = OneTomato();
+  t.start = {-2.0, -2.5, 0};  // on a tomato stem
+  EXPECT_THROW(Run(t, LookAtMap), InputError);
+}
+
+}  // namespace
+}  // namespace horti::episode
