@@ -1,0 +1,244 @@
+#include "harness/store/authors_import.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <tuple>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/sha256.h"
+
+namespace horti::store {
+namespace {
+
+constexpr const char* kFields[] = {"agent_mode",        "completeness_score", "environment_name",
+                                   "load_gt_objects",   "reset_cause",        "robot_orientation",
+                                   "robot_position",    "task_category",      "task_id",
+                                   "task_prompt",       "tool_calls_count",   "total_tokens",
+                                   "traveled_distance", "use_demonstrations", "user_name"};
+
+// The authors ran the VLM agent on GPT-4.1 through OpenAI's API (paper, "VLM agent").
+constexpr const char* kAuthorsModel = "gpt-4.1";
+
+struct AuthorsEpisode {
+  std::string agent;  // "human" or "vlm"
+  std::string file;   // the file name, for the run key
+  std::string file_hash;
+  RunRecord run;
+  EpisodeRecord episode;
+  EpisodeOutcome outcome;
+};
+
+class RecordReader {
+ public:
+  RecordReader(const std::string& path, size_t index, const YAML::Node& node)
+      : path_(path), index_(index), node_(node) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
+    throw InputError(path_, "[" + std::to_string(index_) + "]" + (field.empty() ? "" : "." + field),
+                     problem);
+  }
+
+  YAML::Node Field(const char* name) const {
+    const YAML::Node value = node_[name];
+    if (!value || value.IsNull()) Fail(name, "missing");
+    if (!value.IsScalar()) Fail(name, "must be a single value");
+    return value;
+  }
+
+  std::string Text(const char* name) const { return Field(name).as<std::string>(); }
+
+  bool Bool(const char* name) const {
+    try {
+      return Field(name).as<bool>();
+    } catch (const YAML::Exception&) {
+      Fail(name, "must be true or false, got '" + Text(name) + "'");
+    }
+  }
+
+  int64_t Int(const char* name, int64_t lo, int64_t hi) const {
+    int64_t value = 0;
+    try {
+      value = Field(name).as<int64_t>();
+    } catch (const YAML::Exception&) {
+      Fail(name, "must be an integer, got '" + Text(name) + "'");
+    }
+    if (value < lo || value > hi) {
+      Fail(name, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                     std::to_string(value));
+    }
+    return value;
+  }
+
+  double NonNegative(const char* name) const {
+    double value = 0;
+    try {
+      value = Field(name).as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(name, "must be a number, got '" + Text(name) + "'");
+    }
+    if (!(value >= 0)) Fail(name, "must be >= 0, got " + Text(name));
+    return value;
+  }
+
+  void CheckKeys() const {
+    if (!node_.IsMap()) Fail("", "must be a mapping of the release's fields");
+    for (const auto& item : node_) {
+      const std::string key = item.first.as<std::string>();
+      if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields)) {
+        Fail(key, "unknown field");
+      }
+    }
+  }
+
+ private:
+  const std::string& path_;
+  size_t index_;
+  const YAML::Node& node_;
+};
+
+std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string& agent) {
+  const std::string text = ReadFileOrThrow(path, "authors' task summary");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, "", std::string("not valid YAML: ") + e.what());
+  }
+  if (!root.IsSequence()) throw InputError(path, "", "must be a list of episode records");
+  const std::string file = std::filesystem::path(path).filename().string();
+  const std::string file_hash = Sha256Hex(text);
+  std::vector<AuthorsEpisode> episodes;
+  for (size_t i = 0; i < root.size(); ++i) {
+    const YAML::Node node = root[i];
+    const RecordReader r(path, i, node);
+    r.CheckKeys();
+    AuthorsEpisode e;
+    e.agent = agent;
+    e.file = file;
+    e.file_hash = file_hash;
+    const std::string world = r.Text("environment_name");
+    const std::string env = EnvForAuthorsWorld(world);
+    if (env.empty()) {
+      r.Fail("environment_name",
+             "unknown world '" + world + "' (expected greenhouse10, greenhouse11 or greenhouse12)");
+    }
+    const std::string agent_mode = r.Text("agent_mode");
+    const std::string mode = ModeForAuthorsAgentMode(agent_mode);
+    if (mode.empty()) r.Fail("agent_mode", "unknown mode '" + agent_mode + "'");
+    const int64_t score = r.Int("completeness_score", 0, 100);
+    const int64_t reset_cause = r.Int("reset_cause", 0, 2);
+    const bool gt = r.Bool("load_gt_objects");
+    const bool demos = r.Bool("use_demonstrations");
+
+    RunRecord& run = e.run;
+    run.source = "authors-release";
+    run.agent = agent;
+    run.model = agent == "vlm" ? kAuthorsModel : "";
+    run.mode = mode;
+    run.map = gt ? "gt" : "noisy";
+    run.few_shot = demos;
+    run.suite_hash = file_hash;
+    run.config_json = nlohmann::json{
+        {"file", file},
+        {"agent_mode", agent_mode},
+        {"load_gt_objects", gt},
+        {"use_demonstrations",
+         demos}}.dump();
+
+    EpisodeRecord& ep = e.episode;
+    ep.task_id = r.Text("task_id");
+    if (ep.task_id.empty()) r.Fail("task_id", "must not be empty");
+    ep.env = env;
+    ep.category = static_cast<int>(r.Int("task_category", 0, 3));
+    ep.prompt = r.Text("task_prompt");
+    ep.suite_hash = file_hash;
+    ep.operator_name = r.Text("user_name");
+    nlohmann::json original;
+    for (const char* field : kFields) original[field] = r.Text(field);
+    original["file"] = file;
+    original["index"] = i;
+    ep.extra_json = original.dump();
+
+    EpisodeOutcome& o = e.outcome;
+    o.success = score == 100;
+    o.termination = o.success ? Termination::kSuccess : Termination::kOperatorStopped;
+    if (o.success && reset_cause != 0) {
+      r.Fail("reset_cause",
+             "a complete episode (completeness_score 100) must have reset_cause 0, got " +
+                 std::to_string(reset_cause));
+    }
+    o.completion = static_cast<double>(score) / 100.0;
+    o.tool_calls = static_cast<int>(r.Int("tool_calls_count", 0, 1000000));
+    o.traveled_m = r.NonNegative("traveled_distance");
+    o.total_tokens = r.Int("total_tokens", 0, INT64_MAX);
+    episodes.push_back(std::move(e));
+  }
+  return episodes;
+}
+
+}  // namespace
+
+std::string EnvForAuthorsWorld(const std::string& world) {
+  if (world == "greenhouse10") return "complex_poly";
+  if (world == "greenhouse11") return "mono";
+  if (world == "greenhouse12") return "simple_poly";
+  return "";
+}
+
+std::string ModeForAuthorsAgentMode(const std::string& agent_mode) {
+  if (agent_mode == "navigation_manipulation_mode_v1") return "v1";
+  if (agent_mode == "navigation_manipulation_mode_v2") return "polar";
+  if (agent_mode == "navigation_manipulation_mode_v3") return "robot_centric";
+  return "";
+}
+
+AuthorsImportSummary ImportAuthorsRelease(Store& store, const std::string& human_yaml,
+                                          const std::string& vlm_yaml) {
+  // Read and check everything before writing anything.
+  std::vector<AuthorsEpisode> episodes;
+  if (!human_yaml.empty()) episodes = ReadFile(human_yaml, "human");
+  if (!vlm_yaml.empty()) {
+    std::vector<AuthorsEpisode> vlm = ReadFile(vlm_yaml, "vlm");
+    std::move(vlm.begin(), vlm.end(), std::back_inserter(episodes));
+  }
+  // A run's envs are those its episodes visit.
+  std::map<std::string, std::set<std::string>> envs_by_run;
+  for (AuthorsEpisode& e : episodes) envs_by_run[RunKey(e.run)].insert(e.episode.env);
+  for (AuthorsEpisode& e : episodes) {
+    const auto& envs = envs_by_run[RunKey(e.run)];
+    e.run.envs.assign(envs.begin(), envs.end());
+  }
+
+  AuthorsImportSummary summary;
+  summary.episodes_read = static_cast<int>(episodes.size());
+  std::map<std::string, int64_t> run_ids;  // by run key
+  std::map<int64_t, std::set<EpisodeKey>> finished;
+  std::map<std::tuple<int64_t, std::string>, int> repeats;
+  for (const AuthorsEpisode& e : episodes) {
+    const std::string key = RunKey(e.run);
+    auto run = run_ids.find(key);
+    if (run == run_ids.end()) {
+      const RunHandle handle = store.FindOrCreateRun(e.run);
+      run = run_ids.emplace(key, handle.run.id).first;
+      const std::vector<EpisodeKey> done = store.FinishedEpisodeKeys(handle.run.id);
+      finished[handle.run.id] = std::set<EpisodeKey>(done.begin(), done.end());
+    }
+    EpisodeRecord record = e.episode;
+    record.run_id = run->second;
+    record.repeat = repeats[{record.run_id, record.task_id}]++;
+    if (finished[record.run_id].count({record.task_id, record.repeat}) != 0) continue;
+    const int64_t id = store.BeginEpisode(record);
+    store.FinishEpisode(id, e.outcome);
+    ++summary.episodes_added;
+  }
+  summary.runs = static_cast<int>(run_ids.size());
+  return summary;
+}
+
+}  // namespace horti::store

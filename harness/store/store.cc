@@ -1,0 +1,604 @@
+#include "harness/store/store.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "core/error.h"
+#include "core/sha256.h"
+#include "harness/store/internal/schema.h"
+#include "harness/store/internal/sqlite.h"
+
+namespace horti::store {
+namespace {
+
+using internal::Database;
+using internal::Statement;
+using internal::Transaction;
+
+constexpr std::array<std::pair<Termination, const char*>, 8> kTerminationNames = {{
+    {Termination::kSuccess, "success"},
+    {Termination::kAgentDeclaredDone, "agent_declared_done"},
+    {Termination::kStepCap, "step_cap"},
+    {Termination::kAllSkipped, "all_skipped"},
+    {Termination::kBudgetExhausted, "budget_exhausted"},
+    {Termination::kOperatorStopped, "operator_stopped"},
+    {Termination::kInfraError, "infra_error"},
+    {Termination::kSimError, "sim_error"},
+}};
+
+std::string UtcNow() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+std::string EnvsJson(const std::vector<std::string>& envs) { return nlohmann::json(envs).dump(); }
+
+std::vector<std::string> EnvsFromJson(const std::string& text) {
+  return nlohmann::json::parse(text).get<std::vector<std::string>>();
+}
+
+// Appends " AND column IN (?, ?, ...)" for a non-empty list and remembers the values to bind.
+template <typename T>
+void AddInClause(std::string& sql, const char* column, const std::vector<T>& values,
+                 std::vector<std::string>& text_binds, std::vector<int64_t>& int_binds) {
+  if (values.empty()) return;
+  sql += std::string(" AND ") + column + " IN (";
+  for (size_t i = 0; i < values.size(); ++i) {
+    sql += i == 0 ? "?" : ", ?";
+    if constexpr (std::is_same_v<T, int64_t>) {
+      int_binds.push_back(values[i]);
+    } else {
+      text_binds.push_back(values[i]);
+    }
+  }
+  sql += ")";
+}
+
+RunRow ReadRun(const Statement& s) {
+  RunRow row;
+  row.id = s.Int(0);
+  row.run_key = s.Text(1);
+  RunRecord& r = row.record;
+  r.source = s.Text(2);
+  r.agent = s.Text(3);
+  r.model = s.Text(4);
+  r.prompt_pack = s.Text(5);
+  r.prompt_pack_hash = s.Text(6);
+  r.mode = s.Text(7);
+  r.map = s.Text(8);
+  r.few_shot = s.Int(9) != 0;
+  r.envs = EnvsFromJson(s.Text(10));
+  r.suite_hash = s.Text(11);
+  r.seed = static_cast<uint64_t>(s.Int(12));
+  r.config_json = s.Text(13);
+  r.git_commit = s.Text(14);
+  r.mujoco_version = s.Text(15);
+  row.created_at = s.Text(16);
+  return row;
+}
+
+constexpr const char* kRunColumns =
+    "id, run_key, source, agent, model, prompt_pack, prompt_pack_hash, mode, map, few_shot, envs, "
+    "suite_hash, seed, config_json, git_commit, mujoco_version, created_at";
+
+std::optional<SubgoalState> ParseSubgoalState(const std::string& name) {
+  for (SubgoalState state :
+       {SubgoalState::kPending, SubgoalState::kAchieved, SubgoalState::kSkipped}) {
+    if (name == SubgoalStateName(state)) return state;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+const char* TerminationName(Termination termination) {
+  for (const auto& [value, name] : kTerminationNames) {
+    if (value == termination) return name;
+  }
+  HORTI_UNREACHABLE("unknown Termination");
+}
+
+std::optional<Termination> ParseTermination(std::string_view name) {
+  for (const auto& [value, text] : kTerminationNames) {
+    if (name == text) return value;
+  }
+  return std::nullopt;
+}
+
+bool IsScored(Termination termination) {
+  return termination != Termination::kInfraError && termination != Termination::kSimError;
+}
+
+const char* SubgoalStateName(SubgoalState state) {
+  switch (state) {
+    case SubgoalState::kPending:
+      return "pending";
+    case SubgoalState::kAchieved:
+      return "achieved";
+    case SubgoalState::kSkipped:
+      return "skipped";
+  }
+  HORTI_UNREACHABLE("unknown SubgoalState");
+}
+
+std::string RunKey(const RunRecord& r) {
+  // nlohmann::json objects keep their keys sorted, so dump() is canonical.
+  const nlohmann::json key = {
+      {"key_version", 1},
+      {"source", r.source},
+      {"agent", r.agent},
+      {"model", r.model},
+      {"prompt_pack", r.prompt_pack},
+      {"prompt_pack_hash", r.prompt_pack_hash},
+      {"mode", r.mode},
+      {"map", r.map},
+      {"few_shot", r.few_shot},
+      {"envs", r.envs},
+      {"suite_hash", r.suite_hash},
+      {"seed", r.seed},
+      {"config_json", r.config_json},
+  };
+  return Sha256Hex(key.dump());
+}
+
+struct Store::Impl {
+  Impl(const std::string& path, Database::Access access) : db(path, access) {}
+  mutable Database db;
+  bool read_only = false;
+
+  void RequireWritable() const {
+    if (read_only) throw InputError(db.path(), "", "opened read-only; cannot write");
+  }
+
+  // Throws InternalError unless `episode_id` exists and is unfinished.
+  void RequireOpenEpisode(int64_t episode_id, const char* what) const {
+    Statement s(db, "SELECT finished FROM episodes WHERE id = ?");
+    s.Bind(1, episode_id);
+    if (!s.Step()) {
+      throw InternalError(db.path() + ": " + what + ": no episode with id " +
+                          std::to_string(episode_id));
+    }
+    if (s.Int(0) != 0) {
+      throw InternalError(db.path() + ": " + what + ": episode " + std::to_string(episode_id) +
+                          " is already finished");
+    }
+  }
+};
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+Store::~Store() = default;
+
+const std::string& Store::path() const { return impl_->db.path(); }
+
+Store Store::Open(const std::string& path) {
+  auto impl = std::make_unique<Impl>(path, Database::Access::kReadWrite);
+  internal::PrepareSchema(impl->db, /*writable=*/true);
+  return Store(std::move(impl));
+}
+
+Store Store::OpenReadOnly(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw InputError(path, "", "no such results database");
+  }
+  auto impl = std::make_unique<Impl>(path, Database::Access::kReadOnly);
+  impl->read_only = true;
+  internal::PrepareSchema(impl->db, /*writable=*/false);
+  return Store(std::move(impl));
+}
+
+RunHandle Store::FindOrCreateRun(const RunRecord& record) {
+  impl_->RequireWritable();
+  const std::string key = RunKey(record);
+  Database& db = impl_->db;
+  Transaction tx(db);
+  RunHandle handle;
+  {
+    Statement insert(db,
+                     "INSERT OR IGNORE INTO runs (run_key, source, agent, model, prompt_pack, "
+                     "prompt_pack_hash, mode, map, few_shot, envs, suite_hash, seed, config_json, "
+                     "git_commit, mujoco_version, created_at) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    insert.Bind(1, key)
+        .Bind(2, record.source)
+        .Bind(3, record.agent)
+        .Bind(4, record.model)
+        .Bind(5, record.prompt_pack)
+        .Bind(6, record.prompt_pack_hash)
+        .Bind(7, record.mode)
+        .Bind(8, record.map)
+        .Bind(9, record.few_shot ? 1 : 0)
+        .Bind(10, EnvsJson(record.envs))
+        .Bind(11, record.suite_hash)
+        .Bind(12, static_cast<int64_t>(record.seed))
+        .Bind(13, record.config_json)
+        .Bind(14, record.git_commit)
+        .Bind(15, record.mujoco_version)
+        .Bind(16, UtcNow());
+    insert.Run();
+    handle.created = db.Changes() > 0;
+  }
+  Statement select(db, std::string("SELECT ") + kRunColumns + " FROM runs WHERE run_key = ?");
+  select.Bind(1, key);
+  HORTI_CHECK(select.Step(), "the run just inserted is missing");
+  handle.run = ReadRun(select);
+  tx.Commit();
+  return handle;
+}
+
+std::vector<RunRow> Store::LoadRuns() const {
+  Statement s(impl_->db, std::string("SELECT ") + kRunColumns + " FROM runs ORDER BY id");
+  std::vector<RunRow> runs;
+  while (s.Step()) runs.push_back(ReadRun(s));
+  return runs;
+}
+
+int64_t Store::BeginEpisode(const EpisodeRecord& r) {
+  impl_->RequireWritable();
+  Database& db = impl_->db;
+  Transaction tx(db);
+  {
+    Statement run(db, "SELECT 1 FROM runs WHERE id = ?");
+    run.Bind(1, r.run_id);
+    if (!run.Step()) {
+      throw InternalError(db.path() + ": BeginEpisode: no run with id " + std::to_string(r.run_id));
+    }
+  }
+  {
+    Statement existing(db,
+                       "SELECT id, finished FROM episodes WHERE run_id = ? AND task_id = ? AND "
+                       "repeat = ?");
+    existing.Bind(1, r.run_id).Bind(2, r.task_id).Bind(3, r.repeat);
+    if (existing.Step()) {
+      const int64_t old_id = existing.Int(0);
+      if (existing.Int(1) != 0) {
+        throw InternalError(db.path() + ": BeginEpisode: episode (run " + std::to_string(r.run_id) +
+                            ", task " + r.task_id + ", repeat " + std::to_string(r.repeat) +
+                            ") is already finished");
+      }
+      // A killed process left it half-written: its subgoals, steps and captures go with it
+      // (ON DELETE CASCADE).
+      Statement erase(db, "DELETE FROM episodes WHERE id = ?");
+      erase.Bind(1, old_id).Run();
+    }
+  }
+  Statement insert(db,
+                   "INSERT INTO episodes (run_id, task_id, repeat, env, category, seed, prompt, "
+                   "subgoals_json, suite_hash, operator, extra_json, started_at) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.Bind(1, r.run_id)
+      .Bind(2, r.task_id)
+      .Bind(3, r.repeat)
+      .Bind(4, r.env)
+      .Bind(5, r.category)
+      .Bind(6, static_cast<int64_t>(r.seed))
+      .Bind(7, r.prompt)
+      .Bind(8, r.subgoals_json)
+      .Bind(9, r.suite_hash)
+      .Bind(10, r.operator_name)
+      .Bind(11, r.extra_json)
+      .Bind(12, UtcNow());
+  insert.Run();
+  const int64_t id = db.LastInsertRowId();
+  tx.Commit();
+  return id;
+}
+
+std::vector<EpisodeKey> Store::FinishedEpisodeKeys(int64_t run_id) const {
+  Statement s(impl_->db,
+              "SELECT task_id, repeat FROM episodes WHERE run_id = ? AND finished = 1 "
+              "ORDER BY task_id, repeat");
+  s.Bind(1, run_id);
+  std::vector<EpisodeKey> keys;
+  while (s.Step()) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
+  return keys;
+}
+
+void Store::FinishEpisode(int64_t episode_id, const EpisodeOutcome& o) {
+  impl_->RequireWritable();
+  if (!(o.completion >= 0 && o.completion <= 1)) {
+    throw InternalError(impl_->db.path() + ": FinishEpisode: completion " +
+                        std::to_string(o.completion) + " is outside [0, 1]");
+  }
+  Database& db = impl_->db;
+  Transaction tx(db);
+  impl_->RequireOpenEpisode(episode_id, "FinishEpisode");
+  Statement s(db,
+              "UPDATE episodes SET finished = 1, termination = ?, success = ?, completion = ?, "
+              "tool_calls = ?, traveled_m = ?, prompt_tokens = ?, completion_tokens = ?, "
+              "total_tokens = ?, wall_s = ?, error = ?, finished_at = ? WHERE id = ?");
+  const int64_t total =
+      o.total_tokens != 0 ? o.total_tokens : o.prompt_tokens + o.completion_tokens;
+  s.Bind(1, TerminationName(o.termination))
+      .Bind(2, o.success ? 1 : 0)
+      .Bind(3, o.completion)
+      .Bind(4, o.tool_calls)
+      .Bind(5, o.traveled_m)
+      .Bind(6, o.prompt_tokens)
+      .Bind(7, o.completion_tokens)
+      .Bind(8, total)
+      .Bind(9, o.wall_s)
+      .Bind(10, o.error)
+      .Bind(11, UtcNow())
+      .Bind(12, episode_id);
+  s.Run();
+  tx.Commit();
+}
+
+void Store::RecordSubgoals(int64_t episode_id, const std::vector<SubgoalRecord>& subgoals) {
+  impl_->RequireWritable();
+  Database& db = impl_->db;
+  Transaction tx(db);
+  impl_->RequireOpenEpisode(episode_id, "RecordSubgoals");
+  Statement s(db,
+              "INSERT INTO subgoals (episode_id, idx, kind, description, state) "
+              "VALUES (?, ?, ?, ?, 'pending')");
+  for (const SubgoalRecord& g : subgoals) {
+    s.Reset();
+    s.Bind(1, episode_id).Bind(2, g.index).Bind(3, g.kind).Bind(4, g.description);
+    s.Run();
+  }
+  tx.Commit();
+}
+
+void Store::MarkSubgoal(int64_t episode_id, int index, SubgoalState state, int step) {
+  impl_->RequireWritable();
+  Database& db = impl_->db;
+  Statement s(db, "UPDATE subgoals SET state = ?, step = ? WHERE episode_id = ? AND idx = ?");
+  s.Bind(1, SubgoalStateName(state)).Bind(2, step).Bind(3, episode_id).Bind(4, index);
+  s.Run();
+  if (db.Changes() == 0) {
+    throw InternalError(db.path() + ": MarkSubgoal: episode " + std::to_string(episode_id) +
+                        " has no subgoal " + std::to_string(index));
+  }
+}
+
+void Store::AppendStep(const StepRecord& r) {
+  impl_->RequireWritable();
+  // One statement is its own transaction in SQLite (autocommit): committed when Run() returns.
+  Statement s(impl_->db,
+              "INSERT INTO steps (episode_id, idx, tool, arguments_json, reasoning, status, "
+              "result_text, ok, latency_ms, x_m, y_m, yaw_deg, traveled_m, prompt_tokens, "
+              "completion_tokens) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, r.episode_id)
+      .Bind(2, r.index)
+      .Bind(3, r.tool)
+      .Bind(4, r.arguments_json)
+      .Bind(5, r.reasoning)
+      .Bind(6, r.status)
+      .Bind(7, r.result_text)
+      .Bind(8, r.ok ? 1 : 0)
+      .Bind(9, r.latency_ms)
+      .Bind(10, r.x_m)
+      .Bind(11, r.y_m)
+      .Bind(12, r.yaw_deg)
+      .Bind(13, r.traveled_m)
+      .Bind(14, r.prompt_tokens)
+      .Bind(15, r.completion_tokens);
+  s.Run();
+}
+
+std::string Store::PutBlob(std::string_view bytes, const std::string& mime) {
+  impl_->RequireWritable();
+  const std::string sha = Sha256Hex(bytes);
+  Statement s(impl_->db,
+              "INSERT OR IGNORE INTO blobs (sha256, mime, size, bytes) VALUES (?, ?, ?, ?)");
+  s.Bind(1, sha).Bind(2, mime).Bind(3, static_cast<int64_t>(bytes.size()));
+  s.BindBlob(4, bytes.data(), bytes.size());
+  s.Run();
+  return sha;
+}
+
+std::string Store::PutBlob(const std::vector<uint8_t>& bytes, const std::string& mime) {
+  return PutBlob(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), mime);
+}
+
+std::optional<Blob> Store::GetBlob(const std::string& sha256) const {
+  Statement s(impl_->db, "SELECT sha256, mime, bytes FROM blobs WHERE sha256 = ?");
+  s.Bind(1, sha256);
+  if (!s.Step()) return std::nullopt;
+  return Blob{s.Text(0), s.Text(1), s.Blob(2)};
+}
+
+void Store::AddCapture(int64_t episode_id, int step, const std::string& blob_sha256,
+                       const std::string& ground_truth_json) {
+  impl_->RequireWritable();
+  Statement s(impl_->db,
+              "INSERT INTO captures (episode_id, step, blob_sha256, ground_truth_json) "
+              "VALUES (?, ?, ?, ?)");
+  s.Bind(1, episode_id).Bind(2, step).Bind(3, blob_sha256).Bind(4, ground_truth_json);
+  s.Run();
+}
+
+void Store::PutModelCall(const ModelCallRecord& c) {
+  impl_->RequireWritable();
+  Statement s(impl_->db,
+              "INSERT OR REPLACE INTO model_calls (request_hash, repeat, model, request_json, "
+              "response_json, http_status, latency_ms, prompt_tokens, completion_tokens, "
+              "episode_id, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, c.request_hash)
+      .Bind(2, c.repeat)
+      .Bind(3, c.model)
+      .Bind(4, c.request_json)
+      .Bind(5, c.response_json)
+      .Bind(6, c.http_status)
+      .Bind(7, c.latency_ms)
+      .Bind(8, c.prompt_tokens)
+      .Bind(9, c.completion_tokens);
+  if (c.episode_id) {
+    s.Bind(10, *c.episode_id);
+  } else {
+    s.BindNull(10);
+  }
+  s.Bind(11, UtcNow());
+  s.Run();
+}
+
+std::optional<ModelCallRecord> Store::FindModelCall(const std::string& request_hash,
+                                                    int repeat) const {
+  Statement s(impl_->db,
+              "SELECT request_hash, repeat, model, request_json, response_json, http_status, "
+              "latency_ms, prompt_tokens, completion_tokens, episode_id, created_at "
+              "FROM model_calls WHERE request_hash = ? AND repeat = ?");
+  s.Bind(1, request_hash).Bind(2, repeat);
+  if (!s.Step()) return std::nullopt;
+  ModelCallRecord c;
+  c.request_hash = s.Text(0);
+  c.repeat = static_cast<int>(s.Int(1));
+  c.model = s.Text(2);
+  c.request_json = s.Text(3);
+  c.response_json = s.Text(4);
+  c.http_status = static_cast<int>(s.Int(5));
+  c.latency_ms = s.Double(6);
+  c.prompt_tokens = s.Int(7);
+  c.completion_tokens = s.Int(8);
+  if (!s.IsNull(9)) c.episode_id = s.Int(9);
+  c.created_at = s.Text(10);
+  return c;
+}
+
+std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
+  std::string sql =
+      "SELECT e.id, e.run_id, r.source, e.task_id, e.env, e.category, e.repeat, r.agent, "
+      "r.model, e.operator, r.prompt_pack, r.mode, r.map, r.few_shot, e.termination, e.success, "
+      "e.completion, e.tool_calls, e.traveled_m, e.prompt_tokens, e.completion_tokens, "
+      "e.total_tokens, e.wall_s, e.error FROM episodes e JOIN runs r ON r.id = e.run_id "
+      "WHERE e.finished = 1";
+  std::vector<std::string> text_binds;
+  std::vector<int64_t> int_binds;
+  AddInClause(sql, "e.run_id", f.run_ids, text_binds, int_binds);
+  AddInClause(sql, "e.env", f.envs, text_binds, int_binds);
+  AddInClause(sql, "r.agent", f.agents, text_binds, int_binds);
+  AddInClause(sql, "r.mode", f.modes, text_binds, int_binds);
+  AddInClause(sql, "r.map", f.maps, text_binds, int_binds);
+  if (f.few_shot) sql += *f.few_shot ? " AND r.few_shot = 1" : " AND r.few_shot = 0";
+  sql += " ORDER BY e.id";
+  Statement s(impl_->db, sql);
+  // Integer parameters (run ids) come first in the SQL, then the text ones.
+  int index = 1;
+  for (int64_t value : int_binds) s.Bind(index++, value);
+  for (const std::string& value : text_binds) s.Bind(index++, value);
+  std::vector<EpisodeRow> rows;
+  while (s.Step()) {
+    EpisodeRow e;
+    e.episode_id = s.Int(0);
+    e.run_id = s.Int(1);
+    e.source = s.Text(2);
+    e.task_id = s.Text(3);
+    e.env = s.Text(4);
+    e.category = static_cast<int>(s.Int(5));
+    e.repeat = static_cast<int>(s.Int(6));
+    e.agent = s.Text(7);
+    e.model = s.Text(8);
+    e.operator_name = s.Text(9);
+    e.prompt_pack = s.Text(10);
+    e.mode = s.Text(11);
+    e.map = s.Text(12);
+    e.few_shot = s.Int(13) != 0;
+    const std::string termination = s.Text(14);
+    const std::optional<Termination> parsed = ParseTermination(termination);
+    if (!parsed) {
+      throw InputError(impl_->db.path(),
+                       "episodes[" + std::to_string(e.episode_id) + "].termination",
+                       "unknown value '" + termination + "'");
+    }
+    e.termination = *parsed;
+    e.success = s.Int(15) != 0;
+    e.completion = s.Double(16);
+    e.tool_calls = static_cast<int>(s.Int(17));
+    e.traveled_m = s.Double(18);
+    e.prompt_tokens = s.Int(19);
+    e.completion_tokens = s.Int(20);
+    e.total_tokens = s.Int(21);
+    e.wall_s = s.Double(22);
+    e.error = s.Text(23);
+    rows.push_back(std::move(e));
+  }
+  return rows;
+}
+
+std::vector<SubgoalRow> Store::LoadSubgoals(int64_t episode_id) const {
+  Statement s(impl_->db,
+              "SELECT idx, kind, description, state, step FROM subgoals WHERE episode_id = ? "
+              "ORDER BY idx");
+  s.Bind(1, episode_id);
+  std::vector<SubgoalRow> rows;
+  while (s.Step()) {
+    SubgoalRow row;
+    row.subgoal = {static_cast<int>(s.Int(0)), s.Text(1), s.Text(2)};
+    const std::optional<SubgoalState> state = ParseSubgoalState(s.Text(3));
+    HORTI_CHECK(state.has_value(), "subgoals.state violates its CHECK constraint");
+    row.state = *state;
+    if (!s.IsNull(4)) row.step = static_cast<int>(s.Int(4));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<StepRecord> Store::LoadSteps(int64_t episode_id) const {
+  Statement s(impl_->db,
+              "SELECT episode_id, idx, tool, arguments_json, reasoning, status, result_text, ok, "
+              "latency_ms, x_m, y_m, yaw_deg, traveled_m, prompt_tokens, completion_tokens "
+              "FROM steps WHERE episode_id = ? ORDER BY idx");
+  s.Bind(1, episode_id);
+  std::vector<StepRecord> steps;
+  while (s.Step()) {
+    StepRecord r;
+    r.episode_id = s.Int(0);
+    r.index = static_cast<int>(s.Int(1));
+    r.tool = s.Text(2);
+    r.arguments_json = s.Text(3);
+    r.reasoning = s.Text(4);
+    r.status = s.Text(5);
+    r.result_text = s.Text(6);
+    r.ok = s.Int(7) != 0;
+    r.latency_ms = s.Double(8);
+    r.x_m = s.Double(9);
+    r.y_m = s.Double(10);
+    r.yaw_deg = s.Double(11);
+    r.traveled_m = s.Double(12);
+    r.prompt_tokens = s.Int(13);
+    r.completion_tokens = s.Int(14);
+    steps.push_back(std::move(r));
+  }
+  return steps;
+}
+
+std::vector<CaptureRow> Store::LoadCaptures(int64_t episode_id) const {
+  Statement s(impl_->db,
+              "SELECT step, blob_sha256, ground_truth_json FROM captures WHERE episode_id = ? "
+              "ORDER BY id");
+  s.Bind(1, episode_id);
+  std::vector<CaptureRow> rows;
+  while (s.Step()) rows.push_back({static_cast<int>(s.Int(0)), s.Text(1), s.Text(2)});
+  return rows;
+}
+
+int64_t Store::CountUnfinishedEpisodes() const {
+  Statement s(impl_->db, "SELECT count(*) FROM episodes WHERE finished = 0");
+  s.Step();
+  return s.Int(0);
+}
+
+std::string Store::IntegrityCheck() const {
+  Statement s(impl_->db, "PRAGMA integrity_check");
+  std::string out;
+  while (s.Step()) {
+    if (!out.empty()) out += "\n";
+    out += s.Text(0);
+  }
+  return out;
+}
+
+}  // namespace horti::store
