@@ -1,0 +1,35 @@
+#include "metrics/spl.h"
+
+#include <algorithm>
+
+namespace horti::metrics {
+
+const char* SplReferenceRuleName(SplReferenceRule rule) {
+  return rule == SplReferenceRule::kExpert ? "expert" : "paper";
+}
+
+SplReference SplReference::Build(const std::vector<store::EpisodeRow>& candidates,
+                                 SplReferenceRule rule) {
+  const char* agent = rule == SplReferenceRule::kExpert ? "expert" : "human";
+  SplReference reference;
+  for (const store::EpisodeRow& e : candidates) {
+    if (e.agent != agent || !e.success) continue;
+    reference.lengths_.emplace(std::make_pair(e.env, e.task_id), e.traveled_m);  // keeps the first
+  }
+  return reference;
+}
+
+std::optional<double> SplReference::Find(const std::string& env, const std::string& task_id) const {
+  const auto it = lengths_.find({env, task_id});
+  if (it == lengths_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<double> SplTerm(const store::EpisodeRow& episode, const SplReference& reference) {
+  if (!episode.success) return 0.0;
+  const std::optional<double> l = reference.Find(episode.env, episode.task_id);
+  if (!l || *l <= 0) return std::nullopt;
+  return *l / std::max(*l, episode.traveled_m);
+}
+
+}  // namespace horti::metrics
