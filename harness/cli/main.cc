@@ -5,6 +5,8 @@
 
 #include "core/error.h"
 #include "harness/cli/commands.h"
+#include "harness/cli/import_commands.h"
+#include "harness/cli/report_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
   horti::cli::RegisterToolsCommands(app);
   horti::cli::RegisterNavCommands(app);
   horti::cli::RegisterBenchCommands(app);
+  horti::cli::RegisterImportCommands(app);
+  horti::cli::RegisterReportCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

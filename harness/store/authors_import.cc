@@ -25,15 +25,6 @@ constexpr const char* kFields[] = {"agent_mode",        "completeness_score", "e
 // The authors ran the VLM agent on GPT-4.1 through OpenAI's API (paper, "VLM agent").
 constexpr const char* kAuthorsModel = "gpt-4.1";
 
-struct AuthorsEpisode {
-  std::string agent;  // "human" or "vlm"
-  std::string file;   // the file name, for the run key
-  std::string file_hash;
-  RunRecord run;
-  EpisodeRecord episode;
-  EpisodeOutcome outcome;
-};
-
 class RecordReader {
  public:
   RecordReader(const std::string& path, size_t index, const YAML::Node& node)
@@ -119,9 +110,6 @@ std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string&
     const RecordReader r(path, i, node);
     r.CheckKeys();
     AuthorsEpisode e;
-    e.agent = agent;
-    e.file = file;
-    e.file_hash = file_hash;
     const std::string world = r.Text("environment_name");
     const std::string env = EnvForAuthorsWorld(world);
     if (env.empty()) {
@@ -198,15 +186,23 @@ std::string ModeForAuthorsAgentMode(const std::string& agent_mode) {
   return "";
 }
 
-AuthorsImportSummary ImportAuthorsRelease(Store& store, const std::string& human_yaml,
-                                          const std::string& vlm_yaml) {
-  // Read and check everything before writing anything.
+std::vector<AuthorsEpisode> ReadAuthorsRelease(const std::string& human_yaml,
+                                               const std::string& vlm_yaml) {
   std::vector<AuthorsEpisode> episodes;
   if (!human_yaml.empty()) episodes = ReadFile(human_yaml, "human");
   if (!vlm_yaml.empty()) {
     std::vector<AuthorsEpisode> vlm = ReadFile(vlm_yaml, "vlm");
     std::move(vlm.begin(), vlm.end(), std::back_inserter(episodes));
   }
+  return episodes;
+}
+
+AuthorsImportSummary ImportAuthorsRelease(Store& store, const std::string& human_yaml,
+                                          const std::string& vlm_yaml) {
+  return ImportAuthorsEpisodes(store, ReadAuthorsRelease(human_yaml, vlm_yaml));
+}
+
+AuthorsImportSummary ImportAuthorsEpisodes(Store& store, std::vector<AuthorsEpisode> episodes) {
   // A run's envs are those its episodes visit.
   std::map<std::string, std::set<std::string>> envs_by_run;
   for (AuthorsEpisode& e : episodes) envs_by_run[RunKey(e.run)].insert(e.episode.env);

@@ -21,18 +21,25 @@ std::string EnvForAuthorsWorld(const std::string& world);
 // empty for any other value.
 std::string ModeForAuthorsAgentMode(const std::string& agent_mode);
 
+// One released record, mapped onto the store's records (run_id and repeat are set on import).
+struct AuthorsEpisode {
+  RunRecord run;
+  EpisodeRecord episode;
+  EpisodeOutcome outcome;
+};
+
 struct AuthorsImportSummary {
   int episodes_read = 0;
   int episodes_added = 0;  // fewer than read when the same files were imported before
   int runs = 0;            // runs the episodes belong to
 };
 
-// Imports both files (either path may be empty to skip it). Every record must have exactly the
+// Reads and checks both files (either path may be empty to skip it), in file order, human file
+// first. Every record must have exactly the
 // fields of the release (agent_mode, completeness_score, environment_name, load_gt_objects,
 // reset_cause, robot_orientation, robot_position, task_category, task_id, task_prompt,
 // tool_calls_count, total_tokens, traveled_distance, use_demonstrations, user_name); a missing or
-// unknown field or a bad value throws InputError naming the file, record and field, before
-// anything is written.
+// unknown field or a bad value throws InputError naming the file, record and field.
 //
 // Mapping: one run per (file, agent, mode, map, few-shot) with source "authors-release"; human
 // file -> agent "human", VLM file -> agent "vlm", model "gpt-4.1"; load_gt_objects -> map "gt" or
@@ -41,7 +48,14 @@ struct AuthorsImportSummary {
 // "operator_stopped" otherwise (the supervisor reset the episode: reset_cause 1 or 2);
 // tool_calls_count, traveled_distance, total_tokens as they are. Records repeating a task within
 // a run get repeat 1, 2, ... in file order. The original record is kept in episodes.extra_json.
-// Importing the same files again adds nothing.
+std::vector<AuthorsEpisode> ReadAuthorsRelease(const std::string& human_yaml,
+                                               const std::string& vlm_yaml);
+
+// Writes the episodes; episodes already in the store (same run and key) are skipped, so importing
+// the same files again adds nothing.
+AuthorsImportSummary ImportAuthorsEpisodes(Store& store, std::vector<AuthorsEpisode> episodes);
+
+// ReadAuthorsRelease, then ImportAuthorsEpisodes: nothing is written when a file is bad.
 AuthorsImportSummary ImportAuthorsRelease(Store& store, const std::string& human_yaml,
                                           const std::string& vlm_yaml);
 
