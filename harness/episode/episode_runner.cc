@@ -33,30 +33,6 @@ std::vector<std::string> ServedTools(const RunnerOptions& options) {
 
 }  // namespace
 
-const char* TerminationName(Termination t) {
-  switch (t) {
-    case Termination::kSuccess:
-      return "success";
-    case Termination::kAgentDeclaredDone:
-      return "agent_declared_done";
-    case Termination::kStepCap:
-      return "step_cap";
-    case Termination::kAllSkipped:
-      return "all_skipped";
-    case Termination::kInfraError:
-      return "infra_error";
-    case Termination::kSimError:
-      return "sim_error";
-    case Termination::kBudgetExhausted:
-      return "budget_exhausted";
-  }
-  HORTI_UNREACHABLE("bad termination");
-}
-
-bool IsInfrastructureFault(Termination t) {
-  return t == Termination::kInfraError || t == Termination::kSimError;
-}
-
 void RunnerOptions::Validate() const {
   tools::ModeToolNames(mode);  // throws for an unknown mode
   if (early_stop_calls < 0) {
@@ -221,14 +197,15 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
       agent::Observation observation;
       observation.status = step.status;
       observation.text = result.text;
-      if (result.image && options.encode_images) {
+      // Tip photographs are always encoded: the store keeps them with their ground truth.
+      if (result.image && (options.encode_images || step.capture)) {
         agent::Image image;
         image.mime = "image/jpeg";
         image.width = result.image->width;
         image.height = result.image->height;
         image.bytes = perception::EncodeView(*result.image, perception::ImageFormat::kJpeg,
                                              options.jpeg_quality);
-        observation.image = image;
+        if (options.encode_images) observation.image = image;
         step.image = std::move(image);
       }
       try {

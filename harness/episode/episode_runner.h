@@ -10,26 +10,18 @@
 #include "harness/perception/semantic_map.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
+#include "harness/store/store.h"
 #include "harness/tools/tool_registry.h"
 #include "tasks/judge.h"
 #include "tasks/task.h"
 
 namespace horti::episode {
 
-// How an episode ended. Infrastructure faults (kInfraError: the agent's model server failed;
-// kSimError: the harness itself failed) are never scored as the agent's failure: metrics exclude
-// them and count them separately.
-enum class Termination {
-  kSuccess,            // every subgoal achieved (the paper's supervisor stops the episode)
-  kAgentDeclaredDone,  // the agent said it was done with subgoals left
-  kStepCap,            // the step cap was reached
-  kAllSkipped,         // nothing left to do: every subgoal achieved or skipped, some skipped
-  kInfraError,
-  kSimError,
-  kBudgetExhausted,  // the agent's token or cost budget ran out
-};
-const char* TerminationName(Termination t);  // "success", "agent_declared_done", ...
-bool IsInfrastructureFault(Termination t);
+// How an episode ended (the results store's names). Infrastructure faults (kInfraError: the agent's
+// model server failed; kSimError: the harness itself failed) are never scored as the agent's
+// failure: metrics exclude them and count them separately.
+using Termination = store::Termination;
+inline bool IsInfrastructureFault(Termination t) { return !store::IsScored(t); }
 
 struct RunnerOptions {
   std::string mode = "polar";  // tool set: "polar" | "robot_centric"
@@ -42,7 +34,8 @@ struct RunnerOptions {
   int step_cap_extra = 9;
   tasks::JudgeOptions judge;
   tools::ToolOptions tools;
-  // Encode every returned image (JPEG) into the observation, for agents that look at images.
+  // Encode every returned image (JPEG) into the observation, for agents that look at images. Tip
+  // photographs are encoded in any case, for the results store.
   bool encode_images = false;
   int jpeg_quality = 90;
   // Throws InputError naming the field for a bad value.
