@@ -16,6 +16,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtinyxml2-dev libstb-dev
   liboctomap-dev libompl-dev libfcl-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libgtest-dev libgmock-dev
+  libsqlite3-dev libssl-dev sqlite3
 )
 
 missing=()
