@@ -1,6 +1,16 @@
+set(git_commit_cc ${CMAKE_CURRENT_BINARY_DIR}/git_commit.cc)
+add_custom_target(horti_git_commit
+  COMMAND ${CMAKE_COMMAND} -DOUT=${git_commit_cc} -DSRC_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${git_commit_cc}
+  COMMENT "Recording the git commit")
+
 horti_library(NAME episode
-  SRCS episode_runner.cc store_sink.cc
+  SRCS episode_runner.cc store_sink.cc run.cc ${git_commit_cc}
   DEPS core tasks tools tool_schema sim perception control store
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+add_dependencies(horti_episode horti_git_commit)
+# Where `run` finds the default suites and the shipped maps (HORTI_DATA_DIR overrides it).
+target_compile_definitions(horti_episode PRIVATE HORTI_DATA_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 horti_test(NAME episode_runner_test SRCS test/episode_runner_test.cc DEPS episode)

@@ -11,6 +11,9 @@
 #include "harness/sim/internal/mujoco_guard.h"
 
 namespace horti::sim {
+
+std::string MujocoVersion() { return mj_versionString(); }
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;

@@ -22,6 +22,9 @@ struct BasePose {
 // The simulated greenhouse: a compiled MuJoCo model of a Scene plus its mutable state (robot base
 // pose and arm joints). The robot moves kinematically: setters write joint positions and recompute
 // kinematics; there is no dynamics stepping. Not thread-safe; one World per thread.
+// The MuJoCo library version this build runs on ("2.2.2").
+std::string MujocoVersion();
+
 class World {
  public:
   // Compiles scene.mjcf. Throws InternalError with MuJoCo's message if it does not compile.

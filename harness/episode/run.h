@@ -1,0 +1,77 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "harness/episode/episode_runner.h"
+#include "tasks/suite.h"
+
+namespace horti::episode {
+
+// Everything that defines a benchmark run (what `horti-bench run` takes).
+struct RunSpec {
+  std::string env = "complex_poly";
+  std::string suite_file;  // empty: the env's default suite (tasks/suites/<env>.json)
+  std::string agent = "expert";
+  std::string model;             // VLM model name (empty for other agents)
+  std::string prompt_pack;       // VLM prompt pack name and hash
+  std::string prompt_pack_hash;
+  bool few_shot = false;
+  std::string agent_config_json = "{}";  // agent options that change results (sampling, ...)
+  std::string map = "gt";                // "gt", "noisy" (the env's shipped map) or a map file
+  std::optional<int> category;           // only this category
+  int episodes = 0;                      // the first N episodes of the selection; 0: all
+  int repeats = 1;
+  int jobs = 1;
+  uint64_t seed = 1;
+  std::string db = "results.sqlite";
+  bool resume = false;
+  RunnerOptions runner;
+  // Throws InputError naming the flag for a bad value.
+  void Validate() const;
+};
+
+// The directory holding tasks/suites and maps (the source tree by default; HORTI_DATA_DIR
+// overrides it).
+std::string DataDir();
+// The suite a run uses: `spec.suite_file`, or the env's default suite.
+tasks::Suite LoadRunSuite(const RunSpec& spec);
+
+// Progress of a run, for the caller to display.
+struct RunProgress {
+  int done = 0, total = 0;       // episodes of this invocation
+  std::string task_id;
+  int repeat = 0;
+  std::string termination;
+  int tool_calls = 0;
+  double elapsed_s = 0;
+};
+using ProgressFn = std::function<void(const RunProgress&)>;
+
+struct RunSummary {
+  int64_t run_id = 0;
+  int selected = 0;       // episodes the spec selects
+  int already_done = 0;   // finished before (resume)
+  int ran = 0;            // finished by this invocation
+  int unfinished = 0;     // begun but not finished (a worker died)
+  int failed_workers = 0;
+  double wall_s = 0;
+};
+
+// Creates an agent factory for one worker (called once per worker process, after the fork).
+using AgentFactoryMaker = std::function<AgentFactory()>;
+
+// Runs the selected episodes of the spec into the results database: finds or creates the run
+// (same spec, same run: --resume skips its finished episodes; without --resume a run that already
+// has finished episodes is an InputError), then runs the remaining episodes in order, or in
+// `jobs` worker processes that each build their own world, renderer and map and claim episodes
+// one at a time. Every step is committed as it happens; an episode a killed process left
+// unfinished restarts from scratch on resume. Episode i of a task has seed Derive(spec.seed,
+// task_id/repeat), whatever the number of workers.
+RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory,
+                      const ProgressFn& progress);
+
+}  // namespace horti::episode
