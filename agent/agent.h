@@ -51,10 +51,13 @@ struct Turn {
     kDone,        // the agent declares the task finished; `message` says why
     kInfraError,  // the agent could not answer for reasons outside it (model server down, quota):
                   // the episode ends as infra_error and is never scored as the agent's failure
+    kBudgetExhausted,  // the agent stopped cleanly because its token or cost budget is spent
+                       // (`message` names the budget): the episode ends, as a budget stop
   };
   Kind kind = Kind::kToolCall;
   ToolCall call;
   std::string message;  // kNoToolCall: the reply text; kDone: the completion message; kInfraError
+                        // and kBudgetExhausted: why
   Usage usage;
 };
 
