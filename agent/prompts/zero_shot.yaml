@@ -56,20 +56,20 @@ system: |
   Every tool call carries a "reasoning" argument: one short sentence saying why this call is the
   right next step.
 modes:
-  polar: |
+  polar: >
     Local navigation in this session uses the front camera with potential actions: capture the
     front image with numbered markers on the floor, then run the marker that brings you closest
     to the target with execute_action_id, and rotate_robot to turn in place when the target is
     not in view.
-  robot_centric: |
+  robot_centric: >
     Local navigation in this session uses the robot-centric map: read the bearing and distance of
     the target from get_robot_centric_map_with_objects (straight ahead is up, bearings positive to
     the left), then turn and drive with rotate_robot_and_move_forward. The plain front camera image
     confirms what is ahead.
 task_template: "Task: {task}"
-skip_message: |
+skip_message: >
   The operator has moved this task on: the current goal was skipped after too many tool calls.
   Continue with the remaining parts of the task.
-nudge_message: |
+nudge_message: >
   Your last reply did not call a tool. Nothing happens unless you call one: choose the next tool
   call now (one call, with its reasoning).

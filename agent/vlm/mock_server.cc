@@ -340,6 +340,13 @@ MockServer::MockServer(MockPolicy policy, MockServerOptions options)
                      "cannot listen on " + options_.host + ":" + std::to_string(options_.port));
   }
   impl.thread = std::thread([&impl] { impl.server.listen_after_bind(); });
+  // stop() is a no-op until the server runs, so wait for it: a server stopped at once must stop.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!impl.server.is_running()) {
+    HORTI_CHECK(std::chrono::steady_clock::now() < deadline,
+                "the mock server did not start on port " + std::to_string(port_));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 MockServer::~MockServer() { Stop(); }
@@ -365,9 +372,12 @@ std::vector<std::string> MockServer::requests() const {
 }
 
 MockReply MockServer::Answer(const std::string& body) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
   requests_.push_back(body);
-  if (policy_) return policy_(body);
+  if (policy_) {
+    lock.unlock();
+    return policy_(body);
+  }
   if (next_ < script_.size()) return script_[next_++];
   return ErrorReply(500, "server_error", "",
                     "mock script exhausted after " + std::to_string(script_.size()) + " entries");

@@ -18,7 +18,7 @@ struct MockReply {
 };
 
 // Decides the answer to a chat-completions request body (the integrator's expert policy, say).
-// Called on the server's threads, one request at a time.
+// Called on the server's threads, possibly for several requests at once.
 using MockPolicy = std::function<MockReply(const std::string& request_body)>;
 
 // A tool call for MakeChatReply. `arguments` is sent verbatim as the arguments string (it may be
