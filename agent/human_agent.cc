@@ -169,8 +169,8 @@ Turn HumanAgent::Next() {
       continue;
     }
     std::string arguments, problem;
-    if (rest.empty() || rest.front() == '{') {
-      arguments = rest.empty() ? "{}" : rest;
+    if (!rest.empty() && rest.front() == '{') {
+      arguments = rest;
     } else {
       arguments = PairsToJson(*tool, rest, problem);
     }
