@@ -1,6 +1,6 @@
-add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc view_commands.cc tools_commands.cc bench_commands.cc nav_commands.cc)
+add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc view_commands.cc tools_commands.cc bench_commands.cc nav_commands.cc mock_commands.cc)
 target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
-target_link_libraries(horti-bench PRIVATE horti_tools horti_control horti_perception horti_sim horti_scenes horti_core CLI11::CLI11 mujoco::mujoco)
+target_link_libraries(horti-bench PRIVATE horti_agent horti_vlm_mock horti_tools horti_control horti_perception horti_sim horti_scenes horti_core CLI11::CLI11 mujoco::mujoco)
 target_compile_definitions(horti-bench PRIVATE HORTI_VERSION="${PROJECT_VERSION}")
 
 if(HORTI_BUILD_TESTS)

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "harness/cli/commands.h"
+#include "harness/cli/mock_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -18,6 +19,8 @@ int main(int argc, char** argv) {
   horti::cli::RegisterToolsCommands(app);
   horti::cli::RegisterNavCommands(app);
   horti::cli::RegisterBenchCommands(app);
+  horti::cli::RegisterMockCommands(app);
+  horti::cli::RegisterPromptCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,91 @@
+#include "harness/cli/mock_commands.h"
+
+#include <signal.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "agent/vlm/mock_server.h"
+#include "agent/vlm/prompt_pack.h"
+#include "core/error.h"
+#include "harness/tools/tool_schema.h"
+
+namespace horti::cli {
+namespace {
+
+struct MockArgs {
+  std::string script;
+  std::string host = "127.0.0.1";
+  int port = 0;
+  std::string model = "mock-vlm";
+};
+
+void RunMock(const MockArgs& a) {
+  if (a.port < 0 || a.port > 65535) {
+    throw InputError("--port", "", "must be in [0, 65535], got " + std::to_string(a.port));
+  }
+  std::vector<agent::vlm::MockReply> script = agent::vlm::LoadMockScript(a.script);
+  // Block the stop signals before the server's threads start (they inherit the mask), so that
+  // only sigwait below receives them.
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop, nullptr);
+  agent::vlm::MockServer server(std::move(script), {a.host, a.port, a.model});
+  std::printf("%d\n", server.port());
+  std::fflush(stdout);
+  std::fprintf(stderr, "mock-vlm: serving %s (%s) until SIGINT or SIGTERM\n",
+               server.base_url().c_str(), a.script.c_str());
+  int signal_number = 0;
+  sigwait(&stop, &signal_number);
+  server.Stop();
+  std::fprintf(stderr, "mock-vlm: stopped after %zu requests\n", server.requests().size());
+}
+
+struct PromptArgs {
+  std::string prompt = "zero_shot";
+  std::string mode = "polar";
+  std::string task = "{task}";
+};
+
+void ShowPrompt(const PromptArgs& a) {
+  tools::ModeToolNames(a.mode);  // validates --mode
+  const agent::vlm::PromptPack pack = agent::vlm::LoadPromptPack(a.prompt);
+  std::printf(
+      "name: %s\nversion: %d\nsource: %s\nsha256: %s\n\n--- system ---\n%s\n\n--- user ---\n%s\n",
+      pack.name.c_str(), pack.version, pack.source.c_str(), pack.Hash().c_str(),
+      pack.SystemMessage(a.mode).c_str(), pack.TaskMessage(a.task).c_str());
+}
+
+}  // namespace
+
+void RegisterMockCommands(CLI::App& app) {
+  auto a = std::make_shared<MockArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "mock-vlm",
+      "serve an OpenAI-compatible mock model on the loopback interface (prints the port)");
+  cmd->add_option("--script", a->script,
+                  "YAML or JSON list of replies and faults, answered in order "
+                  "(format: agent/vlm/README.md)")
+      ->required();
+  cmd->add_option("--port", a->port, "port to listen on; 0 picks a free one")
+      ->capture_default_str();
+  cmd->add_option("--host", a->host, "address to listen on")->capture_default_str();
+  cmd->add_option("--model", a->model, "model id listed by GET /v1/models")->capture_default_str();
+  cmd->final_callback([a] { RunMock(*a); });
+}
+
+void RegisterPromptCommands(CLI::App& app) {
+  auto a = std::make_shared<PromptArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "prompt", "print a prompt pack's system and first user message, with its name and hash");
+  cmd->add_option("--prompt", a->prompt, "zero_shot | few_shot | PATH to a pack file")
+      ->capture_default_str();
+  cmd->add_option("--mode", a->mode, "polar | robot_centric")->capture_default_str();
+  cmd->add_option("--task", a->task, "task prompt to show in the first user message");
+  cmd->final_callback([a] { ShowPrompt(*a); });
+}
+
+}  // namespace horti::cli
