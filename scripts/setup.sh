@@ -15,6 +15,7 @@ PACKAGES=(
   libmujoco-dev libosmesa6-dev
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtinyxml2-dev libstb-dev
   liboctomap-dev libompl-dev libfcl-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libcurl4-openssl-dev libcpp-httplib-dev libssl-dev
   libgtest-dev libgmock-dev
 )
 
