@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/file_io.h"
 
 namespace horti::agent::vlm {
 namespace {
@@ -105,6 +106,24 @@ TEST(MockServer, PolicyAnswersEveryRequest) {
   auto r = client.Post("/chat/completions", "x", "text/plain");
   ASSERT_TRUE(r);
   EXPECT_EQ(json::parse(r->body)["choices"][0]["message"]["content"], "echo x");
+}
+
+}  // namespace
+}  // namespace horti::agent::vlm
+
+namespace horti::agent::vlm {
+namespace {
+
+// The script example in agent/vlm/README.md parses: the documentation stays true.
+TEST(MockScript, ReadmeExampleParses) {
+  const std::string readme =
+      ReadFileOrThrow(std::string(HORTI_SOURCE_DIR) + "/agent/vlm/README.md", "readme");
+  const size_t start = readme.find("```yaml\n");
+  ASSERT_NE(start, std::string::npos);
+  const size_t end = readme.find("```", start + 8);
+  const std::vector<MockReply> script =
+      ParseMockScript(readme.substr(start + 8, end - start - 8), "agent/vlm/README.md");
+  EXPECT_EQ(script.size(), 15u);
 }
 
 }  // namespace
