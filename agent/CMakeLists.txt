@@ -2,9 +2,9 @@
 # private to the libraries that adapt them. The imported targets are made global because static
 # libraries carry their private link dependencies to whoever links them (the CLI, elsewhere).
 find_package(CURL REQUIRED)
-find_package(OpenSSL REQUIRED)
+
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
-set_target_properties(CURL::libcurl OpenSSL::Crypto PROPERTIES IMPORTED_GLOBAL TRUE)
+set_target_properties(CURL::libcurl PROPERTIES IMPORTED_GLOBAL TRUE)
 
 set(HORTI_PROMPT_PACKS zero_shot.yaml few_shot.yaml)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_prompts.cc)
