@@ -1,13 +1,7 @@
-<<<<<<< HEAD
 add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc view_commands.cc tools_commands.cc bench_commands.cc nav_commands.cc
-  task_commands.cc import_commands.cc report_commands.cc)
+  task_commands.cc import_commands.cc report_commands.cc mock_commands.cc run_commands.cc)
 target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
-target_link_libraries(horti-bench PRIVATE horti_reports horti_metrics horti_store horti_tools horti_tasks horti_control horti_perception horti_sim horti_scenes horti_core CLI11::CLI11 mujoco::mujoco)
-=======
-add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc view_commands.cc tools_commands.cc bench_commands.cc nav_commands.cc mock_commands.cc)
-target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
-target_link_libraries(horti-bench PRIVATE horti_agent horti_vlm_mock horti_tools horti_control horti_perception horti_sim horti_scenes horti_core CLI11::CLI11 mujoco::mujoco)
->>>>>>> vlm
+target_link_libraries(horti-bench PRIVATE horti_episode horti_agent horti_vlm_mock horti_reports horti_metrics horti_store horti_tools horti_tasks horti_control horti_perception horti_sim horti_scenes horti_core CLI11::CLI11 mujoco::mujoco)
 target_compile_definitions(horti-bench PRIVATE HORTI_VERSION="${PROJECT_VERSION}")
 
 if(HORTI_BUILD_TESTS)
@@ -19,4 +13,10 @@ if(HORTI_BUILD_TESTS)
   add_test(NAME report_cli_test
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/report_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
   set_tests_properties(report_cli_test PROPERTIES TIMEOUT 300 ENVIRONMENT "${HORTI_TEST_ENV}")
+endif()
+
+if(HORTI_BUILD_TESTS)
+  add_test(NAME tasks_run_cli_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/tasks_run_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
+  set_tests_properties(tasks_run_cli_test PROPERTIES TIMEOUT 900 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()

@@ -5,12 +5,10 @@
 
 #include "core/error.h"
 #include "harness/cli/commands.h"
-<<<<<<< HEAD
 #include "harness/cli/import_commands.h"
 #include "harness/cli/report_commands.h"
-=======
 #include "harness/cli/mock_commands.h"
->>>>>>> vlm
+#include "harness/cli/run_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -24,14 +22,12 @@ int main(int argc, char** argv) {
   horti::cli::RegisterToolsCommands(app);
   horti::cli::RegisterNavCommands(app);
   horti::cli::RegisterTaskCommands(app);
+  horti::cli::RegisterRunCommands(app);
   horti::cli::RegisterBenchCommands(app);
-<<<<<<< HEAD
   horti::cli::RegisterImportCommands(app);
   horti::cli::RegisterReportCommands(app);
-=======
   horti::cli::RegisterMockCommands(app);
   horti::cli::RegisterPromptCommands(app);
->>>>>>> vlm
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

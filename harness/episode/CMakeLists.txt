@@ -6,8 +6,8 @@ add_custom_target(horti_git_commit
   COMMENT "Recording the git commit")
 
 horti_library(NAME episode
-  SRCS episode_runner.cc store_sink.cc run.cc ${git_commit_cc}
-  DEPS core tasks tools tool_schema sim perception control store
+  SRCS episode_runner.cc store_sink.cc run.cc model_call_store.cc ${git_commit_cc}
+  DEPS core tasks tools tool_schema sim perception control store agent
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 add_dependencies(horti_episode horti_git_commit)
 # Where `run` finds the default suites and the shipped maps (HORTI_DATA_DIR overrides it).

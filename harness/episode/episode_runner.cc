@@ -41,6 +41,9 @@ void RunnerOptions::Validate() const {
   if (step_cap_per_subgoal < 1 || step_cap_extra < 0) {
     throw InputError("--step-cap", "", "needs a per-subgoal cap >= 1 and an extra >= 0");
   }
+  if (image_format != "jpeg" && image_format != "png") {
+    throw InputError("--image-format", "", "must be jpeg or png, got '" + image_format + "'");
+  }
   if (jpeg_quality < 1 || jpeg_quality > 100) {
     throw InputError("jpeg_quality", "", "must be 1..100, got " + std::to_string(jpeg_quality));
   }
@@ -65,7 +68,8 @@ tasks::CaptureTruth ToCaptureTruth(const tools::TipCapture& capture) {
 }
 
 EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const AgentFactory& make_agent,
-                          const RunnerOptions& options, EpisodeSink* sink, uint64_t seed) {
+                          const RunnerOptions& options, EpisodeSink* sink, uint64_t seed,
+                          int repeat) {
   const auto t_episode = Clock::now();
   sim::World& world = bench.world;
   if (auto conflict =
@@ -102,7 +106,7 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
 
   std::unique_ptr<agent::Agent> agent;
   try {
-    agent = make_agent(EpisodeView{task, context, judge});
+    agent = make_agent(EpisodeView{task, repeat, context, judge});
     agent::EpisodeStart start;
     start.task_id = task.id;
     start.env = task.env;
@@ -141,6 +145,9 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
     out.usage.model_calls += turn.usage.model_calls;
     if (turn.kind == agent::Turn::Kind::kInfraError) {
       return finish(Termination::kInfraError, turn.message);
+    }
+    if (turn.kind == agent::Turn::Kind::kBudgetExhausted) {
+      return finish(Termination::kBudgetExhausted, turn.message);
     }
     if (turn.kind == agent::Turn::Kind::kDone) {
       return finish(Termination::kAgentDeclaredDone, turn.message);
@@ -199,12 +206,14 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
       observation.text = result.text;
       // Tip photographs are always encoded: the store keeps them with their ground truth.
       if (result.image && (options.encode_images || step.capture)) {
+        const bool png = options.encode_images && options.image_format == "png";
         agent::Image image;
-        image.mime = "image/jpeg";
+        image.mime = png ? "image/png" : "image/jpeg";
         image.width = result.image->width;
         image.height = result.image->height;
-        image.bytes = perception::EncodeView(*result.image, perception::ImageFormat::kJpeg,
-                                             options.jpeg_quality);
+        image.bytes = perception::EncodeView(
+            *result.image, png ? perception::ImageFormat::kPng : perception::ImageFormat::kJpeg,
+            options.jpeg_quality);
         if (options.encode_images) observation.image = image;
         step.image = std::move(image);
       }

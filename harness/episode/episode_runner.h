@@ -37,6 +37,7 @@ struct RunnerOptions {
   // Encode every returned image (JPEG) into the observation, for agents that look at images. Tip
   // photographs are encoded in any case, for the results store.
   bool encode_images = false;
+  std::string image_format = "jpeg";  // of the observation images: "jpeg" | "png"
   int jpeg_quality = 90;
   // Throws InputError naming the field for a bad value.
   void Validate() const;
@@ -89,6 +90,7 @@ class EpisodeSink {
 // What a privileged agent (the expert) may read during an episode.
 struct EpisodeView {
   const tasks::Task& task;
+  int repeat;  // 0-based repetition of the task within its run
   const tools::ToolContext& tools;
   const tasks::Judge& judge;
 };
@@ -107,7 +109,8 @@ struct Workbench {
 // rule fires. Deterministic for deterministic agents. Never throws for agent or tool faults
 // (they become outcomes); throws InputError for a start pose the robot cannot take.
 EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const AgentFactory& make_agent,
-                          const RunnerOptions& options, EpisodeSink* sink, uint64_t seed = 0);
+                          const RunnerOptions& options, EpisodeSink* sink, uint64_t seed = 0,
+                          int repeat = 0);
 
 // The judge's view of a tip capture.
 tasks::CaptureTruth ToCaptureTruth(const tools::TipCapture& capture);

@@ -69,9 +69,8 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
   config["env"] = spec.env;
   config["suite"] = suite.name;
   config["map"] = MapLabel(spec);
-  config["category"] = spec.category ? nlohmann::ordered_json(*spec.category) : nullptr;
-  config["episodes"] = spec.episodes;
-  config["repeats"] = spec.repeats;
+  // The selection (--category, --episodes, --repeats) is not part of the run: a later invocation
+  // with --resume may extend it.
   config["early_stop_calls"] = spec.runner.early_stop_calls;
   config["step_cap"] = {spec.runner.step_cap_per_subgoal, spec.runner.step_cap_extra};
   config["judge"] = {{"reach_radius_m", spec.runner.judge.reach_radius_m},
@@ -106,7 +105,7 @@ void Work(const RunSpec& spec, const tasks::Suite& suite, const std::string& sui
     StoreSink sink(db, run_id, task, todo[i].repeat, seed, suite_hash);
     EpisodeOutcome outcome;
     try {
-      outcome = RunEpisode(task, bench, factory, spec.runner, &sink, seed);
+      outcome = RunEpisode(task, bench, factory, spec.runner, &sink, seed, todo[i].repeat);
     } catch (const std::exception& e) {
       // A fault of the harness (a start pose it cannot take, a simulator error): recorded as such
       // and never scored; the run goes on.

@@ -65,7 +65,8 @@ struct RunSummary {
 using AgentFactoryMaker = std::function<AgentFactory()>;
 
 // Runs the selected episodes of the spec into the results database: finds or creates the run
-// (same spec, same run: --resume skips its finished episodes; without --resume a run that already
+// (same spec but for the selection of episodes, same run: --resume skips its finished episodes
+// and may extend the selection; without --resume a run that already
 // has finished episodes is an InputError), then runs the remaining episodes in order, or in
 // `jobs` worker processes that each build their own world, renderer and map and claim episodes
 // one at a time. Every step is committed as it happens; an episode a killed process left

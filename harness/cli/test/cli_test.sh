@@ -6,28 +6,7 @@ set -u
 BIN=$1
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-
-check() {  # check NAME EXPECTED_RC PATTERN -- command...
-  local name=$1 want_rc=$2 pattern=$3
-  shift 4
-  local out rc
-  out=$("$@" 2>&1)
-  rc=$?
-  if [[ $rc -ne $want_rc ]]; then
-    echo "FAIL $name: exit $rc, expected $want_rc"; echo "$out" | head -5; failed=$((failed + 1)); return
-  fi
-  if [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL $name: output lacks /$pattern/"; echo "$out" | head -5; failed=$((failed + 1)); return
-  fi
-  echo "ok   $name"
-  passed=$((passed + 1))
-}
-
-absent() {  # absent NAME FILE
-  if [[ -e $2 ]]; then echo "FAIL $1: $2 was written"; failed=$((failed + 1)); else echo "ok   $1"; passed=$((passed + 1)); fi
-}
+source "$(dirname "$0")/check_lib.sh"
 
 check "help" 0 "scene" -- "$BIN" --help
 check "scene render help" 0 "--camera" -- "$BIN" scene render --help
@@ -140,5 +119,4 @@ check "nav plan bad start" 2 "--from: 9,0,0 is outside the greenhouse" -- "$BIN"
 check "nav bench" 0 "median [0-9.]+ ms" -- "$BIN" nav bench --trials 5
 check "nav bench bad trials" 2 "--trials: must be >= 1, got 0" -- "$BIN" nav bench --trials 0
 
-echo "$passed passed, $failed failed"
-[[ $failed -eq 0 ]]
+finish

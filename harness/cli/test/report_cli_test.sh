@@ -8,28 +8,7 @@ SHARED=${2:-}
 RELEASE=$SHARED/seed/authors-release
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-
-check() {  # check NAME EXPECTED_RC PATTERN -- command...
-  local name=$1 want_rc=$2 pattern=$3
-  shift 4
-  local out rc
-  out=$("$@" 2>&1)
-  rc=$?
-  if [[ $rc -ne $want_rc ]]; then
-    echo "FAIL $name: exit $rc, expected $want_rc"; echo "$out" | head -5; failed=$((failed + 1)); return
-  fi
-  if [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL $name: output lacks /$pattern/"; echo "$out" | head -5; failed=$((failed + 1)); return
-  fi
-  echo "ok   $name"
-  passed=$((passed + 1))
-}
-
-absent() {  # absent NAME FILE
-  if [[ -e $2 ]]; then echo "FAIL $1: $2 was written"; failed=$((failed + 1)); else echo "ok   $1"; passed=$((passed + 1)); fi
-}
+source "$(dirname "$0")/check_lib.sh"
 
 check "report help" 0 "--spl-reference" -- "$BIN" report --help
 check "import help" 0 "--human" -- "$BIN" import-seed --help

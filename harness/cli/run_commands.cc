@@ -1,0 +1,251 @@
+#include "harness/cli/run_commands.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "agent/human_agent.h"
+#include "agent/random_agent.h"
+#include "agent/vlm/vlm_agent.h"
+#include "core/error.h"
+#if __has_include("harness/episode/expert_agent.h")
+#include "harness/episode/expert_agent.h"
+#define HORTI_TMP_EXPERT 1
+#endif
+#include "harness/episode/model_call_store.h"
+#include "harness/episode/run.h"
+#include "metrics/prices.h"
+#include "reports/report.h"
+
+namespace horti::cli {
+namespace {
+
+struct RunArgs {
+  episode::RunSpec spec;
+  std::string category;
+  agent::vlm::VlmAgentOptions vlm;
+  std::string llm_mode = "live";
+  double temperature = -1, top_p = -1;
+  int64_t vlm_seed = -1;
+  int max_tokens = 0;
+  double max_cost_usd = 0;
+  std::string human_images = "human_images";
+  bool no_report = false;
+};
+
+// Sampling flags that were given (the rest stay unset and out of the request).
+void ApplySampling(RunArgs& a) {
+  if (a.temperature >= 0) a.vlm.sampling.temperature = a.temperature;
+  if (a.top_p >= 0) a.vlm.sampling.top_p = a.top_p;
+  if (a.vlm_seed >= 0) a.vlm.sampling.seed = a.vlm_seed;
+  if (a.max_tokens > 0) a.vlm.sampling.max_tokens = a.max_tokens;
+}
+
+// The VLM options that change results go into the run's key.
+std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::string& base_url) {
+  nlohmann::ordered_json j;
+  j["base_url"] = base_url;
+  j["model"] = o.model;
+  j["prompt"] = o.prompt;
+  j["image_detail"] = o.image_detail;
+  j["image_format"] = o.image_format;
+  if (o.sampling.temperature) j["temperature"] = *o.sampling.temperature;
+  if (o.sampling.top_p) j["top_p"] = *o.sampling.top_p;
+  if (o.sampling.seed) j["seed"] = *o.sampling.seed;
+  if (o.sampling.max_tokens) j["max_tokens"] = *o.sampling.max_tokens;
+  j["episode_token_budget"] = o.episode_token_budget;
+  return j.dump();
+}
+
+episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
+  const episode::RunSpec& spec = a.spec;
+#ifdef HORTI_TMP_EXPERT
+  if (spec.agent == "expert") {
+    return [] {
+      return episode::AgentFactory(
+          [](const episode::EpisodeView& view) { return episode::MakeExpertAgent(view); });
+    };
+  }
+#endif
+  if (spec.agent == "random") {
+    return [] {
+      return episode::AgentFactory([](const episode::EpisodeView&) {
+        return std::unique_ptr<agent::Agent>(new agent::RandomAgent());
+      });
+    };
+  }
+  if (spec.agent == "human") {
+    const std::string dir = a.human_images;
+    return [dir] {
+      return episode::AgentFactory([dir](const episode::EpisodeView&) {
+        agent::HumanAgentOptions o;
+        o.image_dir = dir;
+        return std::unique_ptr<agent::Agent>(new agent::HumanAgent(std::cin, std::cout, o));
+      });
+    };
+  }
+  // The VLM: one database connection per worker holds its record/replay cache and the run's
+  // spending so far.
+  const agent::vlm::VlmAgentOptions vlm = a.vlm;
+  const std::string db = spec.db;
+  const double max_cost = a.max_cost_usd;
+  return [vlm, db, max_cost] {
+    auto store = std::make_shared<store::Store>(store::Store::Open(db));
+    auto cache = std::make_shared<episode::StoreModelCallCache>(*store);
+    auto prices = std::make_shared<metrics::PriceTable>(metrics::DefaultPriceTable());
+    return episode::AgentFactory([=](const episode::EpisodeView& view) {
+      agent::vlm::VlmAgentOptions o = vlm;
+      o.repeat_index = view.repeat;
+      agent::vlm::VlmAgentHooks hooks;
+      hooks.cache = cache.get();
+      if (max_cost > 0) {
+        hooks.budget_check = [=](const agent::Usage& usage) -> std::optional<std::string> {
+          double spent = 0;
+          for (const auto& e : store->LoadEpisodes({})) {
+            if (e.model == o.model) spent += metrics::EpisodeCostUsd(e, *prices).value_or(0);
+          }
+          store::EpisodeRow current;
+          current.model = o.model;
+          current.prompt_tokens = usage.prompt_tokens;
+          current.completion_tokens = usage.completion_tokens;
+          spent += metrics::EpisodeCostUsd(current, *prices).value_or(0);
+          if (spent < max_cost) return std::nullopt;
+          return "the run's cost reached $" + std::to_string(spent) + " (--max-cost-usd " +
+                 std::to_string(max_cost) + ")";
+        };
+      }
+      return std::unique_ptr<agent::Agent>(agent::vlm::MakeVlmAgent(o, hooks).release());
+    });
+  };
+}
+
+void PrintProgress(const episode::RunProgress& p) {
+  static const bool tty = isatty(fileno(stderr));
+  const double per = p.elapsed_s / std::max(1, p.done);
+  const double eta = per * (p.total - p.done);
+  if (tty) {
+    const int width = 30, filled = p.total ? width * p.done / p.total : width;
+    std::fprintf(stderr, "\r[%s%s] %d/%d  ETA %dm%02ds  %-28s %-20s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), p.done, p.total,
+                 static_cast<int>(eta) / 60, static_cast<int>(eta) % 60, p.task_id.c_str(),
+                 p.termination.c_str());
+    if (p.done == p.total) std::fprintf(stderr, "\n");
+  } else {
+    std::fprintf(stderr, "episode %d/%d %s (repeat %d): %s, %d tool calls, ETA %.0f s\n", p.done,
+                 p.total, p.task_id.c_str(), p.repeat, p.termination.c_str(), p.tool_calls, eta);
+  }
+}
+
+void Run(RunArgs a) {
+  if (!a.category.empty()) {
+    try {
+      size_t used = 0;
+      a.spec.category = std::stoi(a.category, &used);
+      if (used != a.category.size()) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      throw InputError("--category", "", "must be 0..3, got '" + a.category + "'");
+    }
+  }
+  if (a.spec.agent == "vlm") {
+    ApplySampling(a);
+    a.vlm.llm_mode = agent::vlm::ParseLlmMode(a.llm_mode, "--llm-mode");
+    a.vlm.Validate();
+    const agent::vlm::PromptPack pack = agent::vlm::LoadPromptPack(a.vlm.prompt);
+    a.spec.model = a.vlm.model;
+    a.spec.prompt_pack = pack.name;
+    a.spec.prompt_pack_hash = pack.Hash();
+    a.spec.few_shot = !pack.demonstrations.empty();
+    const auto endpoint = agent::vlm::ResolveEndpoint(a.vlm, [](const char* n) { return std::getenv(n); });
+    a.spec.agent_config_json = VlmConfigJson(a.vlm, endpoint.base_url);
+    a.spec.runner.encode_images = true;
+    a.spec.runner.image_format = a.vlm.image_format;
+  } else if (a.spec.agent == "human") {
+    if (a.spec.jobs != 1) throw InputError("--jobs", "", "a person drives one episode at a time");
+    a.spec.runner.encode_images = true;
+    a.spec.runner.image_format = "png";
+  }
+  const episode::RunSummary summary = episode::ExecuteRun(a.spec, MakeAgentFactory(a), PrintProgress);
+  std::printf("run %lld in %s: %d episodes selected, %d already finished, %d run now in %.1f s",
+              static_cast<long long>(summary.run_id), a.spec.db.c_str(), summary.selected,
+              summary.already_done, summary.ran, summary.wall_s);
+  if (summary.ran > 0) std::printf(" (%.1f episodes/min)", 60.0 * summary.ran / summary.wall_s);
+  std::printf("\n");
+  if (summary.unfinished > 0 || summary.failed_workers > 0) {
+    std::printf("%d episodes were not finished (%d workers failed); rerun with --resume\n",
+                summary.unfinished, summary.failed_workers);
+  }
+  if (a.no_report) return;
+  const store::Store db = store::Store::OpenReadOnly(a.spec.db);
+  store::EpisodeFilter filter;
+  filter.run_ids = {summary.run_id};
+  const auto episodes = db.LoadEpisodes(filter);
+  reports::ReportOptions options;
+  const auto tables = reports::BuildReport(episodes, db.LoadEpisodes({}), options);
+  std::printf("\n%s", reports::Render(tables, reports::Format::kMarkdown).c_str());
+  if (summary.unfinished > 0 || summary.failed_workers > 0) {
+    throw InternalError("some episodes did not finish");
+  }
+}
+
+}  // namespace
+
+void RegisterRunCommands(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* run = app.add_subcommand(
+      "run", "run a benchmark: an agent on a task suite, every step stored in SQLite, then the report");
+  episode::RunSpec& s = a->spec;
+  run->add_option("--env", s.env, "greenhouse: complex_poly, mono, simple_poly")->capture_default_str();
+  run->add_option("--agent", s.agent, "expert | random | vlm | human")
+      ->check(CLI::IsMember({"expert", "random", "vlm", "human"}))
+      ->capture_default_str();
+  run->add_option("--suite", s.suite_file, "task suite file (default: tasks/suites/<env>.json)");
+  run->add_option("--map", s.map, "gt | noisy (the env's shipped map) | a map file")->capture_default_str();
+  run->add_option("--mode", s.runner.mode, "polar | robot_centric (local navigation tools)")
+      ->check(CLI::IsMember({"polar", "robot_centric"}))
+      ->capture_default_str();
+  run->add_option("--category", a->category, "only tasks of this category (0..3)");
+  run->add_option("--episodes", s.episodes, "only the first N tasks of the selection (0: all)")
+      ->capture_default_str();
+  run->add_option("--repeats", s.repeats, "episodes per task")->capture_default_str();
+  run->add_option("--jobs", s.jobs, "episodes in parallel (worker processes)")->capture_default_str();
+  run->add_option("--seed", s.seed, "run seed (episode seeds derive from it)")->capture_default_str();
+  run->add_option("--db", s.db, "results database")->capture_default_str();
+  run->add_flag("--resume", s.resume, "continue this configuration's run, skipping finished episodes");
+  run->add_option("--early-stop", s.runner.early_stop_calls,
+                  "tool calls without progress before a subgoal is skipped (0: never)")
+      ->capture_default_str();
+  run->add_flag("--navigate-to-image-point", s.runner.enable_navigate_to_image_point,
+                "also serve navigate_to_image_point (in neither of the paper's modes)");
+  run->add_flag("--no-report", a->no_report, "do not print the report table at the end");
+  // The VLM agent.
+  agent::vlm::VlmAgentOptions& v = a->vlm;
+  run->add_option("--base-url", v.base_url, "OpenAI-compatible endpoint (default: $OPENAI_BASE_URL or OpenAI)");
+  run->add_option("--model", v.model, "model name")->capture_default_str();
+  run->add_option("--api-key-env", v.api_key_env, "environment variable holding the API key")
+      ->capture_default_str();
+  run->add_option("--prompt", v.prompt, "prompt pack: zero_shot | few_shot | a YAML file")->capture_default_str();
+  run->add_option("--llm-mode", a->llm_mode, "live | record | replay | record-missing")->capture_default_str();
+  run->add_option("--max-concurrency", v.max_concurrency, "in-flight requests per endpoint, all workers")
+      ->capture_default_str();
+  run->add_option("--temperature", a->temperature, "sampling temperature (unset: the server's default)");
+  run->add_option("--top-p", a->top_p, "nucleus sampling (unset: the server's default)");
+  run->add_option("--vlm-seed", a->vlm_seed, "the model's sampling seed, where the server honours it");
+  run->add_option("--max-tokens", a->max_tokens, "completion token limit per call");
+  run->add_option("--timeout-s", v.timeout_s, "per-attempt request timeout")->capture_default_str();
+  run->add_option("--connect-timeout-s", v.connect_timeout_s, "connection timeout")->capture_default_str();
+  run->add_option("--max-attempts", v.retry.max_attempts, "attempts per model call (retries + 1)")
+      ->capture_default_str();
+  run->add_option("--image-format", v.image_format, "jpeg | png")->capture_default_str();
+  run->add_option("--image-detail", v.image_detail, "auto | low | high")->capture_default_str();
+  run->add_option("--episode-token-budget", v.episode_token_budget, "tokens per episode (0: no limit)")
+      ->capture_default_str();
+  run->add_option("--max-cost-usd", a->max_cost_usd, "stop the run's VLM episodes at this spend (0: none)");
+  run->add_option("--human-images", a->human_images, "where --agent human writes the images")
+      ->capture_default_str();
+  run->final_callback([a] { Run(*a); });
+}
+
+}  // namespace horti::cli
