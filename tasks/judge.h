@@ -80,6 +80,7 @@ class Judge {
   void Skip(int index, int step);
 
   const Task& task() const { return task_; }
+  const JudgeOptions& options() const { return options_; }
   const std::vector<SubgoalRef>& order() const { return order_; }
   const std::vector<SubgoalState>& states() const { return states_; }
   std::optional<int> Current() const;
