@@ -22,9 +22,9 @@ check "generate no tasks" 2 "--counts: must ask for 1..500 tasks" -- "$BIN" task
 check "default suite regenerates" 0 "" -- "$BIN" tasks generate --env simple_poly --out "$TMP/simple_poly.json"
 same "committed simple_poly suite" "$TMP/simple_poly.json" "$SRC/tasks/suites/simple_poly.json"
 sed 's/"part": "leaf"/"part": "root"/' "$TMP/mono.json" >"$TMP/edited.json"
-check "edited suite rejected" 2 "edited.json: content_hash: is [0-9a-f]+ but the content hashes to" -- "$BIN" tasks show "$TMP/edited.json"
-check "rehash validates" 2 "edited.json: tasks\[[0-9]+\].inspection\[[0-9]+\].part: unknown value \"root\"" -- "$BIN" tasks rehash "$TMP/edited.json"
-sed 's/Go to/Walk to/' "$TMP/mono.json" >"$TMP/reworded.json"
+check "invalid edit rejected" 2 "edited.json: tasks\[[0-9]+\].inspection\[[0-9]+\].part: unknown value \"root\"" -- "$BIN" tasks rehash "$TMP/edited.json"
+sed 's/"prompt": "/"prompt": "Now: /' "$TMP/mono.json" >"$TMP/reworded.json"
+check "edited suite rejected" 2 "reworded.json: content_hash: is [0-9a-f]+ but the content hashes to" -- "$BIN" tasks show "$TMP/reworded.json"
 check "rehash accepts an edit" 0 "content hash" -- "$BIN" tasks rehash "$TMP/reworded.json"
 check "reworded suite loads" 0 "suite mono" -- "$BIN" tasks show "$TMP/reworded.json"
 check "parse" 0 "category 3 .*3 navigation \+ 6 inspection" -- "$BIN" tasks parse "Navigate to three tomato plants and take two pictures from each: one of a green tomato and one of a ripe tomato."
@@ -38,5 +38,39 @@ else
   echo "skip authors' suites: $RELEASE not found"
 fi
 check "import bad dir" 2 "--out: directory '$TMP/nowhere' does not exist" -- "$BIN" tasks import-seed --prompts x --summaries y --out "$TMP/nowhere"
+
+# Runs: the results database, resume after kill -9, workers, bad input.
+check "run help" 0 "--resume" -- "$BIN" run --help
+check "run unknown env" 2 "unknown environment 'jungle'" -- "$BIN" run --env jungle --db "$TMP/x.sqlite"
+check "run bad category" 2 "--category: must be 0..3, got 7" -- "$BIN" run --env mono --category 7 --db "$TMP/x.sqlite"
+check "run bad map" 2 "--map: '$TMP/nomap.json' is neither gt, noisy nor an existing file" -- "$BIN" run --env mono --map "$TMP/nomap.json" --db "$TMP/x.sqlite"
+check "run suite of another env" 2 "mono.json: env: the suite is for 'mono' but --env is 'complex_poly'" -- "$BIN" run --env complex_poly --suite "$TMP/mono.json" --db "$TMP/x.sqlite"
+absent "no db after bad input" "$TMP/x.sqlite"
+RUN=("$BIN" run --env complex_poly --agent random --category 1 --episodes 8 --no-report)
+check "uninterrupted run" 0 "8 run now" -- "${RUN[@]}" --db "$TMP/full.sqlite"
+check "second run refused" 2 "already holds run 1 with 8 finished episodes .* add --resume" -- "${RUN[@]}" --db "$TMP/full.sqlite"
+check "resume of a finished run" 0 "8 already finished, 0 run now" -- "${RUN[@]}" --db "$TMP/full.sqlite" --resume
+# Kill the run once two episodes are stored, then resume it.
+"${RUN[@]}" --db "$TMP/killed.sqlite" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do
+  n=$(sqlite3 "$TMP/killed.sqlite" "select count(*) from episodes where finished_at is not null" 2>/dev/null || echo 0)
+  [[ ${n:-0} -ge 2 ]] && break
+  sleep 0.05
+done
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+check "killed run left unfinished work" 0 "^[0-7]$" -- sqlite3 "$TMP/killed.sqlite" "select count(*) from episodes where finished_at is not null"
+check "resume after kill -9" 0 "already finished, [1-8] run now" -- "${RUN[@]}" --db "$TMP/killed.sqlite" --resume
+Q="select task_id, repeat, termination, success, tool_calls, printf('%.6f', traveled_m), printf('%.6f', completion) from episodes where finished_at is not null order by task_id, repeat"
+sqlite3 "$TMP/full.sqlite" "$Q" >"$TMP/full.txt"
+sqlite3 "$TMP/killed.sqlite" "$Q" >"$TMP/killed.txt"
+same "resumed run equals the uninterrupted one" "$TMP/full.txt" "$TMP/killed.txt"
+check "no duplicate episodes" 0 "^8$" -- sqlite3 "$TMP/killed.sqlite" "select count(*) from episodes"
+check "two workers" 0 "8 run now" -- "${RUN[@]}" --db "$TMP/jobs2.sqlite" --jobs 2
+sqlite3 "$TMP/jobs2.sqlite" "$Q" >"$TMP/jobs2.txt"
+same "two workers give the same episodes" "$TMP/full.txt" "$TMP/jobs2.txt"
+check "steps are stored" 0 "^[1-9][0-9]*$" -- sqlite3 "$TMP/full.sqlite" "select count(*) from steps"
+check "report from the run" 0 "Single Plant - Multiple Target \| Random \| 8" -- "$BIN" report --db "$TMP/full.sqlite"
 
 finish
