@@ -72,5 +72,8 @@ sqlite3 "$TMP/jobs2.sqlite" "$Q" >"$TMP/jobs2.txt"
 same "two workers give the same episodes" "$TMP/full.txt" "$TMP/jobs2.txt"
 check "steps are stored" 0 "^[1-9][0-9]*$" -- sqlite3 "$TMP/full.sqlite" "select count(*) from steps"
 check "report from the run" 0 "Single Plant - Multiple Target \| Random \| 8" -- "$BIN" report --db "$TMP/full.sqlite"
+# The judge is not lenient: random tool calls complete (almost) nothing on a whole default suite.
+check "random agent on a whole suite" 0 "60 run now" -- "$BIN" run --env simple_poly --agent random --jobs 2 --no-report --db "$TMP/random.sqlite"
+check "random SR <= 5%" 0 "^[0-3]$" -- sqlite3 "$TMP/random.sqlite" "select sum(success) from episodes"
 
 finish
