@@ -1,4 +1,4 @@
-# The agents (VLM, random, human) and the VLM's mock server. libcurl, OpenSSL and cpp-httplib stay
+# The agents (VLM, random, human) and the VLM's mock server. libcurl and cpp-httplib stay
 # private to the libraries that adapt them. The imported targets are made global because static
 # libraries carry their private link dependencies to whoever links them (the CLI, elsewhere).
 find_package(CURL REQUIRED)
@@ -20,9 +20,9 @@ add_custom_command(
 horti_library(NAME agent
   SRCS human_agent.cc random_agent.cc
        vlm/concurrency_limiter.cc vlm/model_call_cache.cc vlm/model_client.cc vlm/prompt_pack.cc
-       vlm/vlm_agent.cc vlm/internal/base64.cc vlm/internal/sha256.cc ${embedded}
+       vlm/vlm_agent.cc vlm/internal/base64.cc ${embedded}
   DEPS core tool_schema
-  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp CURL::libcurl OpenSSL::Crypto)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp CURL::libcurl)
 
 horti_library(NAME vlm_mock
   SRCS vlm/mock_server.cc

@@ -12,7 +12,7 @@
 
 #include "agent/vlm/concurrency_limiter.h"
 #include "agent/vlm/internal/base64.h"
-#include "agent/vlm/internal/sha256.h"
+#include "core/sha256.h"
 #include "core/error.h"
 #include "core/rng.h"
 
@@ -44,7 +44,7 @@ ordered_json MessageJson(const ChatMessage& m, const std::string& detail, bool c
     const std::string url =
         canonical
             ? "sha256:" +
-                  internal::Sha256Hex(std::string_view(
+                  Sha256Hex(std::string_view(
                       reinterpret_cast<const char*>(m.image->bytes.data()), m.image->bytes.size()))
             : "data:" + m.image->mime + ";base64," + internal::Base64Encode(m.image->bytes);
     ordered_json parts = ordered_json::array();
@@ -350,7 +350,7 @@ std::string CanonicalRequestJson(const ChatRequest& request) {
 }
 
 std::string RequestKey(const ChatRequest& request) {
-  return internal::Sha256Hex(CanonicalRequestJson(request));
+  return Sha256Hex(CanonicalRequestJson(request));
 }
 
 const char* StatusName(ChatResponse::Status status) {

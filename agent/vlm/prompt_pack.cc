@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "agent/vlm/internal/sha256.h"
+#include "core/sha256.h"
 #include "core/error.h"
 #include "core/file_io.h"
 
@@ -186,7 +186,7 @@ std::string PromptPack::CanonicalJson() const {
   return j.dump();
 }
 
-std::string PromptPack::Hash() const { return internal::Sha256Hex(CanonicalJson()); }
+std::string PromptPack::Hash() const { return Sha256Hex(CanonicalJson()); }
 
 std::string PromptPack::SystemMessage(const std::string& mode) const {
   std::string out = TrimEnd(system);
