@@ -1,3 +1,22 @@
 horti_library(NAME episode
   SRCS episode_runner.cc
   DEPS core tasks tools tool_schema sim perception control)
+
+# The scripted expert (privileged reference operator) and its development runner.
+horti_library(NAME expert
+  SRCS expert_agent.cc
+  DEPS core tasks tools sim perception control episode
+  PRIVATE_DEPS mujoco::mujoco nlohmann_json::nlohmann_json)
+add_executable(expert_run expert_run.cc)
+target_compile_options(expert_run PRIVATE ${HORTI_WARNINGS})
+target_link_libraries(expert_run PRIVATE horti_expert horti_scenes)
+
+# The unit tests run by default; each env's suite run is its own ctest test (about a minute each).
+horti_test(NAME expert_agent_test SRCS test/expert_agent_test.cc DEPS expert control perception scenes tasks)
+if(TARGET expert_agent_test)
+  set_tests_properties(expert_agent_test PROPERTIES ENVIRONMENT "GTEST_FILTER=ExpertAgentTest.*;${HORTI_TEST_ENV}")
+  foreach(env complex_poly mono simple_poly)
+    add_test(NAME expert_suite_${env} COMMAND expert_agent_test --gtest_filter=Envs/ExpertSuiteTest.*/${env})
+    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 900 ENVIRONMENT "${HORTI_TEST_ENV}")
+  endforeach()
+endif()

@@ -1,0 +1,1317 @@
+#include "harness/episode/expert_agent.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <queue>
+#include <set>
+
+#include "core/error.h"
+#include "core/text_format.h"
+#include "harness/control/motion.h"
+#include "harness/control/planning_grid.h"
+#include "harness/perception/camera_geometry.h"
+#include "tasks/generator.h"
+#include "tasks/plant_selection.h"
+
+namespace horti::episode {
+namespace {
+
+using perception::Cell;
+using perception::OccupancyGrid;
+using Status = tasks::SubgoalState::Status;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr double kTipStepM = 0.05;  // move_tip_camera's fixed step
+
+double WrapDeg(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  if (a < 0) a += 360.0;
+  return a - 180.0;
+}
+
+double BearingDeg(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+  return std::atan2(to.y() - from.y(), to.x() - from.x()) / kDeg;
+}
+
+// --- grid distances -------------------------------------------------------------------------
+
+bool IsFree(const OccupancyGrid& g, int x, int y) {
+  return g.InBounds(x, y) && g.At(x, y) == Cell::kFree;
+}
+
+struct GridMove {
+  int dx, dy;
+  float cost;
+};
+
+// 8-connected moves plus knight moves: grid paths then stay within 3% of straight-line lengths,
+// which is what the base planner's shortcut and smoothed paths approach.
+const std::vector<GridMove>& GridMoves() {
+  static const auto* moves = [] {
+    auto* m = new std::vector<GridMove>;
+    for (int dx = -2; dx <= 2; ++dx) {
+      for (int dy = -2; dy <= 2; ++dy) {
+        const int a = std::abs(dx), b = std::abs(dy);
+        if ((a == 0 && b == 0) || (a == 2 && b != 1) || (b == 2 && a != 1)) continue;
+        m->push_back({dx, dy, static_cast<float>(std::hypot(dx, dy))});
+      }
+    }
+    return m;
+  }();
+  return *moves;
+}
+
+int Sign(int v) { return (v > 0) - (v < 0); }
+
+// A move may not cut an occupied corner: the cells the straight segment passes through must be
+// free.
+bool MoveAllowed(const OccupancyGrid& g, int x, int y, const GridMove& m) {
+  if (!IsFree(g, x + m.dx, y + m.dy)) return false;
+  const int a = std::abs(m.dx), b = std::abs(m.dy);
+  if (a == 1 && b == 1) return IsFree(g, x + m.dx, y) && IsFree(g, x, y + m.dy);
+  if (a == 2) return IsFree(g, x + Sign(m.dx), y) && IsFree(g, x + Sign(m.dx), y + m.dy);
+  if (b == 2) return IsFree(g, x, y + Sign(m.dy)) && IsFree(g, x + m.dx, y + Sign(m.dy));
+  return true;
+}
+
+// Seeds for a distance field from a world point: its cell when free, else (as the base planner's
+// start escape does) the free cells within 0.3 m, at their distance.
+std::vector<std::pair<int, float>> SeedsAt(const OccupancyGrid& g, const Eigen::Vector2d& p) {
+  const auto [ix, iy] = g.CellOf(p.x(), p.y());
+  if (IsFree(g, ix, iy)) return {{iy * g.width + ix, 0.0f}};
+  std::vector<std::pair<int, float>> seeds;
+  const int r = static_cast<int>(std::ceil(0.3 / g.resolution_m));
+  for (int y = iy - r; y <= iy + r; ++y) {
+    for (int x = ix - r; x <= ix + r; ++x) {
+      if (!IsFree(g, x, y)) continue;
+      const double d = (g.CenterOf(x, y) - p).norm();
+      if (d <= 0.3) seeds.push_back({y * g.width + x, static_cast<float>(d)});
+    }
+  }
+  return seeds;
+}
+
+// Dijkstra over the free cells (metres); cells farther than `bound_m` stay infinite.
+std::vector<float> DistanceField(const OccupancyGrid& g,
+                                 const std::vector<std::pair<int, float>>& seeds, float bound_m) {
+  std::vector<float> dist(g.cells.size(), kInf);
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (const auto& [cell, d] : seeds) {
+    if (d < dist[cell]) {
+      dist[cell] = d;
+      queue.push({d, cell});
+    }
+  }
+  const float res = static_cast<float>(g.resolution_m);
+  while (!queue.empty()) {
+    const auto [d, cell] = queue.top();
+    queue.pop();
+    if (d > dist[cell]) continue;
+    const int x = cell % g.width, y = cell / g.width;
+    for (const GridMove& m : GridMoves()) {
+      const float nd = d + m.cost * res;
+      if (nd > bound_m) continue;
+      const int n = (y + m.dy) * g.width + (x + m.dx);
+      if (!MoveAllowed(g, x, y, m) || nd >= dist[n]) continue;
+      dist[n] = nd;
+      queue.push({nd, n});
+    }
+  }
+  return dist;
+}
+
+// --- demands ----------------------------------------------------------------------------------
+
+// What the pending inspections of one navigation subgoal ask of its plant: key -> count.
+using Demands = std::map<std::string, int>;
+
+std::string DemandKey(const tasks::InspectionSubgoal& insp) {
+  return insp.attribute.empty() ? insp.part : insp.part + "/" + insp.attribute;
+}
+
+bool Satisfies(const tasks::PlantTargets* inventory, const Demands& demands) {
+  for (const auto& [key, count] : demands) {
+    const size_t slash = key.find('/');
+    const std::string part = key.substr(0, slash);
+    const std::string attribute = slash == std::string::npos ? "" : key.substr(slash + 1);
+    if (inventory == nullptr || inventory->Count(part, attribute) < count) return false;
+  }
+  return true;
+}
+
+// --- targets ----------------------------------------------------------------------------------
+
+// A photograph target as the judge counts it: one object, or the union of a cluster's members.
+struct Target {
+  std::string key;                                // the judge's key: "object 12", "cluster 3"
+  std::vector<int> geoms;                         // MuJoCo geom ids whose pixels count for it
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // aim point
+  double radius_m = 0;                            // of the main geom's bounding sphere
+  std::vector<int> shape_geoms;  // the geoms whose silhouettes count (fruit or core, no calyx)
+};
+
+// Sorted half-extents of a mesh's vertices (in the mesh's own frame).
+std::array<double, 3> MeshExtents(const mjModel* m, int mesh) {
+  std::array<double, 3> lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
+  const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+  for (int i = 0; i < m->mesh_vertnum[mesh]; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], static_cast<double>(v[3 * i + k]));
+      hi[k] = std::max(hi[k], static_cast<double>(v[3 * i + k]));
+    }
+  }
+  std::array<double, 3> e{};
+  for (int k = 0; k < 3; ++k) e[k] = 0.5 * (hi[k] - lo[k]);
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+// Expected pixels of one geom seen from `z_m` by a camera with focal length `f_px` and an image
+// `height_px` tall, from its shape: spheres and ellipsoids as discs, rods (capsules, cylinders, rod
+// meshes) as strips cut off by the image, leaf blades at an average tilt.
+double GeomPixels(const mjModel* m, int g, double z_m, double f_px, double height_px) {
+  const double* s = m->geom_size + 3 * g;
+  const double k = f_px / z_m;
+  auto rod = [&](double r, double half_length) {
+    return 2 * r * k * std::min(2 * half_length * k, height_px) + kPi * r * r * k * k;
+  };
+  switch (m->geom_type[g]) {
+    case mjGEOM_SPHERE:
+      return kPi * s[0] * s[0] * k * k;
+    case mjGEOM_ELLIPSOID: {
+      double a[3] = {s[0], s[1], s[2]};
+      std::sort(a, a + 3);
+      return 0.7 * kPi * a[1] * a[2] * k * k;
+    }
+    case mjGEOM_CAPSULE:
+    case mjGEOM_CYLINDER:
+      return rod(s[0], s[1]);
+    case mjGEOM_MESH: {
+      const std::array<double, 3> e = MeshExtents(m, m->geom_dataid[g]);
+      if (e[0] > 0.5 * e[1]) return rod(e[1], e[2]);  // round section: a rod
+      return 0.5 * kPi * e[1] * e[2] * k * k;         // a flat blade
+    }
+    default:
+      return kPi * m->geom_rbound[g] * m->geom_rbound[g] * k * k;
+  }
+}
+
+// The targets of plant `plant_id` for an inspection (part and attribute), as the judge forms them.
+std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::string& part,
+                              const std::string& attribute) {
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  struct Object {
+    std::vector<int> geoms;
+    int main = -1;
+    int cluster = -1;
+    scenes::Part part = scenes::Part::kStem;
+    std::string color, ripeness;
+  };
+  std::map<int, Object> objects;
+  for (int g = 0; g < world.geom_count(); ++g) {
+    const scenes::GeomInfo& info = world.GeomSemantics(g);
+    if (info.plant_id != plant_id) continue;
+    Object& o = objects[info.object_id];
+    o.geoms.push_back(g);
+    if (o.main < 0 || info.part == scenes::Part::kFruit) {
+      o.main = g;
+      o.part = info.part;
+      o.cluster = info.cluster_id;
+      o.color = info.color;
+      o.ripeness = info.ripeness;
+    }
+  }
+  auto pos = [d](int g) {
+    return Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+  };
+  std::vector<Target> out;
+  if (part == "fruit_cluster" || part == "lettuce_head") {
+    struct Union {
+      std::vector<int> geoms;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double weight = 0;
+      std::vector<int> shape;
+      bool has_core = false, all_match = true;
+    };
+    std::map<int, Union> unions;
+    for (const auto& [id, o] : objects) {
+      if (o.cluster < 0) continue;
+      const bool member = part == "fruit_cluster" ? o.part == scenes::Part::kFruit
+                                                  : (o.part == scenes::Part::kLettuceHead ||
+                                                     o.part == scenes::Part::kLeaf);
+      if (!member) continue;
+      Union& u = unions[o.cluster];
+      u.geoms.insert(u.geoms.end(), o.geoms.begin(), o.geoms.end());
+      u.shape.push_back(o.main);
+      if (o.part == scenes::Part::kLettuceHead) {
+        u.has_core = true;
+        u.sum += 10 * pos(o.main);  // aim at the head's core
+        u.weight += 10;
+      } else {
+        u.sum += pos(o.main);
+        u.weight += 1;
+      }
+      if (o.part == scenes::Part::kFruit &&
+          !tasks::AttributeMatches(attribute, o.color, o.ripeness)) {
+        u.all_match = false;
+      }
+    }
+    for (const auto& [id, u] : unions) {
+      if (part == "lettuce_head" && !u.has_core) continue;
+      if (!u.all_match) continue;
+      out.push_back({"cluster " + std::to_string(id), u.geoms, u.sum / u.weight, 0.03, u.shape});
+    }
+    return out;
+  }
+  for (const auto& [id, o] : objects) {
+    if (scenes::PartName(o.part) != part) continue;
+    if (!tasks::AttributeMatches(attribute, o.color, o.ripeness)) continue;
+    out.push_back({"object " + std::to_string(id),
+                   o.geoms,
+                   pos(o.main),
+                   std::min(0.05, m->geom_rbound[o.main]),
+                   {o.main}});
+  }
+  return out;
+}
+
+// The scanning configuration's tip camera, in the base frame: this far ahead of the base centre,
+// looking along the heading (measured on the robot model; refreshed whenever the arm is seen in
+// that configuration).
+constexpr double kScanningForwardM = 0.265;
+
+// How far sideways from the base's axis the tip camera must go to come down to height `h_m` from
+// the scanning pose in one move: lower poses straight ahead would swing the forearm into the
+// base's front camera (measured on the arm, with margin).
+double MinLateral(double h_m) {
+  if (h_m >= 0.95) return 0.0;
+  if (h_m >= 0.35) return 0.22;
+  if (h_m >= 0.25) return 0.28;
+  return 0.32;
+}
+constexpr double kMaxLateralM = 0.42;
+constexpr double kMinCameraHeightM = 0.18, kMaxCameraHeightM = 1.6;
+
+// The optical frame of a tip camera looking horizontally along heading `yaw_deg`.
+Eigen::Matrix3d HorizontalCamera(double yaw_deg) {
+  const double c = std::cos(yaw_deg * kDeg), s = std::sin(yaw_deg * kDeg);
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(s, -c, 0);  // image right
+  R.col(1) = Eigen::Vector3d(0, 0, -1);  // image down
+  R.col(2) = Eigen::Vector3d(c, s, 0);   // forward
+  return R;
+}
+
+// A base pose from which one target can be photographed with one centring move: the tip camera,
+// taken from the scanning pose sideways by `lateral_m` and down or up to the target, lands
+// `standoff_m` in front of it.
+struct ShotPose {
+  int plant_id = -1;
+  Target target;
+  double standoff_m = 0;
+  Eigen::Vector2d p_W = Eigen::Vector2d::Zero();  // base position
+  double yaw_deg = 0;
+  double lateral_m = 0;  // positive: the camera to the left of the base's axis
+  int cell = -1;
+  int side = 0;  // 0..3: viewed towards the east, north, west or south
+  double score = 0;
+};
+
+// What the planner and the agent share: the scene's plants, their shot poses and inventory.
+class Site {
+ public:
+  Site(const EpisodeView& view, const OccupancyGrid& grid, const ExpertOptions& options)
+      : view_(view),
+        grid_(grid),
+        options_(options),
+        inventory_(tasks::TargetInventory(view.tools.world.scene().metadata)) {
+    for (size_t n = 0; n < view.task.navigation.size(); ++n) {
+      accepted_.push_back(view.judge.AcceptedPlants(static_cast<int>(n)));
+    }
+  }
+
+  const EpisodeView& view() const { return view_; }
+  const OccupancyGrid& grid() const { return grid_; }
+  const ExpertOptions& options() const { return options_; }
+  const std::vector<int>& accepted(int nav) const { return accepted_[nav]; }
+
+  const tasks::PlantTargets* InventoryOf(int plant_id) const {
+    for (const auto& t : inventory_) {
+      if (t.plant_id == plant_id) return &t;
+    }
+    return nullptr;
+  }
+
+  // Pending inspections of navigation subgoal `nav`, as indices into the judge's order.
+  std::vector<int> PendingInspections(int nav) const {
+    std::vector<int> out;
+    const auto& order = view_.judge.order();
+    for (size_t i = 0; i < order.size(); ++i) {
+      if (order[i].kind == tasks::SubgoalRef::Kind::kInspection &&
+          view_.task.inspection[order[i].index].navigation == nav &&
+          view_.judge.states()[i].status == Status::kPending) {
+        out.push_back(static_cast<int>(i));
+      }
+    }
+    return out;
+  }
+
+  const tasks::InspectionSubgoal& InspectionAt(int order_index) const {
+    return view_.task.inspection[view_.judge.order()[order_index].index];
+  }
+
+  // Pending inspections of navigation subgoal `nav`, as demands.
+  Demands PendingDemands(int nav) const {
+    Demands d;
+    for (int i : PendingInspections(nav)) ++d[DemandKey(InspectionAt(i))];
+    return d;
+  }
+
+  // The farthest close-up distance (in whole centimetres) at which the target should cover
+  // `standoff_margin` times the judge's minimum share of the image.
+  double StandoffFor(const Target& t) const {
+    const sim::World& world = view_.tools.world;
+    const double f = 0.5 * 480 / std::tan(0.5 * world.CameraFovyDeg(world.CameraId("tip")) * kDeg);
+    const double need = options_.standoff_margin * options_.judge.min_area_fraction * 640 * 480;
+    for (double z = options_.max_standoff_m; z > options_.min_standoff_m; z -= 0.01) {
+      double px = 0;
+      for (int g : t.shape_geoms) px += GeomPixels(world.model(), g, z, f, 480);
+      if (px >= need) return z;
+    }
+    return options_.min_standoff_m;
+  }
+
+  // Fraction of rays from `from` to points spread over the target that reach one of its geoms
+  // first (the robot's own geoms are not in the way: the arm will have moved).
+  double Visibility(const Target& t, const Eigen::Vector3d& from, const Eigen::Matrix3d& R) const {
+    const sim::World& world = view_.tools.world;
+    const mjModel* m = world.model();
+    const mjData* d = world.data();
+    int hits = 0, rays = 0;
+    const double r = 0.5 * t.radius_m;
+    const double offsets[5][2] = {{0, 0}, {r, 0}, {-r, 0}, {0, r}, {0, -r}};
+    for (const auto& o : offsets) {
+      const Eigen::Vector3d to = t.p_W + o[0] * R.col(0) + o[1] * R.col(1);
+      const Eigen::Vector3d dir = to - from;
+      mjtNum pnt[3] = {from.x(), from.y(), from.z()};
+      mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
+      int geom = -1;
+      const mjtNum dist = mj_ray(m, d, pnt, vec, nullptr, 1, -1, &geom);
+      ++rays;
+      if (dist < 0 || geom < 0) continue;
+      if (world.GeomSemantics(geom).part == scenes::Part::kRobot ||
+          std::find(t.geoms.begin(), t.geoms.end(), geom) != t.geoms.end()) {
+        ++hits;
+      }
+    }
+    return static_cast<double>(hits) / rays;
+  }
+
+  // Every shot pose for the plant's targets of (part, attribute), best first. `bind`: the pose
+  // must also put the stem within the judge's reach and front cone (with 5 degrees of margin).
+  // `visibility`: score (and require) an unoccluded view, which costs ray tests.
+  std::vector<ShotPose> ShotPoses(int plant_id, const std::string& part,
+                                  const std::string& attribute,
+                                  const std::set<std::string>& exclude, bool bind,
+                                  bool visibility) const {
+    const sim::World& world = view_.tools.world;
+    const scenes::PlantInfo* plant = tasks::FindPlant(world.scene().metadata, plant_id);
+    HORTI_CHECK(plant != nullptr, "no plant " + std::to_string(plant_id));
+    const Eigen::Vector2d stem = plant->position_W.head<2>();
+    const tasks::JudgeOptions& judge = options_.judge;
+    std::vector<ShotPose> out;
+    for (const Target& t : TargetsOf(world, plant_id, part, attribute)) {
+      if (exclude.count(t.key)) continue;
+      const double h = t.p_W.z();
+      if (h < kMinCameraHeightM || h > kMaxCameraHeightM) continue;
+      const double s = StandoffFor(t);
+      const double min_lateral = MinLateral(h);
+      std::vector<double> laterals;
+      if (min_lateral == 0) laterals = {0.0};
+      laterals.push_back(min_lateral > 0 ? min_lateral : 0.22);
+      laterals.push_back(-laterals.back());
+      for (int k = 0; k < 24; ++k) {
+        const double yaw = k * 15.0;
+        const Eigen::Vector2d v(std::cos(yaw * kDeg), std::sin(yaw * kDeg));
+        const Eigen::Vector2d n(-v.y(), v.x());
+        // Prefer targets on the near side of the stem.
+        const double behind = (t.p_W.head<2>() - stem).dot(v);
+        const Eigen::Matrix3d R = HorizontalCamera(yaw);
+        std::optional<double> vis;
+        for (int steps = 0; steps <= 3; ++steps) {
+          for (double lateral : laterals) {
+            const Eigen::Vector2d p =
+                t.p_W.head<2>() - (kScanningForwardM + steps * kTipStepM + s) * v - lateral * n;
+            const auto [ix, iy] = grid_.CellOf(p.x(), p.y());
+            if (!IsFree(grid_, ix, iy)) continue;
+            const double facing = std::abs(WrapDeg(BearingDeg(p, stem) - yaw));
+            if (bind && (facing > judge.front_half_angle_deg - 5 ||
+                         (stem - p).norm() > judge.reach_radius_m - 0.05)) {
+              continue;
+            }
+            if (scenes::PoseConflict(world.scene(), p.x(), p.y(), yaw)) continue;
+            double score =
+                3 * std::abs(lateral) + facing / 45 + 4 * std::max(0.0, behind + 0.05) + steps;
+            if (visibility) {
+              if (!vis) vis = Visibility(t, t.p_W - s * R.col(2), R);
+              if (*vis < 0.6) continue;
+              score += 10 * (1 - *vis);
+            }
+            const int side = static_cast<int>(std::lround(yaw / 90.0)) % 4;
+            out.push_back({plant_id, t, s, p, yaw, lateral, iy * grid_.width + ix, side, score});
+          }
+        }
+      }
+    }
+    std::stable_sort(out.begin(), out.end(),
+                     [](const ShotPose& a, const ShotPose& b) { return a.score < b.score; });
+    return out;
+  }
+
+  // The route's stops at a plant for a navigation subgoal: the best shot pose of its first
+  // pending inspection on each side (at most four), cached per plant and demand.
+  const std::vector<ShotPose>& StopsOf(int plant_id, int nav) {
+    const std::vector<int> pending = PendingInspections(nav);
+    const std::string demand = pending.empty() ? "" : DemandKey(InspectionAt(pending.front()));
+    const std::string key = std::to_string(plant_id) + "|" + demand;
+    auto it = stops_.find(key);
+    if (it != stops_.end()) return it->second;
+    std::vector<ShotPose> out;
+    if (!pending.empty()) {
+      const auto& insp = InspectionAt(pending.front());
+      std::array<bool, 4> taken{};
+      for (const ShotPose& p : ShotPoses(plant_id, insp.part, insp.attribute, {}, true, false)) {
+        if (taken[p.side]) continue;
+        taken[p.side] = true;
+        out.push_back(p);
+      }
+    }
+    return stops_.emplace(key, std::move(out)).first->second;
+  }
+
+ private:
+  EpisodeView view_;
+  const OccupancyGrid& grid_;
+  ExpertOptions options_;
+  std::vector<tasks::PlantTargets> inventory_;
+  std::vector<std::vector<int>> accepted_;
+  std::map<std::string, std::vector<ShotPose>> stops_;
+};
+
+// --- the judge's binding rule, simulated ------------------------------------------------------
+
+struct BindingState {
+  std::vector<int> nav_plant;  // per navigation subgoal: bound plant, -1 none
+  std::vector<char> pending;   // per navigation subgoal: still pending in the judge
+  std::vector<char> to_serve;  // per navigation subgoal: a stop must still serve it
+};
+
+BindingState CurrentBindings(const EpisodeView& view) {
+  const size_t n = view.task.navigation.size();
+  BindingState s{std::vector<int>(n, -1), std::vector<char>(n, 0), std::vector<char>(n, 0)};
+  const auto& order = view.judge.order();
+  const auto& states = view.judge.states();
+  for (size_t i = 0; i < order.size(); ++i) {
+    const int nav = order[i].kind == tasks::SubgoalRef::Kind::kNavigation
+                        ? order[i].index
+                        : view.task.inspection[order[i].index].navigation;
+    if (order[i].kind == tasks::SubgoalRef::Kind::kNavigation) {
+      s.pending[nav] = states[i].status == Status::kPending;
+      if (states[i].status == Status::kAchieved) s.nav_plant[nav] = states[i].plant_id;
+      if (states[i].status == Status::kPending) s.to_serve[nav] = 1;
+    } else if (states[i].status == Status::kAchieved) {
+      // An inspection of a skipped navigation subgoal binds its plant too.
+      s.nav_plant[nav] = states[i].plant_id;
+    }
+  }
+  // A skipped navigation subgoal still needs a stop while inspections of it are pending on no
+  // bound plant.
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (order[i].kind != tasks::SubgoalRef::Kind::kInspection) continue;
+    const int nav = view.task.inspection[order[i].index].navigation;
+    if (states[i].status == Status::kPending && !s.pending[nav] && s.nav_plant[nav] < 0) {
+      s.to_serve[nav] = 1;
+    }
+  }
+  return s;
+}
+
+bool PlantFree(const BindingState& s, int plant_id, int except_nav) {
+  for (size_t n = 0; n < s.nav_plant.size(); ++n) {
+    if (static_cast<int>(n) != except_nav && s.nav_plant[n] == plant_id) return false;
+  }
+  return true;
+}
+
+bool RowFree(const EpisodeView& view, const BindingState& s, int plant_id, int nav) {
+  if (!view.task.navigation[nav].selector.different_row) return true;
+  const auto& meta = view.tools.world.scene().metadata;
+  const int row = tasks::FindPlant(meta, plant_id)->row_id;
+  for (size_t n = 0; n < s.nav_plant.size(); ++n) {
+    if (static_cast<int>(n) == nav || s.nav_plant[n] < 0 ||
+        !view.task.navigation[n].selector.different_row) {
+      continue;
+    }
+    if (tasks::FindPlant(meta, s.nav_plant[n])->row_id == row) return false;
+  }
+  return true;
+}
+
+// The judge's TryBindNavigation at a base pose: (navigation subgoal, plant) or (-1, -1).
+std::pair<int, int> SimulateBinding(const Site& site, const BindingState& s, double x, double y,
+                                    double yaw_deg, const tasks::JudgeOptions& judge) {
+  const auto& meta = site.view().tools.world.scene().metadata;
+  for (size_t n = 0; n < s.pending.size(); ++n) {
+    if (!s.pending[n]) continue;
+    int best = -1;
+    double best_d = 1e9;
+    for (int plant_id : site.accepted(static_cast<int>(n))) {
+      if (!PlantFree(s, plant_id, static_cast<int>(n)) ||
+          !RowFree(site.view(), s, plant_id, static_cast<int>(n))) {
+        continue;
+      }
+      const scenes::PlantInfo* p = tasks::FindPlant(meta, plant_id);
+      const double dx = p->position_W.x() - x, dy = p->position_W.y() - y;
+      const double d = std::hypot(dx, dy);
+      if (d > judge.reach_radius_m) continue;
+      if (std::abs(WrapDeg(std::atan2(dy, dx) / kDeg - yaw_deg)) > judge.front_half_angle_deg) {
+        continue;
+      }
+      if (d < best_d) {
+        best_d = d;
+        best = plant_id;
+      }
+    }
+    if (best >= 0) return {static_cast<int>(n), best};
+  }
+  return {-1, -1};
+}
+
+// Which subgoal a stop at `a` serves, given the bindings so far: the subgoal the judge binds there
+// (which must bind a's own plant), else a skipped subgoal that accepts the plant; -1 when the stop
+// would serve none, or would bind a plant that lacks the subgoal's targets.
+int ServedAt(const Site& site, const BindingState& s, const ShotPose& a,
+             const tasks::JudgeOptions& judge) {
+  const auto [nav, plant] = SimulateBinding(site, s, a.p_W.x(), a.p_W.y(), a.yaw_deg, judge);
+  if (nav >= 0) {
+    if (plant != a.plant_id) return -1;
+    return Satisfies(site.InventoryOf(plant), site.PendingDemands(nav)) ? nav : -1;
+  }
+  for (size_t n = 0; n < s.to_serve.size(); ++n) {
+    if (!s.to_serve[n] || s.pending[n]) continue;
+    const auto& acc = site.accepted(static_cast<int>(n));
+    if (std::find(acc.begin(), acc.end(), a.plant_id) == acc.end()) continue;
+    if (!PlantFree(s, a.plant_id, static_cast<int>(n)) ||
+        !RowFree(site.view(), s, a.plant_id, static_cast<int>(n))) {
+      continue;
+    }
+    if (Satisfies(site.InventoryOf(a.plant_id), site.PendingDemands(static_cast<int>(n)))) {
+      return static_cast<int>(n);
+    }
+  }
+  return -1;
+}
+
+// --- the route search -------------------------------------------------------------------------
+
+class RouteSearch {
+ public:
+  RouteSearch(Site& site, const tasks::JudgeOptions& judge, const std::set<int>& banned_cells,
+              bool exhaustive)
+      : site_(site), judge_(judge), exhaustive_(exhaustive) {
+    const BindingState s = CurrentBindings(site.view());
+    std::set<int> plants;
+    for (size_t n = 0; n < s.to_serve.size(); ++n) {
+      if (!s.to_serve[n]) continue;
+      const Demands d = site.PendingDemands(static_cast<int>(n));
+      for (int p : site.accepted(static_cast<int>(n))) {
+        if (Satisfies(site.InventoryOf(p), d)) plants.insert(p);
+      }
+    }
+    for (int p : plants) {
+      for (size_t n = 0; n < s.to_serve.size(); ++n) {
+        const auto& acc = site.accepted(static_cast<int>(n));
+        if (!s.to_serve[n] || std::find(acc.begin(), acc.end(), p) == acc.end()) continue;
+        for (const ShotPose& a : site.StopsOf(p, static_cast<int>(n))) {
+          if (banned_cells.count(a.cell)) continue;
+          const bool dup = std::any_of(nodes_.begin(), nodes_.end(), [&](const ShotPose& b) {
+            return b.plant_id == a.plant_id && b.cell == a.cell && b.yaw_deg == a.yaw_deg;
+          });
+          if (!dup) nodes_.push_back(a);
+        }
+      }
+    }
+    fields_.resize(nodes_.size());
+    bounds_.assign(nodes_.size(), -1);
+  }
+
+  ExpertRoute Run(const Eigen::Vector2d& start) {
+    BindingState s = CurrentBindings(site_.view());
+    total_ = static_cast<int>(std::count(s.to_serve.begin(), s.to_serve.end(), 1));
+    start_field_ = DistanceField(site_.grid(), SeedsAt(site_.grid(), start), kInf);
+    std::vector<std::pair<int, int>> seq;  // (node, nav)
+    std::vector<double> legs;
+    Search(s, -1, 0.0, seq, legs);
+    ExpertRoute route;
+    route.unserved = total_ - static_cast<int>(best_seq_.size());
+    for (size_t i = 0; i < best_seq_.size(); ++i) {
+      const ShotPose& a = nodes_[best_seq_[i].first];
+      route.stops.push_back(
+          {best_seq_[i].second, a.plant_id, a.p_W.x(), a.p_W.y(), a.yaw_deg, best_legs_[i]});
+      route.grid_path_m += best_legs_[i];
+    }
+    return route;
+  }
+
+  // The first stop of the last Run's route, or nullptr.
+  const ShotPose* first_stop() const {
+    return best_seq_.empty() ? nullptr : &nodes_[best_seq_.front().first];
+  }
+
+ private:
+  const std::vector<float>& FieldOf(int node, float bound) {
+    if (bounds_[node] < bound) {
+      fields_[node] = DistanceField(site_.grid(), {{nodes_[node].cell, 0.0f}}, bound);
+      bounds_[node] = bound;
+    }
+    return fields_[node];
+  }
+
+  bool Better(int served, double cost) const {
+    return served > best_served_ || (served == best_served_ && cost < best_cost_ - 1e-9);
+  }
+
+  void Search(BindingState& s, int last, double cost, std::vector<std::pair<int, int>>& seq,
+              std::vector<double>& legs) {
+    const int served = static_cast<int>(seq.size());
+    if (Better(served, cost)) {
+      best_served_ = served;
+      best_cost_ = cost;
+      best_seq_ = seq;
+      best_legs_ = legs;
+    }
+    if (served == total_) return;
+    const bool complete = best_served_ == total_;
+    const float bound =
+        exhaustive_ || !complete ? kInf : static_cast<float>(best_cost_ - cost + 1e-6);
+    const std::vector<float>& field = last < 0 ? start_field_ : FieldOf(last, bound);
+    std::vector<std::pair<float, int>> next;
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      const float d = field[nodes_[i].cell];
+      if (!std::isfinite(d)) continue;
+      bool used = false;
+      for (const auto& [node, nav] : seq)
+        used = used || nodes_[node].plant_id == nodes_[i].plant_id;
+      if (!used) next.push_back({d, static_cast<int>(i)});
+    }
+    std::sort(next.begin(), next.end());
+    for (const auto& [d, i] : next) {
+      if (!exhaustive_ && best_served_ == total_ && cost + d >= best_cost_ - 1e-9) break;
+      const int nav = ServedAt(site_, s, nodes_[i], judge_);
+      if (nav < 0) continue;
+      const BindingState saved = s;
+      s.nav_plant[nav] = nodes_[i].plant_id;
+      s.pending[nav] = 0;
+      s.to_serve[nav] = 0;
+      seq.push_back({i, nav});
+      legs.push_back(d);
+      Search(s, i, cost + d, seq, legs);
+      seq.pop_back();
+      legs.pop_back();
+      s = saved;
+    }
+  }
+
+  Site& site_;
+  const tasks::JudgeOptions& judge_;
+  bool exhaustive_;
+  std::vector<ShotPose> nodes_;
+  std::vector<std::vector<float>> fields_;
+  std::vector<float> bounds_;
+  std::vector<float> start_field_;
+  int total_ = 0;
+  int best_served_ = -1;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<int, int>> best_seq_;
+  std::vector<double> best_legs_;
+};
+
+// --- the agent --------------------------------------------------------------------------------
+
+std::string Num(double v, int digits = 2) { return FormatNumber(v, digits); }
+
+class ExpertAgent : public agent::Agent {
+ public:
+  ExpertAgent(const EpisodeView& view, ExpertOptions options)
+      : view_(view),
+        world_(view.tools.world),
+        options_((options.Validate(), options)),
+        grid_(control::PlanningGrid(view.tools.map.inflated, view.tools.world.scene())),
+        site_(view_, grid_, options_),
+        tip_camera_(view.tools.world.CameraId("tip")),
+        scanning_(scenes::FindArmConfiguration("scanning", "expert").joints) {}
+
+  void Begin(const agent::EpisodeStart& start) override {
+    for (const auto& t : start.tools) {
+      if (t.name == "rotate_robot") rotate_tool_ = t.name;
+      if (t.name == "rotate_robot_and_move_forward" && rotate_tool_.empty()) rotate_tool_ = t.name;
+    }
+  }
+
+  agent::Turn Next() override {
+    if (view_.judge.AllAchieved()) return Done("every subgoal is achieved");
+    if (view_.judge.AllResolved()) return Done("nothing is left to do");
+    for (int guard = 0; guard < 12; ++guard) {
+      if (auto turn = Step()) return *turn;
+    }
+    return Done("no plan reaches the remaining subgoals");
+  }
+
+  void Observe(const agent::ToolCall& call, const agent::Observation& observation) override {
+    const bool ok = observation.status == "ok";
+    frame_fresh_ = call.name == "capture_tip_camera_image" && ok;
+    if (drive_ && call.name == "navigate_to_map_point") ++drive_->nav_calls;
+    if (drive_ && call.name == rotate_tool_) ++drive_->turns;
+    if (call.name == "set_joint_configuration") arm_failures_ = ok ? 0 : arm_failures_ + 1;
+    if (!shot_) return;
+    if (call.name == "move_tip_camera") {
+      ++shot_->depth_moves;
+      if (!ok) shot_->depth_blocked = true;
+    }
+    if (call.name == "center_tip_camera_on_target_point") ++shot_->centers;
+    if (call.name == "capture_tip_camera_image" && shot_->final_capture) {
+      shot_->final_capture = false;
+      ++shot_->captures;
+      AfterCapture();
+    }
+  }
+
+  void Notify(const std::string&) override {
+    // The judge's state already says what was skipped; the next turn moves on from it.
+    shot_.reset();
+  }
+
+ private:
+  struct Visit {
+    int nav = -1;
+    int plant_id = -1;
+    std::optional<ShotPose> first;  // where to bind the plant, while the subgoal is pending
+  };
+  struct Drive {
+    ShotPose goal;
+    bool planned = false;
+    std::optional<Eigen::Vector2d> pre;  // a point behind the goal, to arrive facing the target
+    bool pre_done = false;
+    int nav_calls = 0, turns = 0;
+    bool failed = false;
+  };
+  struct Shot {
+    int order_index = -1;  // the inspection, as an index into the judge's order
+    ShotPose pose;
+    bool needs_base = false;  // the base must first drive to pose.p_W
+    bool arm_ready = false;
+    int centers = 0, depth_moves = 0, captures = 0;
+    bool depth_blocked = false, final_capture = false, retry = false;
+  };
+
+  static agent::Turn Done(const std::string& message) {
+    agent::Turn t;
+    t.kind = agent::Turn::Kind::kDone;
+    t.message = message;
+    return t;
+  }
+
+  static agent::Turn Call(const std::string& name, nlohmann::json args,
+                          const std::string& reasoning) {
+    args["reasoning"] = reasoning;
+    agent::Turn t;
+    t.kind = agent::Turn::Kind::kToolCall;
+    t.call.name = name;
+    t.call.arguments_json = args.dump();
+    t.call.reasoning = reasoning;
+    return t;
+  }
+
+  const scenes::PlantInfo& PlantOf(int id) const {
+    return *tasks::FindPlant(world_.scene().metadata, id);
+  }
+
+  std::string PlantName(int id) const {
+    return perception::LabelOfCrop(PlantOf(id).crop) + " " + std::to_string(id);
+  }
+
+  Eigen::Vector2d BaseXY() const {
+    const sim::BasePose b = world_.base_pose();
+    return {b.x_m, b.y_m};
+  }
+
+  bool ArmAtScanning() const {
+    const auto q = world_.arm_joints();
+    for (int i = 0; i < 6; ++i) {
+      if (std::abs(q[i] - scanning_[i]) > 1e-6) return false;
+    }
+    return true;
+  }
+
+  Status NavStatus(int nav) const {
+    const auto& order = view_.judge.order();
+    for (size_t i = 0; i < order.size(); ++i) {
+      if (order[i].kind == tasks::SubgoalRef::Kind::kNavigation && order[i].index == nav) {
+        return view_.judge.states()[i].status;
+      }
+    }
+    HORTI_UNREACHABLE("navigation subgoal not in the judge's order");
+  }
+
+  // Pending inspections of a navigation subgoal that the expert has not given up on.
+  std::vector<int> OpenInspections(int nav) const {
+    std::vector<int> out;
+    for (int i : site_.PendingInspections(nav)) {
+      if (!given_up_.count(i)) out.push_back(i);
+    }
+    return out;
+  }
+
+  std::set<std::string> ExcludedTargets() const {
+    std::set<std::string> out = banned_targets_;
+    for (const auto& s : view_.judge.states()) {
+      if (!s.target.empty()) out.insert(s.target);
+    }
+    return out;
+  }
+
+  // Chooses what to do next: a bound plant with photos left, else the next stop of the route.
+  bool ChooseVisit() {
+    const BindingState s = CurrentBindings(view_);
+    for (size_t n = 0; n < s.nav_plant.size(); ++n) {
+      if (s.nav_plant[n] >= 0 && !OpenInspections(static_cast<int>(n)).empty()) {
+        visit_ = Visit{static_cast<int>(n), s.nav_plant[n], std::nullopt};
+        return true;
+      }
+    }
+    RouteSearch search(site_, options_.judge, banned_cells_, false);
+    const ExpertRoute route = search.Run(BaseXY());
+    if (route.stops.empty() || search.first_stop() == nullptr) return false;
+    visit_ =
+        Visit{route.stops.front().navigation, route.stops.front().plant_id, *search.first_stop()};
+    return true;
+  }
+
+  bool VisitDone() const {
+    if (!visit_) return true;
+    if (NavStatus(visit_->nav) == Status::kPending) return false;
+    return OpenInspections(visit_->nav).empty();
+  }
+
+  // Sends the arm home, backing the tip camera out first when the way home was blocked.
+  agent::Turn ArmHome(const std::string& why) {
+    if (arm_failures_ % 2 == 1) {
+      return Call("move_tip_camera", {{"direction", "backward"}},
+                  "The arm could not fold from here; backing the tip camera out first.");
+    }
+    return Call("set_joint_configuration", {{"configuration_mode", "home_position"}}, why);
+  }
+
+  // One decision; nullopt when the state changed and the decision is to be made again.
+  std::optional<agent::Turn> Step() {
+    if (visit_ && VisitDone()) {
+      visit_.reset();
+      shot_.reset();
+      drive_.reset();
+    }
+    if (!visit_ && !ChooseVisit()) return Done("no reachable plant serves the remaining subgoals");
+    if (NavStatus(visit_->nav) == Status::kPending) {
+      if (!visit_->first) {
+        visit_.reset();
+        return std::nullopt;
+      }
+      if (auto turn = DriveTo(*visit_->first)) return turn;
+      // Arrived (or gave up) without binding the plant: the plan was wrong here; try another.
+      banned_cells_.insert(visit_->first->cell);
+      visit_.reset();
+      drive_.reset();
+      return std::nullopt;
+    }
+    const int bound = CurrentBindings(view_).nav_plant[visit_->nav];
+    return Photograph(bound >= 0 ? bound : visit_->plant_id);
+  }
+
+  double PathHeading(const std::vector<Eigen::Vector2d>& waypoints) const {
+    for (size_t i = waypoints.size(); i >= 2; --i) {
+      const Eigen::Vector2d d = waypoints[i - 1] - waypoints[i - 2];
+      if (d.norm() > 1e-3) return std::atan2(d.y(), d.x()) / kDeg;
+    }
+    return world_.base_pose().yaw_deg;
+  }
+
+  // Whether arriving at (p, yaw) would let the judge bind anything but `plant_id`.
+  bool BindsWrongPlant(const Eigen::Vector2d& p, double yaw_deg, int plant_id) const {
+    const auto [nav, plant] =
+        SimulateBinding(site_, CurrentBindings(view_), p.x(), p.y(), yaw_deg, options_.judge);
+    return nav >= 0 && plant != plant_id;
+  }
+
+  // Decides whether to come in through a point behind the goal, so that the last leg is straight
+  // along the goal's heading: when the planned path would end facing elsewhere by less than the
+  // smallest turn the tools allow, or would end in a pose that binds the wrong plant.
+  std::optional<Eigen::Vector2d> PrePoint(const ShotPose& goal) const {
+    const control::PlanResult plan = control::PlanPath(grid_, BaseXY(), goal.p_W);
+    if (!plan.ok() || plan.status == control::PlanStatus::kGoalSnapped) return std::nullopt;
+    const double arrive = PathHeading(plan.waypoints);
+    const double delta = std::abs(WrapDeg(goal.yaw_deg - arrive));
+    const bool polar = rotate_tool_ == "rotate_robot";
+    const bool wrong = BindsWrongPlant(goal.p_W, arrive, goal.plant_id);
+    if (!wrong && (delta <= 3 || !polar || delta >= 20)) return std::nullopt;
+    const Eigen::Vector2d v(std::cos(goal.yaw_deg * kDeg), std::sin(goal.yaw_deg * kDeg));
+    for (double back : {0.35, 0.5, 0.25, 0.7}) {
+      const Eigen::Vector2d pre = goal.p_W - back * v;
+      const auto [ix, iy] = grid_.CellOf(pre.x(), pre.y());
+      if (!IsFree(grid_, ix, iy) || !control::SegmentIsFree(grid_, pre, goal.p_W)) continue;
+      const control::PlanResult to_pre = control::PlanPath(grid_, BaseXY(), pre);
+      if (!to_pre.ok() || to_pre.status == control::PlanStatus::kGoalSnapped) continue;
+      if (BindsWrongPlant(pre, PathHeading(to_pre.waypoints), goal.plant_id)) continue;
+      return pre;
+    }
+    return std::nullopt;
+  }
+
+  agent::Turn Navigate(const Eigen::Vector2d& p, int plant_id, const std::string& why) {
+    return Call("navigate_to_map_point",
+                {{"x", std::round(p.x() * 1000) / 1000},
+                 {"y", std::round(p.y() * 1000) / 1000},
+                 {"object_name", PlantName(plant_id)}},
+                why);
+  }
+
+  // Drives to a shot pose; nullopt once there (or when it cannot get there: drive_->failed).
+  std::optional<agent::Turn> DriveTo(const ShotPose& goal) {
+    if (!drive_ || drive_->goal.cell != goal.cell || drive_->goal.yaw_deg != goal.yaw_deg) {
+      drive_ = Drive{goal};
+    }
+    Drive& d = *drive_;
+    if (d.failed) return std::nullopt;
+    const std::string plant = PlantName(goal.plant_id);
+    if ((BaseXY() - goal.p_W).norm() > 0.05) {
+      if (d.nav_calls >= 4) {
+        d.failed = true;
+        return std::nullopt;
+      }
+      if (!control::ArmIsHome(world_)) {
+        return ArmHome("The base only drives with the arm folded; folding it before driving.");
+      }
+      if (!d.planned) {
+        d.pre = PrePoint(goal);
+        d.planned = true;
+      }
+      if (d.pre && !d.pre_done) {
+        if ((BaseXY() - *d.pre).norm() > 0.05) {
+          return Navigate(*d.pre, goal.plant_id,
+                          "Driving to the aisle point " + Num((goal.p_W - *d.pre).norm()) +
+                              " m short of my stop at " + plant + ", to come in facing it.");
+        }
+        d.pre_done = true;
+      }
+      return Navigate(goal.p_W, goal.plant_id,
+                      "Driving to the free floor " +
+                          Num((PlantOf(goal.plant_id).position_W.head<2>() - goal.p_W).norm()) +
+                          " m from " + plant + ", where the tip camera reaches its " +
+                          goal.target.key + ".");
+    }
+    const double delta = WrapDeg(goal.yaw_deg - world_.base_pose().yaw_deg);
+    const bool polar = rotate_tool_ == "rotate_robot";
+    if (std::abs(delta) > 3 && !rotate_tool_.empty() && (!polar || std::abs(delta) >= 20) &&
+        d.turns < 2) {
+      if (!control::ArmIsHome(world_)) {
+        return ArmHome("The base only turns with the arm folded; folding it first.");
+      }
+      const double angle = std::min(180.0, std::round(std::abs(delta) * 10) / 10);
+      const std::string why = "Turning " + Num(angle, 1) + " degrees to face " + plant + ".";
+      if (polar) {
+        return Call("rotate_robot", {{"angle", angle}, {"direction", delta > 0 ? "left" : "right"}},
+                    why);
+      }
+      return Call("rotate_robot_and_move_forward",
+                  {{"angle", angle},
+                   {"direction", delta > 0 ? "counterclockwise" : "clockwise"},
+                   {"distance", 0}},
+                  why);
+    }
+    return std::nullopt;
+  }
+
+  Eigen::Isometry3d Camera() const { return world_.CameraPose(tip_camera_); }
+
+  // The next target of an inspection and where to photograph it from: from where the base stands
+  // when one centring move reaches it, else from the best shot pose, whichever needs fewer calls.
+  std::optional<Shot> PlanShot(int order_index, int plant_id) {
+    const auto& insp = site_.InspectionAt(order_index);
+    const std::set<std::string> excluded = ExcludedTargets();
+    const sim::BasePose b = world_.base_pose();
+    const Eigen::Vector2d v(std::cos(b.yaw_deg * kDeg), std::sin(b.yaw_deg * kDeg));
+    const Eigen::Vector2d n(-v.y(), v.x());
+    const Eigen::Matrix3d R = HorizontalCamera(b.yaw_deg);
+    const double arm_calls = ArmAtScanning() ? 0 : 1;
+    std::optional<Shot> best;
+    double best_cost = 1e9;
+    for (const Target& t : TargetsOf(world_, plant_id, insp.part, insp.attribute)) {
+      if (excluded.count(t.key)) continue;
+      const Eigen::Vector2d rel = t.p_W.head<2>() - BaseXY();
+      const double fwd = rel.dot(v), lateral = rel.dot(n), h = t.p_W.z();
+      if (h < kMinCameraHeightM || h > kMaxCameraHeightM) continue;
+      if (std::abs(lateral) < MinLateral(h) - 0.02 || std::abs(lateral) > kMaxLateralM) continue;
+      const double s = site_.StandoffFor(t);
+      const double steps = std::round((fwd - kScanningForwardM - s) / kTipStepM);
+      if (steps < -2 || steps > 4) continue;
+      const double vis = site_.Visibility(t, t.p_W - s * R.col(2), R);
+      if (vis < 0.6) continue;
+      const double cost = arm_calls + 3 + std::abs(steps) + 10 * (1 - vis);
+      if (cost < best_cost - 1e-9) {
+        best_cost = cost;
+        Shot shot;
+        shot.order_index = order_index;
+        shot.pose = {plant_id, t, s, BaseXY(), b.yaw_deg, lateral, -1, 0, 0};
+        best = shot;
+      }
+    }
+    const double drive_calls = (control::ArmIsHome(world_) ? 0 : 1) + 2 + 1 + 3;
+    if (best_cost > drive_calls) {
+      std::vector<ShotPose> poses =
+          site_.ShotPoses(plant_id, insp.part, insp.attribute, excluded, false, true);
+      // When no view is clear, the least occluded one is still worth a photo.
+      if (poses.empty()) {
+        poses = site_.ShotPoses(plant_id, insp.part, insp.attribute, excluded, false, false);
+      }
+      for (const ShotPose& p : poses) {
+        if (banned_cells_.count(p.cell) || BindsWrongPlant(p.p_W, p.yaw_deg, plant_id)) continue;
+        if (drive_calls + 0.5 * p.score < best_cost - 1e-9) {
+          Shot shot;
+          shot.order_index = order_index;
+          shot.pose = p;
+          shot.needs_base = true;
+          best = shot;
+        }
+        break;
+      }
+    }
+    return best;
+  }
+
+  // The pixel of the last tip frame to centre on so that p_W comes to the image centre: the one
+  // whose depth point lies nearest to the optical axis through p_W, or on a retry the target's
+  // visible pixel nearest to its mask centroid (the judge scores the visible part).
+  std::optional<std::pair<int, int>> CentringPixel(const Shot& s) const {
+    const auto& frame = view_.tools.last_tip_frame;
+    if (!frame || frame->depth_m.empty()) return std::nullopt;
+    const auto& k = frame->intrinsics;
+    if (s.retry && !frame->geom_ids.empty()) {
+      const auto& geoms = s.pose.target.geoms;
+      double su = 0, sv = 0;
+      int count = 0;
+      for (int v = 0; v < k.height; ++v) {
+        for (int u = 0; u < k.width; ++u) {
+          const int g = frame->geom_ids[static_cast<size_t>(v) * k.width + u];
+          if (g >= 0 && std::find(geoms.begin(), geoms.end(), g) != geoms.end()) {
+            su += u;
+            sv += v;
+            ++count;
+          }
+        }
+      }
+      if (count > 0) {
+        const double cu = su / count, cv = sv / count;
+        double best = 1e18;
+        std::optional<std::pair<int, int>> out;
+        for (int v = 0; v < k.height; ++v) {
+          for (int u = 0; u < k.width; ++u) {
+            const size_t i = static_cast<size_t>(v) * k.width + u;
+            const int g = frame->geom_ids[i];
+            if (g < 0 || frame->depth_m[i] <= 0 ||
+                std::find(geoms.begin(), geoms.end(), g) == geoms.end()) {
+              continue;
+            }
+            const double e = (u - cu) * (u - cu) + (v - cv) * (v - cv);
+            if (e < best) {
+              best = e;
+              out = {{u, v}};
+            }
+          }
+        }
+        if (out) return out;
+      }
+    }
+    const Eigen::Matrix3d R = frame->X_WC.linear();
+    const Eigen::Vector3d rel = s.pose.target.p_W - frame->X_WC.translation();
+    const double want_x = rel.dot(R.col(0)), want_y = rel.dot(R.col(1));
+    double best = 1e18;
+    std::optional<std::pair<int, int>> out;
+    for (int v = 0; v < k.height; v += 2) {
+      for (int u = 0; u < k.width; u += 2) {
+        const float z = frame->depth_m[static_cast<size_t>(v) * k.width + u];
+        if (z <= 0) continue;
+        const double x = (u - k.cx) / k.fx * z, y = (v - k.cy) / k.fy * z;
+        const double e = (x - want_x) * (x - want_x) + (y - want_y) * (y - want_y);
+        if (e < best) {
+          best = e;
+          out = {{u, v}};
+        }
+      }
+    }
+    return out;
+  }
+
+  // After a close-up the judge rejected: come closer when the target was small and centre on what
+  // is visible of it, or give up on it after captures_per_target photos.
+  void AfterCapture() {
+    if (!shot_) return;
+    if (view_.judge.states()[shot_->order_index].status != Status::kPending) {
+      shot_.reset();
+      return;
+    }
+    const auto& capture = view_.tools.captures.back();
+    int pixels = 0;
+    const bool cluster = shot_->pose.target.key.rfind("cluster", 0) == 0;
+    for (const auto& o : capture.objects) {
+      const std::string key = cluster ? "cluster " + std::to_string(o.cluster_id)
+                                      : "object " + std::to_string(o.object_id);
+      if (key == shot_->pose.target.key) pixels += o.pixels;
+    }
+    if (shot_->captures >= options_.captures_per_target || pixels == 0) {
+      banned_targets_.insert(shot_->pose.target.key);
+      shot_.reset();
+      return;
+    }
+    const double share = static_cast<double>(pixels) / (capture.width * capture.height);
+    if (share < options_.judge.min_area_fraction * 1.3) {
+      shot_->pose.standoff_m =
+          std::max(options_.min_standoff_m, shot_->pose.standoff_m - kTipStepM);
+    }
+    shot_->retry = true;
+    shot_->centers = 0;
+  }
+
+  std::optional<agent::Turn> Photograph(int plant) {
+    const std::vector<int> open = OpenInspections(visit_->nav);
+    if (open.empty()) {
+      visit_.reset();
+      return std::nullopt;
+    }
+    if (shot_ && std::find(open.begin(), open.end(), shot_->order_index) == open.end()) {
+      shot_.reset();
+    }
+    if (!shot_) {
+      shot_ = PlanShot(open.front(), plant);
+      if (!shot_) {
+        given_up_.insert(open.front());
+        return std::nullopt;
+      }
+    }
+    Shot& s = *shot_;
+    const std::string what = s.pose.target.key + " of " + PlantName(plant);
+    if (s.needs_base) {
+      if (auto turn = DriveTo(s.pose)) return turn;
+      if (drive_ && drive_->failed) {
+        banned_cells_.insert(s.pose.cell);
+        shot_.reset();
+        drive_.reset();
+        return std::nullopt;
+      }
+      s.needs_base = false;
+      drive_.reset();
+    }
+    if (!s.arm_ready) {
+      if (!ArmAtScanning()) {
+        return Call("set_joint_configuration", {{"configuration_mode", "scanning_position"}},
+                    "Raising the tip camera to look for " + what + ".");
+      }
+      s.arm_ready = true;
+    }
+    const Eigen::Isometry3d X_WC = Camera();
+    const Eigen::Vector3d rel = s.pose.target.p_W - X_WC.translation();
+    const double x = rel.dot(X_WC.linear().col(0)), y = rel.dot(X_WC.linear().col(1));
+    const double z = rel.dot(X_WC.linear().col(2));
+    const bool off_axis = s.retry || std::hypot(x, y) > 0.02;
+    if (off_axis && s.centers < (s.retry ? 1 : 2)) {
+      if (!frame_fresh_) {
+        return Call("capture_tip_camera_image", nlohmann::json::object(),
+                    "Looking with the tip camera before moving it to " + what + ".");
+      }
+      if (auto px = CentringPixel(s)) {
+        return Call("center_tip_camera_on_target_point", {{"x", px->first}, {"y", px->second}},
+                    "Centring the tip camera on " + what + ", seen at pixel (" +
+                        std::to_string(px->first) + ", " + std::to_string(px->second) + ").");
+      }
+    }
+    const int steps = static_cast<int>(std::lround((z - s.pose.standoff_m) / kTipStepM));
+    if (steps != 0 && !s.depth_blocked && s.depth_moves < 6) {
+      return Call("move_tip_camera", {{"direction", steps > 0 ? "forward" : "backward"}},
+                  "Bringing the tip camera to " + Num(s.pose.standoff_m) + " m from " + what + ".");
+    }
+    s.final_capture = true;
+    return Call("capture_tip_camera_image", nlohmann::json::object(),
+                "Taking the close-up photo of " + what + ".");
+  }
+
+  EpisodeView view_;
+  sim::World& world_;
+  ExpertOptions options_;
+  OccupancyGrid grid_;
+  Site site_;
+  int tip_camera_ = -1;
+  std::array<double, 6> scanning_{};
+  std::string rotate_tool_;
+  std::optional<Visit> visit_;
+  std::optional<Drive> drive_;
+  std::optional<Shot> shot_;
+  std::set<int> banned_cells_;
+  std::set<std::string> banned_targets_;
+  std::set<int> given_up_;
+  bool frame_fresh_ = false;
+  int arm_failures_ = 0;
+};
+
+}  // namespace
+
+void ExpertOptions::Validate() const {
+  auto check = [](bool ok, const char* field, double value, const char* range) {
+    if (!ok) {
+      throw InputError("expert", field, std::string("must be ") + range + ", got " + Num(value, 3));
+    }
+  };
+  check(min_stem_distance_m > 0 && min_stem_distance_m <= max_stem_distance_m,
+        "min_stem_distance_m", min_stem_distance_m, "in (0, max_stem_distance_m]");
+  check(max_stem_distance_m < 1.0, "max_stem_distance_m", max_stem_distance_m,
+        "below the judge's default reach of 1 m");
+  check(preferred_stem_distance_m >= min_stem_distance_m &&
+            preferred_stem_distance_m <= max_stem_distance_m,
+        "preferred_stem_distance_m", preferred_stem_distance_m, "between the limits");
+  check(standoff_margin >= 1, "standoff_margin", standoff_margin, ">= 1");
+  check(min_standoff_m > 0 && min_standoff_m <= max_standoff_m, "min_standoff_m", min_standoff_m,
+        "in (0, max_standoff_m]");
+  check(captures_per_target >= 1, "captures_per_target", captures_per_target, ">= 1");
+}
+
+ExpertRoute PlanExpertRoute(const EpisodeView& view, const OccupancyGrid& planning_grid,
+                            const ExpertOptions& options, bool exhaustive) {
+  options.Validate();
+  Site site(view, planning_grid, options);
+  RouteSearch search(site, options.judge, {}, exhaustive);
+  const sim::BasePose b = view.tools.world.base_pose();
+  return search.Run({b.x_m, b.y_m});
+}
+
+std::unique_ptr<agent::Agent> MakeExpertAgent(const EpisodeView& view, ExpertOptions options) {
+  return std::make_unique<ExpertAgent>(view, options);
+}
+
+}  // namespace horti::episode

@@ -1,0 +1,78 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agent/agent.h"
+#include "harness/episode/episode_runner.h"
+#include "harness/perception/occupancy_grid.h"
+#include "tasks/judge.h"
+
+namespace horti::episode {
+
+// Settings of the scripted expert. Distances are from the base centre to a plant's stem, in the
+// floor plane.
+struct ExpertOptions {
+  // Where the expert stops to photograph a plant: the free, conflict-free pose facing the stem
+  // whose distance is nearest to `preferred_stem_distance_m` (the tip camera then starts about
+  // 0.4 m from the stem, in front of the near side of the canopy), searched between the limits.
+  double preferred_stem_distance_m = 0.65;
+  double min_stem_distance_m = 0.45;
+  double max_stem_distance_m = 0.95;  // must stay below the judge's reach radius
+  // Close-up distance of the tip camera to a target: the farthest (within the limits) at which its
+  // silhouette, estimated from its geoms' shapes, covers this many times the judge's minimum share
+  // of the image.
+  double standoff_margin = 2.0;
+  double min_standoff_m = 0.07;
+  double max_standoff_m = 0.35;
+  // Photos of one target that fail the judge before the expert picks another target.
+  int captures_per_target = 2;
+  // The judge's thresholds, which the expert's plans rely on: give it the runner's.
+  tasks::JudgeOptions judge;
+  // Throws InputError naming the first bad field and its value.
+  void Validate() const;
+};
+
+// One stop of the expert's route: the base pose from which it photographs one plant.
+struct ExpertStop {
+  int navigation = -1;  // the navigation subgoal (index into Task::navigation) the stop serves
+  int plant_id = -1;
+  double x_m = 0, y_m = 0, yaw_deg = 0;  // base pose, facing the stem
+  double grid_path_m = 0;                // grid shortest path from the previous stop (or the start)
+};
+
+struct ExpertRoute {
+  std::vector<ExpertStop> stops;  // in visiting order
+  double grid_path_m = 0;         // sum of the stops' grid paths
+  int unserved = 0;  // navigation subgoals no stop serves (0 when the task is feasible)
+};
+
+// The route the expert drives from the robot's current pose, given the judge's current state: one
+// stop per navigation subgoal still to serve (pending, or skipped with inspections pending), on
+// distinct plants that the judge accepts for it and that carry enough distinct targets of every
+// pending inspection (tasks::TargetInventory). Among all assignments of plants and approach poses
+// (up to four per plant, one per side) and all visiting orders it returns the one with the
+// shortest total path on `planning_grid` (8-connected grid distances plus knight moves, cutting
+// no occupied corner), where at every stop the judge's own binding rule (the first pending
+// navigation subgoal in order with an accepted, unbound plant within reach and in front; the
+// nearest such plant) binds the stop's plant to the stop's subgoal. With `exhaustive` false the
+// search prunes with bounds (same result, faster). Serves as many subgoals as possible when not
+// all can be served. Deterministic.
+ExpertRoute PlanExpertRoute(const EpisodeView& view, const perception::OccupancyGrid& planning_grid,
+                            const ExpertOptions& options = {}, bool exhaustive = false);
+
+// The privileged reference operator (the paper's human baseline, and the reference path for SPL):
+// it reads the task, the judge's state, the world's ground truth and the tip-camera frames of
+// `view`, and acts only through tool calls (each with a `reasoning` argument, valid for the
+// schemas of the episode's mode, "polar" or "robot_centric"). It drives along PlanExpertRoute,
+// turns to face each plant, and for each inspection picks an unused target of the right part and
+// attribute that a ray test shows unoccluded from a close-up camera pose, then takes the arm to
+// scanning, captures, centres the tip camera on it (center_tip_camera_on_target_point at a pixel
+// whose depth point has the target's image-plane offset), steps forward or backward to the
+// close-up distance and captures again; a capture the judge rejects is corrected once, then
+// another target is tried. It follows skip notices (the judge's state tells it what is left) and
+// declares done when nothing is left. Deterministic. `view` must outlive the agent.
+std::unique_ptr<agent::Agent> MakeExpertAgent(const EpisodeView& view, ExpertOptions options = {});
+
+}  // namespace horti::episode

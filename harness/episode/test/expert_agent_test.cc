@@ -1,0 +1,153 @@
+#include "harness/episode/expert_agent.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "harness/control/planning_grid.h"
+#include "harness/perception/map_builder.h"
+#include "scenes/builtin_scenes.h"
+#include "tasks/suite.h"
+
+namespace horti::episode {
+namespace {
+
+// One greenhouse with its renderer and ground-truth map, built once per env and reused.
+struct Env {
+  explicit Env(const std::string& name)
+      : scene(scenes::BuildScene(scenes::LoadBuiltinScene(name))),
+        world(scene),
+        renderer(world),
+        map(perception::BuildGroundTruthMap(scene)),
+        suite(tasks::LoadSuite(std::string(HORTI_SOURCE_DIR) + "/tasks/suites/" + name + ".json")),
+        bench{world, renderer, map} {}
+  scenes::Scene scene;
+  sim::World world;
+  sim::Renderer renderer;
+  perception::SemanticMap map;
+  tasks::Suite suite;
+  Workbench bench;
+};
+
+Env& EnvNamed(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Env>> envs;
+  auto& e = envs[name];
+  if (!e) e = std::make_unique<Env>(name);
+  return *e;
+}
+
+AgentFactory Expert() {
+  return [](const EpisodeView& view) { return MakeExpertAgent(view); };
+}
+
+// Records every step, to compare runs.
+class Recorder : public EpisodeSink {
+ public:
+  void OnStep(const StepRecord& s) override {
+    steps.push_back(s.call.name + " " + s.call.arguments_json + " -> " + s.status);
+    agent_ms.push_back(s.agent_ms);
+  }
+  void OnFinish(const EpisodeOutcome&) override {}
+  std::vector<std::string> steps;
+  std::vector<double> agent_ms;
+};
+
+TEST(ExpertAgentTest, SameTaskTwiceGivesTheSameSteps) {
+  Env& env = EnvNamed("complex_poly");
+  for (const int index : {0, 45}) {
+    const tasks::Task& task = env.suite.tasks.at(index);
+    Recorder a, b;
+    const EpisodeOutcome first = RunEpisode(task, env.bench, Expert(), {}, &a);
+    const EpisodeOutcome second = RunEpisode(task, env.bench, Expert(), {}, &b);
+    EXPECT_EQ(a.steps, b.steps) << task.id;
+    EXPECT_EQ(first.traveled_m, second.traveled_m) << task.id;
+    EXPECT_EQ(first.success, second.success) << task.id;
+    EXPECT_FALSE(a.steps.empty()) << task.id;
+  }
+}
+
+TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
+  Env& env = EnvNamed("mono");
+  const perception::OccupancyGrid grid = control::PlanningGrid(env.map.inflated, env.scene);
+  int multi = 0;
+  for (const tasks::Task& task : env.suite.tasks) {
+    if (task.navigation.size() < 2 || multi >= 4) continue;
+    ++multi;
+    env.world.SetBasePose({task.start.x_m, task.start.y_m, task.start.yaw_deg});
+    tasks::Judge judge(task, env.scene.metadata);
+    tools::ScriptedSupervisor supervisor;
+    tools::ToolContext context{env.world, env.renderer, env.map, supervisor};
+    const EpisodeView view{task, context, judge};
+    const ExpertRoute fast = PlanExpertRoute(view, grid, {}, false);
+    const ExpertRoute full = PlanExpertRoute(view, grid, {}, true);
+    ASSERT_EQ(fast.unserved, 0) << task.id;
+    ASSERT_EQ(fast.stops.size(), task.navigation.size()) << task.id;
+    EXPECT_NEAR(fast.grid_path_m, full.grid_path_m, 1e-6) << task.id;
+    std::vector<int> plants;
+    for (const ExpertStop& s : fast.stops) {
+      const auto accepted = judge.AcceptedPlants(s.navigation);
+      EXPECT_NE(std::find(accepted.begin(), accepted.end(), s.plant_id), accepted.end())
+          << task.id << ": stop at plant " << s.plant_id;
+      EXPECT_EQ(std::find(plants.begin(), plants.end(), s.plant_id), plants.end())
+          << task.id << ": plant " << s.plant_id << " visited twice";
+      plants.push_back(s.plant_id);
+    }
+  }
+  EXPECT_EQ(multi, 4);
+}
+
+// The whole committed suite of an env on the ground-truth map: the expert is the reference
+// operator, so it must achieve (nearly) every task.
+class ExpertSuiteTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
+  Env& env = EnvNamed(GetParam());
+  int successes = 0;
+  std::map<int, std::pair<int, double>> calls_by_category;  // category -> (tasks, calls)
+  double path_m = 0, agent_ms = 0, max_agent_ms = 0;
+  int turns = 0;
+  std::string failures;
+  for (const tasks::Task& task : env.suite.tasks) {
+    Recorder rec;
+    const EpisodeOutcome out = RunEpisode(task, env.bench, Expert(), {}, &rec);
+    successes += out.success;
+    auto& c = calls_by_category[static_cast<int>(task.category)];
+    ++c.first;
+    c.second += out.tool_calls;
+    path_m += out.traveled_m;
+    for (double ms : rec.agent_ms) {
+      agent_ms += ms;
+      max_agent_ms = std::max(max_agent_ms, ms);
+      ++turns;
+    }
+    if (!out.success) {
+      std::string states;
+      for (const auto& s : out.subgoals)
+        states += std::string(" ") + tasks::SubgoalStatusName(s.status);
+      failures += "  " + task.id + ": " + TerminationName(out.termination) + ";" + states +
+                  (out.message.empty() ? "" : "; " + out.message) + "\n";
+    }
+  }
+  const int n = static_cast<int>(env.suite.tasks.size());
+  const double sr = static_cast<double>(successes) / n;
+  std::printf("%s: SR %.1f%% (%d/%d), mean path %.2f m, expert %.2f ms per call (max %.1f)\n",
+              GetParam().c_str(), 100 * sr, successes, n, path_m / n,
+              turns ? agent_ms / turns : 0.0, max_agent_ms);
+  for (const auto& [category, c] : calls_by_category) {
+    std::printf("  category %d: mean %.1f tool calls over %d tasks\n", category, c.second / c.first,
+                c.first);
+  }
+  if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
+  EXPECT_GE(sr, 0.95) << "failures:\n" << failures;
+}
+
+INSTANTIATE_TEST_SUITE_P(Envs, ExpertSuiteTest,
+                         ::testing::Values("complex_poly", "mono", "simple_poly"),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace horti::episode
