@@ -81,7 +81,7 @@ TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
     tasks::Judge judge(task, env.scene.metadata);
     tools::ScriptedSupervisor supervisor;
     tools::ToolContext context{env.world, env.renderer, env.map, supervisor};
-    const EpisodeView view{task, context, judge};
+    const EpisodeView view{task, 0, context, judge};
     const ExpertRoute fast = PlanExpertRoute(view, grid, {}, false);
     const ExpertRoute full = PlanExpertRoute(view, grid, {}, true);
     ASSERT_EQ(fast.unserved, 0) << task.id;
