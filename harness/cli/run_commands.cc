@@ -11,10 +11,7 @@
 #include "agent/random_agent.h"
 #include "agent/vlm/vlm_agent.h"
 #include "core/error.h"
-#if __has_include("harness/episode/expert_agent.h")
 #include "harness/episode/expert_agent.h"
-#define HORTI_TMP_EXPERT 1
-#endif
 #include "harness/episode/model_call_store.h"
 #include "harness/episode/run.h"
 #include "metrics/prices.h"
@@ -62,14 +59,12 @@ std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::strin
 
 episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   const episode::RunSpec& spec = a.spec;
-#ifdef HORTI_TMP_EXPERT
   if (spec.agent == "expert") {
     return [] {
       return episode::AgentFactory(
           [](const episode::EpisodeView& view) { return episode::MakeExpertAgent(view); });
     };
   }
-#endif
   if (spec.agent == "random") {
     return [] {
       return episode::AgentFactory([](const episode::EpisodeView&) {
