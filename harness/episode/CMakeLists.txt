@@ -33,3 +33,9 @@ if(TARGET expert_agent_test)
     set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 900 ENVIRONMENT "${HORTI_TEST_ENV}")
   endforeach()
 endif()
+
+# The expert behind an OpenAI-compatible mock endpoint (horti-bench mock-vlm --policy expert).
+horti_library(NAME expert_policy
+  SRCS expert_policy.cc
+  DEPS expert episode agent vlm_mock
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "agent/vlm/mock_server.h"
+#include "tasks/suite.h"
+
+namespace horti::episode {
+
+// Plays the expert behind an OpenAI-compatible endpoint, so that the whole VLM path (client,
+// agent, HTTP, record/replay) can be run and tested offline: `horti-bench mock-vlm --policy
+// expert`. For each chat-completions request it finds the task (the suite task whose prompt the
+// first user message contains), replays the conversation's executed tool calls in its own world
+// through the same episode runner (so the judge and the early stop match the client's), and
+// answers with the expert's next tool call; when the expert is done it answers with
+// ask_or_notify_human carrying `completion_marker`. Requests are served one at a time.
+class ExpertPolicy {
+ public:
+  // `map` is "gt", "noisy" or a map file, as for `run --map`.
+  ExpertPolicy(tasks::Suite suite, std::string map, std::string completion_marker,
+               std::string model);
+  ~ExpertPolicy();
+  agent::vlm::MockReply Respond(const std::string& request_body);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::mutex mutex_;
+};
+
+}  // namespace horti::episode
