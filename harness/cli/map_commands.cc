@@ -62,18 +62,18 @@ void MapBuild(const MapBuildArgs& a) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Produce everything in memory, then write: a failure never leaves a half-written map.
-  const std::string json = perception::SemanticMapToJson(map);
   std::filesystem::path preview = a.preview.empty() ? out : std::filesystem::path(a.preview);
   if (a.preview.empty()) preview.replace_extension(".png");
   const perception::ViewImage image = perception::RenderGlobalMap(
       map,
       {scene.spec.robot_start.x_m, scene.spec.robot_start.y_m, scene.spec.robot_start.yaw_deg});
   const auto png = perception::EncodeView(image, perception::ImageFormat::kPng);
-  sim::WriteFileAtomically(out, json);
+  perception::SaveSemanticMap(out, map);
   sim::WriteFileAtomically(preview, png);
   const perception::MapStats stats = perception::ComputeMapStats(map, scene);
-  std::printf("wrote %s (%s map of %s, %zu objects, %.1f s) and %s\n", a.out.c_str(),
-              map.mode.c_str(), map.scene.c_str(), map.objects.size(), seconds,
+  std::printf("wrote %s (%s map of %s, %zu objects, %.1f s), %s (octree, %zu bytes) and %s\n",
+              a.out.c_str(), map.mode.c_str(), map.scene.c_str(), map.objects.size(), seconds,
+              perception::OctreePathFor(out).string().c_str(), map.octree.binary().size(),
               preview.string().c_str());
   std::printf("%s", perception::FormatMapStats(stats).c_str());
 }
@@ -123,8 +123,11 @@ void RegisterMapCommands(CLI::App& app) {
     SceneSource source = *s_source;
     if (source.env.empty() && source.scene_file.empty()) {
       // The map names its built-in scene.
+      const std::filesystem::path path(*s_file);
       source.env =
-          perception::SemanticMapFromJson(ReadFileOrThrow(*s_file, "map file"), *s_file).scene;
+          perception::SemanticMapFromJson(ReadFileOrThrow(path, "map file"), *s_file,
+                                          path.has_parent_path() ? path.parent_path() : ".")
+              .scene;
     }
     MapStats(source, *s_file);
   });

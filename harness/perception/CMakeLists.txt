@@ -1,5 +1,6 @@
 horti_library(NAME perception
-  SRCS camera_geometry.cc detector.cc map_builder.cc map_stats.cc occupancy_grid.cc semantic_map.cc tracker.cc
+  SRCS camera_geometry.cc detector.cc map_builder.cc map_stats.cc occupancy_grid.cc occupancy_octree.cc
+       semantic_map.cc tracker.cc
        views.cc
   DEPS core scenes sim
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp octomap::octomap mujoco::mujoco opencv::opencv)

@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <vector>
 
 #include "core/error.h"
 #include "core/rng.h"
 #include "harness/perception/camera_geometry.h"
+#include "harness/perception/internal/octree_from_tree.h"
 #include "harness/perception/tracker.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -50,6 +53,127 @@ void FillDisc(OccupancyGrid& g, const Eigen::Vector2d& c, double radius) {
     for (int ix = std::max(0, x0); ix <= std::min(g.width - 1, x1); ++ix)
       if ((g.CenterOf(ix, iy) - c).norm() <= radius + g.resolution_m / 2)
         g.Set(ix, iy, Cell::kOccupied);
+}
+
+// Points of geom g, in its own frame, no farther than `step` from their neighbours: a lattice
+// over solid primitives (endpoints included, so thin ones are covered), the surface of meshes.
+std::vector<Eigen::Vector3d> GeomSamples(const mjModel* m, int g, double step) {
+  std::vector<Eigen::Vector3d> out;
+  const double* s = m->geom_size + 3 * g;
+  const int type = m->geom_type[g];
+  if (type == mjGEOM_MESH) {
+    const int mesh = m->geom_dataid[g];
+    const float* vert = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+    const int* face = m->mesh_face + 3 * m->mesh_faceadr[mesh];
+    auto vertex = [&](int i) {
+      return Eigen::Vector3d(vert[3 * i], vert[3 * i + 1], vert[3 * i + 2]);
+    };
+    for (int f = 0; f < m->mesh_facenum[mesh]; ++f) {
+      const Eigen::Vector3d a = vertex(face[3 * f]), b = vertex(face[3 * f + 1]),
+                            c = vertex(face[3 * f + 2]);
+      const double longest = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
+      const int n = std::max(1, static_cast<int>(std::ceil(longest / step)));
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) out.push_back(a + (b - a) * i / n + (c - a) * j / n);
+    }
+    return out;
+  }
+  // Half extents of the local bounding box and an inside test.
+  Eigen::Vector3d half;
+  std::function<bool(const Eigen::Vector3d&)> inside;
+  switch (type) {
+    case mjGEOM_SPHERE:
+    case mjGEOM_ELLIPSOID: {
+      const Eigen::Vector3d r = type == mjGEOM_SPHERE ? Eigen::Vector3d(s[0], s[0], s[0])
+                                                      : Eigen::Vector3d(s[0], s[1], s[2]);
+      half = r;
+      inside = [r](const Eigen::Vector3d& p) {
+        return p.cwiseQuotient(r).squaredNorm() <= 1 + 1e-9;
+      };
+      break;
+    }
+    case mjGEOM_CYLINDER:
+      half = {s[0], s[0], s[1]};
+      inside = [r = s[0]](const Eigen::Vector3d& p) { return p.head<2>().norm() <= r + 1e-9; };
+      break;
+    case mjGEOM_CAPSULE:
+      half = {s[0], s[0], s[1] + s[0]};
+      inside = [r = s[0], h = s[1]](const Eigen::Vector3d& p) {
+        return Eigen::Vector3d(p.x(), p.y(), std::max(0.0, std::abs(p.z()) - h)).norm() <= r + 1e-9;
+      };
+      break;
+    default:
+      return out;
+  }
+  int n[3];
+  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(2 * half[a] / step)));
+  for (int i = 0; i <= n[0]; ++i) {
+    for (int j = 0; j <= n[1]; ++j) {
+      for (int k = 0; k <= n[2]; ++k) {
+        const Eigen::Vector3d p(half.x() * (2.0 * i / n[0] - 1), half.y() * (2.0 * j / n[1] - 1),
+                                half.z() * (2.0 * k / n[2] - 1));
+        if (inside(p)) out.push_back(p);
+      }
+    }
+  }
+  // The centre and the axis extremes, which a coarse lattice over a round shape can miss.
+  out.push_back(Eigen::Vector3d::Zero());
+  for (int a = 0; a < 3; ++a) {
+    for (double sign : {-1.0, 1.0}) {
+      const Eigen::Vector3d p = sign * half[a] * Eigen::Vector3d::Unit(a);
+      if (inside(p)) out.push_back(p);
+    }
+  }
+  return out;
+}
+
+// Centres of the voxels (of side `res`, OctoMap's grid) that a box overlaps: centres within half a
+// voxel of the box along each of its axes (exact for boxes aligned with the grid).
+void BoxVoxelCentres(double res, const Eigen::Vector3d& p_WG, const Eigen::Matrix3d& R_WG,
+                     const Eigen::Vector3d& half, std::vector<Eigen::Vector3d>& out) {
+  const Eigen::Vector3d reach = half + Eigen::Vector3d::Constant(res / 2 - 1e-6);
+  const Eigen::Vector3d extent_W = R_WG.cwiseAbs() * reach;
+  const Eigen::Vector3d lo = p_WG - extent_W, hi = p_WG + extent_W;
+  // OctoMap's voxel i along an axis spans [i * res, (i + 1) * res).
+  auto first = [res](double v) { return (std::floor(v / res) + 0.5) * res; };
+  for (double x = first(lo.x()); x <= hi.x() + res / 2; x += res) {
+    for (double y = first(lo.y()); y <= hi.y() + res / 2; y += res) {
+      for (double z = first(lo.z()); z <= hi.z() + res / 2; z += res) {
+        const Eigen::Vector3d c(x, y, z);
+        const Eigen::Vector3d local = R_WG.transpose() * (c - p_WG);
+        if ((local.cwiseAbs().array() < reach.array()).all()) out.push_back(c);
+      }
+    }
+  }
+}
+
+// Voxelises the scene: every voxel that a box geom overlaps, or that holds a sample of another
+// non-robot geom (plants, table legs), is occupied, and so is the layer of voxels just below the
+// floor over the walls' extent. Only occupied voxels are known: for the arm, unknown space is free.
+OccupancyOctree GroundTruthOctree(const sim::World& world, const scenes::Scene& scene, double res) {
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  std::vector<Eigen::Vector3d> points;
+  for (int g = 0; g < m->ngeom; ++g) {
+    const scenes::Part part = world.GeomSemantics(g).part;
+    if (part == scenes::Part::kFloor || part == scenes::Part::kRobot) continue;
+    Eigen::Matrix3d R_WG;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R_WG(i, j) = d->geom_xmat[9 * g + 3 * i + j];
+    const Eigen::Vector3d p_WG(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
+                               d->geom_xpos[3 * g + 2]);
+    if (m->geom_type[g] == mjGEOM_BOX) {
+      const double* s = m->geom_size + 3 * g;
+      BoxVoxelCentres(res, p_WG, R_WG, {s[0], s[1], s[2]}, points);
+      continue;
+    }
+    for (const Eigen::Vector3d& p_G : GeomSamples(m, g, res / 2))
+      points.push_back(p_WG + R_WG * p_G);
+  }
+  const scenes::Bounds& b = scene.metadata.bounds;
+  for (double y = b.min_y + res / 2; y < b.max_y; y += res)
+    for (double x = b.min_x + res / 2; x < b.max_x; x += res) points.emplace_back(x, y, -res / 2);
+  return OccupancyOctree::FromOccupiedPoints(points, res);
 }
 
 std::vector<MapObject> GroundTruthObjects(const scenes::Scene& scene) {
@@ -98,6 +222,7 @@ SemanticMap BuildGroundTruthMap(const scenes::Scene& scene, const MapBuildOption
   }
   map.inflated = Inflate(map.grid, map.inflation_radius_m);
   map.objects = GroundTruthObjects(scene);
+  map.octree = GroundTruthOctree(world, scene, opt.resolution_m);
   return map;
 }
 
@@ -197,6 +322,7 @@ SemanticMap BuildNoisyMap(const scenes::Scene& scene, uint64_t seed, const Detec
     }
   }
   map.inflated = Inflate(map.grid, map.inflation_radius_m);
+  map.octree = internal::OccupancyOctreeFromTree(tree, scene.spec.name + " noisy octree");
   int id = 0;
   for (const Track& t : tracker.tracks()) {
     if (t.hits < detector.min_observations) continue;

@@ -1,5 +1,6 @@
 #include "harness/perception/semantic_map.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -11,12 +12,15 @@
 #include "core/file_io.h"
 #include "core/rng.h"
 #include "core/text_format.h"
+#include "harness/sim/image_io.h"
 
 namespace horti::perception {
 namespace {
 
 using nlohmann::json;
 using nlohmann::ordered_json;
+
+constexpr int kVersion = 2;  // 2: the octree file
 
 const std::map<std::string, std::string>& CropLabels() {
   static const auto* labels =
@@ -121,15 +125,19 @@ std::string SceneHash(const scenes::Scene& scene) {
   return buf;
 }
 
-std::string SemanticMapToJson(const SemanticMap& m) {
+std::string SemanticMapToJson(const SemanticMap& m, const std::string& octree_file) {
   ordered_json j;
   j["format"] = "horti-bench semantic map";
-  j["version"] = 1;
+  j["version"] = kVersion;
   j["scene"] = m.scene;
   j["scene_hash"] = m.scene_hash;
   j["mode"] = m.mode;
   j["seed"] = m.seed;
   j["detector"] = m.detector;
+  j["octree"] = {{"file", octree_file},
+                 {"resolution_m", Round(m.octree.resolution_m(), 6)},
+                 {"bytes", m.octree.binary().size()},
+                 {"hash", m.octree.Hash()}};
   ordered_json grid;
   grid["resolution_m"] = Round(m.grid.resolution_m, 6);
   grid["origin"] = {Round(m.grid.origin_x_m, 6), Round(m.grid.origin_y_m, 6)};
@@ -159,7 +167,8 @@ std::string SemanticMapToJson(const SemanticMap& m) {
   return j.dump(1) + "\n";
 }
 
-SemanticMap SemanticMapFromJson(const std::string& text, const std::string& source) {
+SemanticMap SemanticMapFromJson(const std::string& text, const std::string& source,
+                                const std::filesystem::path& octree_dir) {
   json root;
   try {
     root = json::parse(text);
@@ -170,8 +179,11 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
   if (r.String("format") != "horti-bench semantic map")
     r.Fail("format", "not a horti-bench semantic map");
   const int64_t version = r.Integer("version");
-  if (version != 1)
-    r.Fail("version", "unsupported version " + std::to_string(version) + " (this build reads 1)");
+  if (version != kVersion) {
+    r.Fail("version", "unsupported version " + std::to_string(version) + " (this build reads " +
+                          std::to_string(kVersion) +
+                          "; rebuild the map with `horti-bench map build`)");
+  }
   SemanticMap m;
   m.scene = r.String("scene");
   m.scene_hash = r.String("scene_hash");
@@ -246,12 +258,58 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
     o.Finish();
     m.objects.push_back(obj);
   }
+  ObjectReader t(r.Get("octree"), source, "octree");
+  const std::string file = t.String("file");
+  const double octree_res = t.Number("resolution_m");
+  const int64_t bytes = t.Integer("bytes");
+  const std::string hash = t.String("hash");
+  t.Finish();
   r.Finish();
+  // Read last, so that a malformed JSON is reported as such before any file is opened.
+  if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..")
+    t.Fail("octree.file", "must be a file name beside the map file, got \"" + file + "\"");
+  const std::filesystem::path octree_path = octree_dir / file;
+  std::string binary;
+  try {
+    binary = ReadFileOrThrow(octree_path, "octree file");
+  } catch (const InputError& e) {
+    t.Fail("octree.file", std::string(e.what()) + " (a map needs the octree file it names)");
+  }
+  m.octree = OccupancyOctree::FromBinary(std::move(binary), octree_path.string());
+  if (static_cast<int64_t>(m.octree.binary().size()) != bytes || m.octree.Hash() != hash) {
+    t.Fail("octree.hash",
+           "'" + octree_path.string() + "' has " + std::to_string(m.octree.binary().size()) +
+               " bytes and hash " + m.octree.Hash() + ", the map expects " + std::to_string(bytes) +
+               " bytes and hash " + hash +
+               ": the octree file does not belong to this map; rebuild both with `horti-bench "
+               "map build`");
+  }
+  if (std::abs(m.octree.resolution_m() - octree_res) > 1e-9)
+    t.Fail("octree.resolution_m", "is " + FormatNumber(octree_res, 6) + " but '" +
+                                      octree_path.string() + "' has " +
+                                      FormatNumber(m.octree.resolution_m(), 6));
   return m;
 }
 
+std::filesystem::path OctreePathFor(const std::filesystem::path& json_path) {
+  std::filesystem::path p = json_path;
+  return p.replace_extension(".bt");
+}
+
+void SaveSemanticMap(const std::filesystem::path& json_path, const SemanticMap& map) {
+  const std::filesystem::path octree = OctreePathFor(json_path);
+  if (octree == json_path) {
+    throw InputError(json_path.string(), "",
+                     "a map file must not end in .bt: that name is its octree's (use .json)");
+  }
+  const std::string json = SemanticMapToJson(map, octree.filename().string());
+  sim::WriteFileAtomically(octree, map.octree.binary());
+  sim::WriteFileAtomically(json_path, json);
+}
+
 SemanticMap LoadSemanticMap(const std::filesystem::path& path, const scenes::Scene& scene) {
-  SemanticMap m = SemanticMapFromJson(ReadFileOrThrow(path, "map file"), path.string());
+  SemanticMap m = SemanticMapFromJson(ReadFileOrThrow(path, "map file"), path.string(),
+                                      path.has_parent_path() ? path.parent_path() : ".");
   if (m.scene != scene.spec.name) {
     throw InputError(path.string(), "scene",
                      "map was built for scene '" + m.scene + "', not '" + scene.spec.name + "'");

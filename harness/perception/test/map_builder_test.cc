@@ -71,6 +71,40 @@ TEST(MapBuilderTest, GroundTruthGridMarksPlantsWallsAndFreeAisles) {
   }
 }
 
+TEST(MapBuilderTest, GroundTruthOctreeHoldsTheSceneGeometryAndNotTheAisles) {
+  const SemanticMap map = BuildGroundTruthMap(Complex());
+  const OccupancyOctree& t = map.octree;
+  EXPECT_DOUBLE_EQ(t.resolution_m(), 0.05);
+  using V = OccupancyOctree::Voxel;
+  // Walls through their whole height, tables at their tops.
+  for (const auto& w : Complex().spec.walls) {
+    for (double z = 0.05; z < w.height_m; z += 0.25)
+      EXPECT_EQ(t.At({w.x_m, w.y_m, z}), V::kOccupied) << w.name << " at z " << z;
+    EXPECT_EQ(t.At({w.x_m, w.y_m, w.height_m + 0.06}), V::kUnknown) << w.name << " above";
+  }
+  for (const auto& table : Complex().spec.tables) {
+    EXPECT_EQ(t.At({table.x_m, table.y_m, table.top_height_m - 0.01}), V::kOccupied) << table.name;
+    EXPECT_EQ(t.At({table.x_m, table.y_m, table.top_height_m + 0.3}), V::kUnknown) << table.name;
+  }
+  // Every plant: occupied voxels around its stem between its base and its top.
+  for (const auto& p : Complex().metadata.plants) {
+    int occupied = 0;
+    for (double z = p.position_W.z() + 0.05; z < p.height_m; z += 0.05)
+      for (double dx = -0.1; dx <= 0.1 + 1e-9; dx += 0.05)
+        for (double dy = -0.1; dy <= 0.1 + 1e-9; dy += 0.05)
+          occupied += t.At({p.position_W.x() + dx, p.position_W.y() + dy, z}) == V::kOccupied;
+    EXPECT_GE(occupied, 3) << p.name;
+  }
+  // The floor is the layer just below z = 0; the aisles above it are empty up to the roof.
+  for (double y = -3.0; y <= 3.0; y += 0.5) {
+    EXPECT_EQ(t.At({0.02, y, -0.02}), V::kOccupied) << "floor at y " << y;
+    for (double z = 0.02; z < 3.0; z += 0.1)
+      ASSERT_NE(t.At({0.02, y, z}), V::kOccupied) << "central aisle at y " << y << ", z " << z;
+  }
+  // Deterministic.
+  EXPECT_EQ(BuildGroundTruthMap(Complex()).octree.binary(), t.binary());
+}
+
 TEST(MapBuilderTest, MappingRouteDrivesEveryAisle) {
   const auto route = MappingRoute(Complex());
   ASSERT_GT(route.size(), 100u);
@@ -133,9 +167,14 @@ TEST(MapBuilderTest, ShippedNoisyMapIsReproducedByteForByte) {
       std::filesystem::path(HORTI_SOURCE_DIR) / "maps" / "complex_poly_noisy.json";
   ASSERT_TRUE(std::filesystem::exists(shipped)) << shipped;
   const SemanticMap map = BuildNoisyMap(Complex(), 1, DetectorConfig::Defaults());
-  EXPECT_EQ(SemanticMapToJson(map), ReadFile(shipped))
+  EXPECT_EQ(SemanticMapToJson(map, "complex_poly_noisy.bt"), ReadFile(shipped))
       << "regenerate with: horti-bench map build --env complex_poly --mode noisy --seed 1 --out "
       << shipped;
+  EXPECT_TRUE(map.octree.binary() == ReadFile(OctreePathFor(shipped)))
+      << "the octree differs from " << OctreePathFor(shipped) << "; regenerate as above";
+  // The fused octree holds the walls and the plants it saw, not the aisles it drove.
+  EXPECT_EQ(map.octree.At({0, 4.4, 1.0}), OccupancyOctree::Voxel::kOccupied) << "north wall";
+  EXPECT_NE(map.octree.At({0, 0, 1.0}), OccupancyOctree::Voxel::kOccupied) << "central aisle";
   const MapStats stats = ComputeMapStats(map, Complex());
   EXPECT_GE(stats.false_positives, 1);
   EXPECT_GE(stats.confusions, 1);

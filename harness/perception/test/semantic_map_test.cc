@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "harness/perception/camera_geometry.h"
@@ -31,22 +35,90 @@ void ExpectInputError(const std::function<void()>& fn,
   }
 }
 
+// A fresh directory under the system's temporary directory, removed with the object.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name) : path_(std::filesystem::temp_directory_path() / name) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string ReadAll(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 TEST(SemanticMapTest, JsonRoundTripIsExact) {
   const scenes::Scene scene = Build("complex_poly");
   const SemanticMap map = BuildGroundTruthMap(scene);
-  const std::string json = SemanticMapToJson(map);
-  const SemanticMap back = SemanticMapFromJson(json, "m.json");
-  EXPECT_EQ(SemanticMapToJson(back), json);
+  TempDir dir("horti_map_roundtrip");
+  SaveSemanticMap(dir.path() / "m.json", map);
+  const std::string json = ReadAll(dir.path() / "m.json");
+  EXPECT_EQ(json, SemanticMapToJson(map, "m.bt"));
+  const SemanticMap back = SemanticMapFromJson(json, "m.json", dir.path());
+  EXPECT_EQ(SemanticMapToJson(back, "m.bt"), json);
   EXPECT_EQ(back.grid.cells, map.grid.cells);
   EXPECT_EQ(back.inflated.cells, map.inflated.cells) << "the inflated grid is recomputed on load";
   ASSERT_EQ(back.objects.size(), map.objects.size());
   EXPECT_EQ(back.objects[3].label, map.objects[3].label);
+  // The octree comes back byte for byte, with the same voxels.
+  EXPECT_EQ(ReadAll(dir.path() / "m.bt"), map.octree.binary());
+  EXPECT_EQ(back.octree.binary(), map.octree.binary());
+  EXPECT_EQ(back.octree.Hash(), map.octree.Hash());
+  EXPECT_EQ(back.octree.OccupiedVoxelCount(), map.octree.OccupiedVoxelCount());
+  for (const auto& w : scene.spec.walls) {
+    EXPECT_EQ(back.octree.At({w.x_m, w.y_m, 1.0}), OccupancyOctree::Voxel::kOccupied) << w.name;
+  }
+}
+
+TEST(SemanticMapTest, AMissingOrForeignOctreeFileIsAnError) {
+  const scenes::Scene scene = Build("complex_poly");
+  TempDir dir("horti_map_octree");
+  const std::filesystem::path json = dir.path() / "m.json";
+  SaveSemanticMap(json, BuildGroundTruthMap(scene));
+  EXPECT_NO_THROW(LoadSemanticMap(json, scene));
+  // Another map's octree under this map's name: the hash differs.
+  const OccupancyOctree other = OccupancyOctree::FromOccupiedPoints({{0, 0, 1}}, 0.05);
+  std::ofstream(dir.path() / "m.bt", std::ios::binary) << other.binary();
+  ExpectInputError(
+      [&] { LoadSemanticMap(json, scene); },
+      {"m.json: octree.hash: ", "m.bt' has", "the octree file does not belong to this map"});
+  // Truncated: still the wrong hash, and FromBinary alone names the corruption.
+  const std::string good = BuildGroundTruthMap(scene).octree.binary();
+  ExpectInputError([&] { OccupancyOctree::FromBinary(good.substr(0, good.size() - 7), "t.bt"); },
+                   {"t.bt: corrupted OctoMap binary tree"});
+  ExpectInputError([&] { OccupancyOctree::FromBinary("not an octree", "t.bt"); },
+                   {"t.bt: not an OctoMap binary tree"});
+  std::filesystem::remove(dir.path() / "m.bt");
+  ExpectInputError([&] { LoadSemanticMap(json, scene); },
+                   {"m.json: octree.file: ", "m.bt: cannot read octree file"});
+}
+
+TEST(SemanticMapTest, OctreeFromPointsIsOrderIndependent) {
+  std::vector<Eigen::Vector3d> points = {{0.01, 0.02, 0.5}, {1.0, -2.0, 0.3}, {0.03, 0.04, 0.51}};
+  const OccupancyOctree a = OccupancyOctree::FromOccupiedPoints(points, 0.05);
+  std::reverse(points.begin(), points.end());
+  const OccupancyOctree b = OccupancyOctree::FromOccupiedPoints(points, 0.05);
+  EXPECT_EQ(a.binary(), b.binary());
+  EXPECT_EQ(a.OccupiedVoxelCount(), 2u) << "two of the points share a voxel";
+  EXPECT_EQ(a.At({0.02, 0.03, 0.52}), OccupancyOctree::Voxel::kOccupied);
+  EXPECT_EQ(a.At({0.5, 0.5, 0.5}), OccupancyOctree::Voxel::kUnknown);
+  EXPECT_DOUBLE_EQ(a.resolution_m(), 0.05);
+  EXPECT_TRUE(OccupancyOctree().empty());
+  EXPECT_EQ(OccupancyOctree::FromOccupiedPoints({}, 0.05).OccupiedVoxelCount(), 0u);
 }
 
 TEST(SemanticMapTest, MapForAnotherSceneIsRejected) {
   const scenes::Scene complex = Build("complex_poly");
-  const auto path = std::filesystem::temp_directory_path() / "horti_map_test.json";
-  std::ofstream(path) << SemanticMapToJson(BuildGroundTruthMap(complex));
+  TempDir dir("horti_map_scene");
+  const auto path = dir.path() / "horti_map_test.json";
+  SaveSemanticMap(path, BuildGroundTruthMap(complex));
   EXPECT_NO_THROW(LoadSemanticMap(path, complex));
   ExpectInputError([&] { LoadSemanticMap(path, Build("mono")); },
                    {"horti_map_test.json: scene: ", "complex_poly", "not 'mono'"});
@@ -54,11 +126,14 @@ TEST(SemanticMapTest, MapForAnotherSceneIsRejected) {
   changed.seed += 1;  // same name, different plants
   ExpectInputError([&] { LoadSemanticMap(path, scenes::BuildScene(changed)); },
                    {"scene_hash", "rebuild it"});
-  std::filesystem::remove(path);
 }
 
 TEST(SemanticMapTest, CorruptedFilesNameTheProblem) {
-  const std::string good = SemanticMapToJson(BuildGroundTruthMap(Build("complex_poly")));
+  const std::string good = SemanticMapToJson(BuildGroundTruthMap(Build("complex_poly")), "m.bt");
+  // Every problem below is in the JSON itself and reported before the octree file is looked for.
+  auto SemanticMapFromJson = [](const std::string& text, const std::string& source) {
+    return perception::SemanticMapFromJson(text, source, "/nonexistent");
+  };
   ExpectInputError([&] { SemanticMapFromJson(good.substr(0, good.size() / 2), "m.json"); },
                    {"m.json: malformed JSON"});
   auto variant = [&](const std::string& from, const std::string& to) {
@@ -86,8 +161,13 @@ TEST(SemanticMapTest, CorruptedFilesNameTheProblem) {
       [&] { SemanticMapFromJson(variant("\"confidence\": 1", "\"confidence\": 2"), "m.json"); },
       {"confidence: must be in [0, 1], got 2"});
   ExpectInputError(
-      [&] { SemanticMapFromJson(variant("\"version\": 1", "\"version\": 7"), "m.json"); },
-      {"version: unsupported version 7"});
+      [&] { SemanticMapFromJson(variant("\"version\": 2", "\"version\": 1"), "m.json"); },
+      {"version: unsupported version 1", "rebuild the map"});
+  ExpectInputError(
+      [&] {
+        SemanticMapFromJson(variant("\"file\": \"m.bt\"", "\"file\": \"../m.bt\""), "m.json");
+      },
+      {"m.json: octree.file: must be a file name beside the map file"});
 }
 
 TEST(SemanticMapTest, DetectorFilesAreChecked) {
