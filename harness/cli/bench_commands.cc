@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/error.h"
@@ -11,6 +12,7 @@
 #include "harness/control/arm_controller.h"
 #include "harness/perception/map_builder.h"
 #include "harness/perception/map_stats.h"
+#include "harness/perception/semantic_map.h"
 #include "harness/perception/views.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -182,38 +184,56 @@ void BenchMaps(const std::vector<std::string>& env_list, uint64_t seed) {
   std::printf("Goal: noisy map build <= 60 s per env on 2 cores.\n");
 }
 
-void BenchArm(int trials) {
+void BenchArm(int trials, const std::string& map_file) {
   if (trials < 1) throw InputError("--trials", "", "must be >= 1, got " + std::to_string(trials));
-  sim::World world(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly")));
+  const scenes::Scene scene = scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly"));
+  const auto t_map = Clock::now();
+  const perception::SemanticMap map = map_file.empty()
+                                          ? perception::BuildGroundTruthMap(scene)
+                                          : perception::LoadSemanticMap(map_file, scene);
+  const double map_ms = Ms(Clock::now() - t_map);
+  sim::World world(scene);
   world.SetBasePose({-2.0, -1.73, -90});  // facing a tomato plant
   world.SetArmConfiguration("scanning");
-  control::ArmController arm(world);
   const auto start = world.arm_joints();
-  const double move_ms = TimeMedianMs(trials,
-                                      [&] {
-                                        arm.MoveTip(control::TipDirection::kUp);
-                                        arm.MoveTip(control::TipDirection::kDown);
-                                      }) /
-                         2;
-  world.SetArmJoints(start);
   sim::Renderer renderer(world);
   const sim::Frame tip = renderer.Render(world, {"tip", 640, 480, false, true, false});
-  const double center_ms = TimeMedianMs(trials, [&] {
+  std::printf(
+      "arm benchmark (complex_poly, facing a tomato plant, %d trials, median ms); octree: %s "
+      "(%zu bytes, %zu occupied voxels, %s %.0f ms)\n",
+      trials, map_file.empty() ? "ground-truth map" : map_file.c_str(), map.octree.binary().size(),
+      map.octree.OccupiedVoxelCount(), map_file.empty() ? "built in" : "loaded in", map_ms);
+  std::printf("%-10s %8s %8s %8s %8s\n", "obstacles", "setup", "move", "center", "config");
+  for (const bool octree : {true, false}) {
     world.SetArmJoints(start);
-    arm.CenterOn(tip, 420, 180);
-  });
-  world.SetArmJoints(start);
-  const double config_ms = TimeMedianMs(trials,
+    const auto t0 = Clock::now();
+    control::ArmController arm(world, octree ? control::ArmObstacles::Octree(map.octree)
+                                             : control::ArmObstacles::TrueScene());
+    const double setup_ms = Ms(Clock::now() - t0);
+    const double move_ms = TimeMedianMs(trials,
                                         [&] {
-                                          arm.GoToConfiguration("home");
-                                          arm.GoToConfiguration("scanning");
+                                          arm.MoveTip(control::TipDirection::kUp);
+                                          arm.MoveTip(control::TipDirection::kDown);
                                         }) /
                            2;
-  std::printf("arm benchmark (complex_poly, facing a tomato plant, %d trials, median)\n", trials);
-  std::printf("move_tip_camera (5 cm, IK + collision sweep)   %8.2f ms   goal <= 10 ms\n", move_ms);
-  std::printf("center_tip_camera_on_target_point              %8.2f ms   goal <= 20 ms\n",
-              center_ms);
-  std::printf("set_joint_configuration (home <-> scanning)    %8.2f ms\n", config_ms);
+    const double center_ms = TimeMedianMs(trials, [&] {
+      world.SetArmJoints(start);
+      arm.CenterOn(tip, 420, 180);
+    });
+    world.SetArmJoints(start);
+    const double config_ms = TimeMedianMs(trials,
+                                          [&] {
+                                            arm.GoToConfiguration("home");
+                                            arm.GoToConfiguration("scanning");
+                                          }) /
+                             2;
+    std::printf("%-10s %8.2f %8.2f %8.2f %8.2f\n", octree ? "octree" : "true scene", setup_ms,
+                move_ms, center_ms, config_ms);
+  }
+  std::printf(
+      "setup: ArmController construction (octree parse); move: move_tip_camera, 5 cm (IK + "
+      "collision sweep);\ncenter: center_tip_camera_on_target_point; config: "
+      "set_joint_configuration home <-> scanning.\nGoals: move <= 10 ms, center <= 20 ms.\n");
 }
 
 void RegisterBenchCommands(CLI::App& app) {
@@ -250,10 +270,14 @@ void RegisterBenchCommands(CLI::App& app) {
   maps->final_callback([m_envs, m_seed] { BenchMaps(*m_envs, *m_seed); });
 
   auto arm_trials = std::make_shared<int>(50);
+  auto arm_map = std::make_shared<std::string>();
   CLI::App* arm = bench->add_subcommand(
       "arm", "time of the arm tools (IK and collision checks, rendering excluded)");
   arm->add_option("--trials", *arm_trials, "timed runs per figure")->capture_default_str();
-  arm->final_callback([arm_trials] { BenchArm(*arm_trials); });
+  arm->add_option("--map", *arm_map,
+                  "complex_poly map file whose octree the arm checks against (default: the "
+                  "ground-truth map)");
+  arm->final_callback([arm_trials, arm_map] { BenchArm(*arm_trials, *arm_map); });
 }
 
 }  // namespace horti::cli

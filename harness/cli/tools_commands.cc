@@ -50,7 +50,7 @@ void RunTool(const ToolArgs& a) {
   world.SetArmConfiguration(scenes::FindArmConfiguration(a.arm, "--arm").name);
   sim::Renderer renderer(world);
   tools::ScriptedSupervisor supervisor;
-  control::ArmController arm(world);
+  control::ArmController arm(world, control::ArmObstacles::Octree(map.octree));
   tools::ToolContext context{world, renderer, map, supervisor};
   context.arm = &arm;
   const tools::ToolResult r = registry.Execute(context, a.name, a.arguments);

@@ -1,22 +1,17 @@
 #include "harness/control/arm_controller.h"
 
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/capsule.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/ellipsoid.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 #include <vector>
 
 #include "core/error.h"
 #include "core/text_format.h"
+#include "harness/control/internal/arm_collision.h"
+#include "harness/control/internal/joint_planner.h"
 #include "harness/perception/camera_geometry.h"
 #include "scenes/robot_model.h"
 
@@ -25,49 +20,11 @@ namespace {
 
 using Joints = std::array<double, 6>;
 
-std::shared_ptr<fcl::CollisionGeometryd> ShapeOf(const mjModel* m, int g) {
-  const double* s = m->geom_size + 3 * g;
-  switch (m->geom_type[g]) {
-    case mjGEOM_SPHERE:
-      return std::make_shared<fcl::Sphered>(s[0]);
-    case mjGEOM_CAPSULE:
-      return std::make_shared<fcl::Capsuled>(s[0], 2 * s[1]);
-    case mjGEOM_CYLINDER:
-      return std::make_shared<fcl::Cylinderd>(s[0], 2 * s[1]);
-    case mjGEOM_BOX:
-      return std::make_shared<fcl::Boxd>(2 * s[0], 2 * s[1], 2 * s[2]);
-    case mjGEOM_ELLIPSOID:
-      return std::make_shared<fcl::Ellipsoidd>(s[0], s[1], s[2]);
-    default:
-      return nullptr;
-  }
-}
-
-fcl::Transform3d PoseOf(const mjData* d, int g) {
-  fcl::Transform3d tf = fcl::Transform3d::Identity();
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = d->geom_xmat[9 * g + 3 * i + j];
-  tf.linear() = r;
-  tf.translation() =
-      Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-  return tf;
-}
-
-struct CollisionQuery {
-  fcl::CollisionRequestd request;
-  fcl::CollisionResultd result;
-  int hit = -1;  // geom id of the obstacle hit
-};
-
-bool OnCollision(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
-  auto* q = static_cast<CollisionQuery*>(data);
-  q->result.clear();
-  fcl::collide(a, b, q->request, q->result);
-  if (!q->result.isCollision()) return false;
-  const void* user = a->getUserData() ? a->getUserData() : b->getUserData();
-  q->hit = static_cast<int>(reinterpret_cast<intptr_t>(user)) - 1;
-  return true;  // stop at the first contact
+// Says that a motion went around an obstacle, for the result text.
+std::string PlannedNote(const ArmResult& r) {
+  return r.planned ? " (the straight joint motion would collide, so it followed a planned path "
+                     "around the obstacle)"
+                   : "";
 }
 
 }  // namespace
@@ -86,92 +43,119 @@ struct ArmController::Impl {
   sim::World& world;
   const mjModel* m;
   mjData* d;
+  ArmOptions options;
   int site = -1;
   int tip_camera = -1;
-  std::array<int, 6> dof{}, qpos{}, joint{};
-  // Scene obstacles (static, world frame) in a broadphase tree; user data = geom id + 1.
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
-  fcl::DynamicAABBTreeCollisionManagerd manager;
-  // The arm's links and the base parts they may hit; body depth along the chain for adjacency.
-  struct Link {
-    int geom;
-    int chain;  // 0 = base (chassis, mast, camera), 1.. = arm bodies from the shoulder out
-    std::unique_ptr<fcl::CollisionObjectd> object;
-  };
-  std::vector<Link> links;
+  std::array<int, 6> dof{};
+  Joints lower{}, upper{};
+  internal::ArmCollisionChecker checker;
 
-  explicit Impl(sim::World& w) : world(w), m(w.model()), d(w.data()) {
+  Impl(sim::World& w, const ArmObstacles& obstacles, const ArmOptions& o)
+      : world(w), m(w.model()), d(w.data()), options(o), checker(w, obstacles) {
     site = mj_name2id(m, mjOBJ_SITE, "tip_camera");
     tip_camera = world.CameraId("tip");
     HORTI_CHECK(site >= 0 && tip_camera >= 0, "robot model without tip camera");
     for (int i = 0; i < 6; ++i) {
-      joint[i] = mj_name2id(m, mjOBJ_JOINT, scenes::kArmJointNames[i]);
-      dof[i] = m->jnt_dofadr[joint[i]];
-      qpos[i] = m->jnt_qposadr[joint[i]];
+      const int joint = mj_name2id(m, mjOBJ_JOINT, scenes::kArmJointNames[i]);
+      dof[i] = m->jnt_dofadr[joint];
+      lower[i] = m->jnt_range[2 * joint];
+      upper[i] = m->jnt_range[2 * joint + 1];
     }
-    std::map<int, int> chain_of_body;
-    const char* arm_bodies[] = {"arm_base",   "arm_upper",  "arm_fore",
-                                "arm_wrist1", "arm_wrist2", "arm_tip"};
-    for (int i = 0; i < 6; ++i) chain_of_body[mj_name2id(m, mjOBJ_BODY, arm_bodies[i])] = i + 1;
-    const int robot_body = mj_name2id(m, mjOBJ_BODY, "robot");
-    for (int g = 0; g < m->ngeom; ++g) {
-      const scenes::GeomInfo& info = world.GeomSemantics(g);
-      if (info.part == scenes::Part::kRobot) {
-        const int body = m->geom_bodyid[g];
-        const int chain = body == robot_body          ? 0
-                          : chain_of_body.count(body) ? chain_of_body[body]
-                                                      : -1;
-        auto shape = ShapeOf(m, g);
-        if (chain < 0 || !shape) continue;
-        links.push_back({g, chain, std::make_unique<fcl::CollisionObjectd>(shape)});
-        continue;
-      }
-      // Rigid scene parts only: leaves, flowers and thin (mesh) stems give way to the arm.
-      const bool rigid = info.part == scenes::Part::kFruit || info.part == scenes::Part::kWall ||
-                         info.part == scenes::Part::kTable ||
-                         (info.part == scenes::Part::kStem && m->geom_type[g] == mjGEOM_CAPSULE);
-      auto shape = rigid ? ShapeOf(m, g) : nullptr;
-      if (!shape) continue;
-      auto object = std::make_unique<fcl::CollisionObjectd>(shape, PoseOf(d, g));
-      object->setUserData(reinterpret_cast<void*>(static_cast<intptr_t>(g + 1)));
-      object->computeAABB();
-      obstacles.push_back(std::move(object));
-    }
-    for (auto& o : obstacles) manager.registerObject(o.get());
-    manager.setup();
   }
 
   Joints Current() const { return world.arm_joints(); }
 
   // Describes the first collision of the arm at its current pose, or "".
-  std::string Collision() {
-    CollisionQuery q;
-    for (Link& l : links) {
-      l.object->setTransform(PoseOf(d, l.geom));
-      l.object->computeAABB();
-    }
-    for (Link& l : links) {
-      if (l.chain == 0) continue;
-      q.hit = -1;
-      manager.collide(l.object.get(), &q, OnCollision);
-      if (q.hit >= 0) {
-        return std::string(mj_id2name(m, mjOBJ_GEOM, l.geom)) + " would hit " +
-               world.GeomSemantics(q.hit).name;
-      }
-      // Self-collision with links two or more steps away along the chain (the base counts as 0).
-      for (Link& other : links) {
-        if (other.chain >= l.chain - 1 || &other == &l) continue;
-        if (l.chain <= 2 && other.chain == 0)
-          continue;  // the shoulder and upper arm sit on the mast
-        fcl::CollisionResultd r;
-        fcl::collide(l.object.get(), other.object.get(), q.request, r);
-        if (r.isCollision()) {
-          return std::string(mj_id2name(m, mjOBJ_GEOM, l.geom)) + " would hit the robot's own " +
-                 mj_id2name(m, mjOBJ_GEOM, other.geom);
-        }
-      }
+  std::string Collision() { return checker.Check(); }
+
+  // Checks the poses of the joint-space line from a to b that a motion along it visits (at most
+  // check_step_m of tip travel and check_step_rad of any joint apart, b included, a not), in
+  // order, until one collides. Appends the free ones to `free_poses` (when given) and returns the
+  // first collision's reason, "" when there is none. Leaves the world at the last pose checked.
+  std::string CheckLine(const Joints& a, const Joints& b, std::vector<Joints>* free_poses) {
+    world.SetArmJoints(a);
+    const Eigen::Vector3d p0 = SitePos();
+    world.SetArmJoints(b);
+    const double tip_travel = (SitePos() - p0).norm();
+    double max_joint = 0;
+    for (int i = 0; i < 6; ++i) max_joint = std::max(max_joint, std::abs(b[i] - a[i]));
+    const int steps = std::max({2, static_cast<int>(std::ceil(tip_travel / options.check_step_m)),
+                                static_cast<int>(std::ceil(max_joint / options.check_step_rad))});
+    for (int k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      Joints q;
+      for (int i = 0; i < 6; ++i) q[i] = a[i] + t * (b[i] - a[i]);
+      world.SetArmJoints(q);
+      std::string hit = Collision();
+      if (!hit.empty()) return hit;
+      if (free_poses) free_poses->push_back(q);
     }
     return "";
+  }
+
+  // Moves along the joint-space line from the current joints to `goal`, stopping before the first
+  // colliding pose; the poses passed are appended to `trajectory`. Returns the collision's
+  // reason, "" when the goal was reached.
+  std::string Sweep(const Joints& goal, std::vector<Joints>& trajectory) {
+    const Joints start = Current();
+    const size_t before = trajectory.size();
+    const std::string hit = CheckLine(start, goal, &trajectory);
+    world.SetArmJoints(trajectory.size() > before ? trajectory.back() : start);
+    return hit;
+  }
+
+  // Moves to `goal`: along the straight joint-space line when it is free; otherwise, when the goal
+  // pose is itself free, along a path planned around the obstacle; otherwise (or when no path is
+  // found) along the line until just before the collision. Returns the reason the goal was not
+  // reached ("" when it was).
+  std::string MoveJoints(const Joints& goal, bool may_plan, ArmResult& result) {
+    const Joints start = Current();
+    std::vector<Joints> line;
+    const std::string hit = CheckLine(start, goal, &line);
+    world.SetArmJoints(start);
+    if (hit.empty()) {
+      world.SetArmJoints(goal);
+      result.trajectory.insert(result.trajectory.end(), line.begin(), line.end());
+      return "";
+    }
+    if (may_plan && options.plan_around_obstacles) {
+      const std::optional<std::vector<Joints>> path = Plan(start, goal);
+      if (path) {
+        for (size_t i = 1; i < path->size(); ++i) {
+          const std::string blocked = Sweep((*path)[i], result.trajectory);
+          HORTI_CHECK(blocked.empty(), "a planned arm path collides on execution: " + blocked);
+        }
+        result.planned = true;
+        return "";
+      }
+    }
+    world.SetArmJoints(start);
+    Sweep(goal, result.trajectory);
+    return hit;
+  }
+
+  // A collision-free joint path from `start` to `goal`, or nullopt (also when either end collides).
+  // Leaves the world at `start`.
+  std::optional<std::vector<Joints>> Plan(const Joints& start, const Joints& goal) {
+    internal::JointPlanRequest r;
+    r.start = start;
+    r.goal = goal;
+    r.lower = lower;
+    r.upper = upper;
+    r.iterations = options.planner_iterations;
+    r.shortcut_attempts = options.shortcut_attempts;
+    r.seed = options.planner_seed;
+    r.state_valid = [this](const Joints& q) {
+      world.SetArmJoints(q);
+      return Collision().empty();
+    };
+    r.motion_valid = [this](const Joints& a, const Joints& b) {
+      return CheckLine(a, b, nullptr).empty();
+    };
+    std::optional<std::vector<Joints>> path;
+    if (r.state_valid(start) && r.state_valid(goal)) path = internal::PlanJointPath(r);
+    world.SetArmJoints(start);
+    return path;
   }
 
   Eigen::Vector3d SitePos() const {
@@ -254,7 +238,7 @@ struct ArmController::Impl {
   }
 
   ArmResult MoveTo(const Eigen::Vector3d& p_target, const Eigen::Matrix3d& R_target,
-                   const std::string& what) {
+                   const std::string& what, bool may_plan) {
     const Eigen::Vector3d p0 = SitePos();
     const Joints start = Current();
     Joints goal;
@@ -279,15 +263,14 @@ struct ArmController::Impl {
       reason = "the arm cannot reach further (reach or joint limits)";
     }
     world.SetArmJoints(start);
-    double fraction = 0;
-    const std::string hit = Sweep(goal, fraction);
-    if (!hit.empty()) reason = "stopped before a collision: " + hit;
     ArmResult r;
+    const std::string hit = MoveJoints(goal, may_plan, r);
+    if (!hit.empty()) reason = "stopped before a collision: " + hit;
     r.moved_m = (SitePos() - p0).norm();
     if (reason.empty()) {
       r.status = ArmResult::Status::kOk;
-      r.message =
-          what + ": done, the tip camera moved " + FormatNumber(r.moved_m * 100, 1) + " cm.";
+      r.message = what + ": done" + PlannedNote(r) + ", the tip camera moved " +
+                  FormatNumber(r.moved_m * 100, 1) + " cm.";
     } else {
       r.status = r.moved_m > 1e-3 ? ArmResult::Status::kPartial : ArmResult::Status::kFailed;
       r.message = what + ": false, " + reason + "; the tip camera moved " +
@@ -297,7 +280,24 @@ struct ArmController::Impl {
   }
 };
 
-ArmController::ArmController(sim::World& world) : impl_(std::make_unique<Impl>(world)) {}
+void ArmOptions::Validate() const {
+  auto fail = [](const char* field, const std::string& problem) {
+    throw InputError("arm options", field, problem);
+  };
+  if (!(check_step_m > 0)) fail("check_step_m", "must be > 0, got " + FormatNumber(check_step_m));
+  if (!(check_step_rad > 0))
+    fail("check_step_rad", "must be > 0, got " + FormatNumber(check_step_rad));
+  if (planner_iterations < 1)
+    fail("planner_iterations", "must be >= 1, got " + std::to_string(planner_iterations));
+  if (shortcut_attempts < 0)
+    fail("shortcut_attempts", "must be >= 0, got " + std::to_string(shortcut_attempts));
+}
+
+ArmController::ArmController(sim::World& world, const ArmObstacles& obstacles,
+                             const ArmOptions& options) {
+  options.Validate();
+  impl_ = std::make_unique<Impl>(world, obstacles, options);
+}
 ArmController::~ArmController() = default;
 
 std::string ArmController::CollisionAtCurrentPose() const { return impl_->Collision(); }
@@ -326,7 +326,8 @@ ArmResult ArmController::MoveTip(TipDirection direction, double step_m) {
       dir = -X_WC.linear().col(2);
       break;
   }
-  return s.MoveTo(s.SitePos() + step_m * dir, s.SiteRot(), "move_tip_camera");
+  // A step stays a straight step: blocked, it stops as close as it can instead of detouring.
+  return s.MoveTo(s.SitePos() + step_m * dir, s.SiteRot(), "move_tip_camera", /*may_plan=*/false);
 }
 
 ArmResult ArmController::CenterOn(const sim::Frame& tip, double u, double v) {
@@ -339,7 +340,8 @@ ArmResult ArmController::CenterOn(const sim::Frame& tip, double u, double v) {
   const Eigen::Vector3d rel = target - c;
   // Shift the camera in its image plane so that the target is on the optical axis.
   const Eigen::Vector3d shift = rel - rel.dot(f) * f;
-  ArmResult r = s.MoveTo(s.SitePos() + shift, s.SiteRot(), "center_tip_camera_on_target_point");
+  ArmResult r = s.MoveTo(s.SitePos() + shift, s.SiteRot(), "center_tip_camera_on_target_point",
+                         /*may_plan=*/true);
   const auto px =
       perception::WorldToPixel(tip.intrinsics, s.world.CameraPose(s.tip_camera), target);
   r.remaining_error_px =
@@ -350,19 +352,24 @@ ArmResult ArmController::CenterOn(const sim::Frame& tip, double u, double v) {
 }
 
 ArmResult ArmController::GoToConfiguration(const std::string& name) {
-  Impl& s = *impl_;
   const scenes::ArmConfiguration target = scenes::FindArmConfiguration(name, "configuration_mode");
+  return GoToJoints(target.joints, name + " position");
+}
+
+ArmResult ArmController::GoToJoints(const std::array<double, 6>& goal, const std::string& what) {
+  Impl& s = *impl_;
+  Joints clamped = goal;
+  for (int i = 0; i < 6; ++i) clamped[i] = std::clamp(goal[i], s.lower[i], s.upper[i]);
   const Eigen::Vector3d p0 = s.SitePos();
-  double fraction = 0;
-  const std::string hit = s.Sweep(target.joints, fraction);
   ArmResult r;
+  const std::string hit = s.MoveJoints(clamped, /*may_plan=*/true, r);
   r.moved_m = (s.SitePos() - p0).norm();
   if (hit.empty()) {
-    r.message = "The arm is in " + name + " position.";
+    r.message = "The arm is in " + what + PlannedNote(r) + ".";
     return r;
   }
   r.status = ArmResult::Status::kFailed;
-  r.message = "The arm stopped on its way to " + name + " position: " + hit + ".";
+  r.message = "The arm stopped on its way to " + what + ": " + hit + ".";
   return r;
 }
 

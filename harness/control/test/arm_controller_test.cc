@@ -3,38 +3,68 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "core/error.h"
+#include "harness/perception/map_builder.h"
 #include "harness/sim/renderer.h"
 #include "scenes/builtin_scenes.h"
 
 namespace horti::control {
 namespace {
 
-class ArmControllerTest : public ::testing::Test {
+using Joints = std::array<double, 6>;
+
+const scenes::Scene& Complex() {
+  static const auto* scene =
+      new scenes::Scene(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly")));
+  return *scene;
+}
+
+// The ground-truth map's octree of complex_poly (the scene's voxelised geometry), built once.
+const perception::OccupancyOctree& GroundTruthOctree() {
+  static const auto* map = new perception::SemanticMap(perception::BuildGroundTruthMap(Complex()));
+  return map->octree;
+}
+
+// Runs every test against both collision worlds: the map's octree and the true scene.
+class ArmControllerTest : public ::testing::TestWithParam<ArmObstacles::Kind> {
  protected:
-  ArmControllerTest() : world_(scenes::BuildScene(scenes::LoadBuiltinScene("complex_poly"))) {
+  ArmControllerTest() : world_(Complex()) {
     world_.SetBasePose({0, 0, 90});  // the central aisle, nothing within reach
+  }
+  bool octree() const { return GetParam() == ArmObstacles::Kind::kOctree; }
+  ArmObstacles Obstacles() const {
+    return octree() ? ArmObstacles::Octree(GroundTruthOctree()) : ArmObstacles::TrueScene();
   }
   Eigen::Vector3d TipPosition() { return world_.CameraPose(world_.CameraId("tip")).translation(); }
   sim::World world_;
 };
 
-TEST_F(ArmControllerTest, NamedConfigurationsAreCollisionFreeAndReachable) {
-  ArmController arm(world_);
+INSTANTIATE_TEST_SUITE_P(BothWorlds, ArmControllerTest,
+                         ::testing::Values(ArmObstacles::Kind::kOctree,
+                                           ArmObstacles::Kind::kTrueScene),
+                         [](const auto& info) {
+                           return info.param == ArmObstacles::Kind::kOctree ? "Octree"
+                                                                            : "TrueScene";
+                         });
+
+TEST_P(ArmControllerTest, NamedConfigurationsAreCollisionFreeAndReachable) {
+  ArmController arm(world_, Obstacles());
   world_.SetArmConfiguration("home");
   EXPECT_EQ(arm.CollisionAtCurrentPose(), "");
   ArmResult r = arm.GoToConfiguration("scanning");
   EXPECT_TRUE(r.ok()) << r.message;
+  EXPECT_FALSE(r.planned) << "nothing in the way in the central aisle";
   EXPECT_EQ(arm.CollisionAtCurrentPose(), "");
   r = arm.GoToConfiguration("home");
   EXPECT_TRUE(r.ok()) << r.message;
   EXPECT_THROW(arm.GoToConfiguration("dancing"), InputError);
 }
 
-TEST_F(ArmControllerTest, MoveTipStepsFiveCentimetresInTheCameraFrame) {
+TEST_P(ArmControllerTest, MoveTipStepsFiveCentimetresInTheCameraFrame) {
   world_.SetArmConfiguration("scanning");
-  ArmController arm(world_);
+  ArmController arm(world_, Obstacles());
   const std::pair<TipDirection, int> cases[] = {
       {TipDirection::kUp, -1},   {TipDirection::kDown, 1},    {TipDirection::kLeft, -1},
       {TipDirection::kRight, 1}, {TipDirection::kForward, 1}, {TipDirection::kBackward, -1}};
@@ -64,9 +94,9 @@ ArmResult ForwardUntilRefused(ArmController& arm) {
   return r;
 }
 
-TEST_F(ArmControllerTest, FullForwardReachReturnsFalseAsCloseAsPossible) {
+TEST_P(ArmControllerTest, FullForwardReachReturnsFalseAsCloseAsPossible) {
   world_.SetArmConfiguration("scanning");
-  ArmController arm(world_);
+  ArmController arm(world_, Obstacles());
   const ArmResult r = ForwardUntilRefused(arm);
   EXPECT_FALSE(r.ok()) << "the arm never ran out of reach";
   EXPECT_NE(r.message.find("false"), std::string::npos) << r.message;
@@ -74,18 +104,26 @@ TEST_F(ArmControllerTest, FullForwardReachReturnsFalseAsCloseAsPossible) {
   EXPECT_EQ(arm.CollisionAtCurrentPose(), "");
 }
 
-TEST_F(ArmControllerTest, StopsBeforeHittingAWall) {
-  // Facing the north wall from 0.9 m: the tip camera (0.33 m ahead) would reach it.
+TEST_P(ArmControllerTest, StopsBeforeHittingAWall) {
+  // Facing the north wall (inner face at y = 4.35) from 0.9 m: the tip camera (0.33 m ahead)
+  // would reach it.
   world_.SetBasePose({0, 4.35 - 0.9, 90});
   world_.SetArmConfiguration("scanning");
-  ArmController arm(world_);
+  ArmController arm(world_, Obstacles());
   const ArmResult r = ForwardUntilRefused(arm);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.message.find("would hit wall/north"), std::string::npos) << r.message;
+  EXPECT_NE(
+      r.message.find(octree() ? "would hit occupied space of the map" : "would hit wall/north"),
+      std::string::npos)
+      << r.message;
   EXPECT_EQ(arm.CollisionAtCurrentPose(), "") << "left at the last safe pose";
+  // Stopped within a voxel and a check step of the wall, never in it.
+  const double gap = 4.35 - TipPosition().y();
+  EXPECT_GT(gap, 0.0);
+  EXPECT_LT(gap, octree() ? 0.05 + 0.06 : 0.06) << "as close as it can get";
 }
 
-TEST_F(ArmControllerTest, CentringOnAFruitPixelBringsItToTheCentre) {
+TEST_P(ArmControllerTest, CentringOnAFruitPixelBringsItToTheCentre) {
   world_.SetBasePose({-2.0, -1.73, -90});  // facing a tomato plant, trusses at camera height
   world_.SetArmConfiguration("scanning");
   sim::Renderer renderer(world_);
@@ -106,11 +144,200 @@ TEST_F(ArmControllerTest, CentringOnAFruitPixelBringsItToTheCentre) {
     }
   }
   ASSERT_GE(best_u, 0) << "no fruit in the tip image";
-  ArmController arm(world_);
+  ArmController arm(world_, Obstacles());
   const ArmResult r = arm.CenterOn(tip, best_u, best_v);
   EXPECT_TRUE(r.ok()) << r.message;
   EXPECT_LE(r.remaining_error_px, 20) << r.message;
   EXPECT_THROW(arm.CenterOn(tip, 700, 10), InputError);
+}
+
+TEST_P(ArmControllerTest, SameInputsGiveTheSameTrajectory) {
+  world_.SetBasePose({-2.0, -1.73, -90});
+  world_.SetArmConfiguration("home");
+  std::vector<std::vector<Joints>> runs;
+  for (int run = 0; run < 2; ++run) {
+    world_.SetArmConfiguration("home");
+    ArmController arm(world_, Obstacles());
+    std::vector<Joints> all;
+    for (const ArmResult& r : {arm.GoToConfiguration("scanning"), arm.MoveTip(TipDirection::kLeft),
+                               arm.MoveTip(TipDirection::kForward)}) {
+      all.insert(all.end(), r.trajectory.begin(), r.trajectory.end());
+    }
+    runs.push_back(all);
+  }
+  ASSERT_FALSE(runs[0].empty());
+  EXPECT_EQ(runs[0], runs[1]);
+}
+
+// The octree alone, where the true-scene world does not apply.
+class ArmOctreeTest : public ::testing::Test {
+ protected:
+  ArmOctreeTest() : world_(Complex()) {}
+  Eigen::Vector3d TipPosition() { return world_.CameraPose(world_.CameraId("tip")).translation(); }
+  sim::World world_;
+};
+
+// A solid box of occupied voxels (centres every `res` from lo to hi).
+std::vector<Eigen::Vector3d> Block(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                                   double res = 0.05) {
+  std::vector<Eigen::Vector3d> out;
+  for (double x = lo.x(); x <= hi.x() + 1e-9; x += res / 2)
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += res / 2)
+      for (double z = lo.z(); z <= hi.z() + 1e-9; z += res / 2) out.emplace_back(x, y, z);
+  return out;
+}
+
+TEST_F(ArmOctreeTest, RefusesAMoveIntoAPlantThatTheTrueSceneLetsThrough) {
+  // Facing a tomato plant: the octree holds its leaves, which the true-scene check lets the arm
+  // brush; with the map's octree the camera stops before the foliage.
+  world_.SetBasePose({-2.0, -1.73, -90});
+  world_.SetArmConfiguration("scanning");
+  ArmController octree_arm(world_, ArmObstacles::Octree(GroundTruthOctree()));
+  const ArmResult r = ForwardUntilRefused(octree_arm);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message.find("would hit occupied space of the map"), std::string::npos) << r.message;
+  const double octree_reach = TipPosition().y();
+  world_.SetArmConfiguration("scanning");
+  ArmController scene_arm(world_, ArmObstacles::TrueScene());
+  ForwardUntilRefused(scene_arm);
+  EXPECT_LT(TipPosition().y(), octree_reach - 0.05) << "the true scene lets it go deeper";
+}
+
+TEST_F(ArmOctreeTest, CloseUpStandoffIsAchievable) {
+  // Stepping forward toward the tomato plant's trusses until refused leaves the nearest surface
+  // ahead (the central third of the tip image) within 10 cm: close-ups at 10-25 cm are possible.
+  world_.SetBasePose({-2.0, -1.73, -90});
+  world_.SetArmConfiguration("scanning");
+  ArmController arm(world_, ArmObstacles::Octree(GroundTruthOctree()));
+  ForwardUntilRefused(arm);
+  sim::Renderer renderer(world_);
+  const sim::Frame tip = renderer.Render(world_, {"tip", 160, 120, false, true, false});
+  float nearest = 1e9;
+  for (int v = 40; v < 80; ++v) {
+    for (int u = 53; u < 107; ++u) {
+      const float d = tip.depth_m[static_cast<size_t>(v) * 160 + u];
+      if (d > 0) nearest = std::min(nearest, d);
+    }
+  }
+  EXPECT_GT(nearest, 0.0f) << "never inside the plant";
+  EXPECT_LT(nearest, 0.10f) << "the octree keeps the camera too far from the plant";
+}
+
+TEST_F(ArmOctreeTest, VoxelsInsideTheRobotsBodyAreIgnored) {
+  // An octree with voxels where the robot stands (around the mast and the folded arm) and one
+  // block elsewhere: the first are the robot's own space, the block is a real obstacle.
+  world_.SetBasePose({0, 0, 90});
+  world_.SetArmConfiguration("home");
+  std::vector<Eigen::Vector3d> points = Block({-0.15, -0.2, 0.3}, {0.15, 0.2, 0.9});
+  const auto block = Block({-0.1, 0.5, 1.1}, {0.1, 0.7, 1.4});
+  points.insert(points.end(), block.begin(), block.end());
+  const perception::OccupancyOctree tree =
+      perception::OccupancyOctree::FromOccupiedPoints(points, 0.05);
+  ArmController arm(world_, ArmObstacles::Octree(tree));
+  EXPECT_EQ(arm.CollisionAtCurrentPose(), "") << "the robot's own space is not an obstacle";
+  // Scanning puts the camera 0.33 m ahead at 1.26 m, short of the block; stepping forward runs
+  // into it.
+  ArmResult r = arm.GoToConfiguration("scanning");
+  ASSERT_TRUE(r.ok()) << r.message;
+  r = ForwardUntilRefused(arm);
+  EXPECT_NE(r.message.find("would hit occupied space of the map"), std::string::npos) << r.message;
+  EXPECT_LT(TipPosition().y(), 0.5);
+}
+
+// Scanning with the shoulder panned: the tip camera sweeps sideways on a circle around the mast.
+Joints Panned(double pan_rad) {
+  Joints q = scenes::FindArmConfiguration("scanning", "test").joints;
+  q[0] += pan_rad;
+  return q;
+}
+
+// An octree with a block of voxels where the tip camera passes halfway between scanning and
+// scanning panned by 1.4 rad (outside the robot's own space): the straight joint motion collides,
+// going over or under does not.
+perception::OccupancyOctree BlockBetweenPans(sim::World& world) {
+  world.SetArmJoints(Panned(0.7));
+  const Eigen::Vector3d mid = world.CameraPose(world.CameraId("tip")).translation();
+  world.SetArmConfiguration("scanning");
+  return perception::OccupancyOctree::FromOccupiedPoints(
+      Block(mid - Eigen::Vector3d(0.05, 0.05, 0.1), mid + Eigen::Vector3d(0.05, 0.05, 0.1)), 0.05);
+}
+
+TEST_F(ArmOctreeTest, PlansAroundAnObstacleWhenTheStraightMotionCollides) {
+  world_.SetBasePose({0, 0, 90});
+  world_.SetArmConfiguration("scanning");
+  const perception::OccupancyOctree tree = BlockBetweenPans(world_);
+  const Joints goal = Panned(1.4);
+  {
+    ArmOptions straight;
+    straight.plan_around_obstacles = false;
+    ArmController arm(world_, ArmObstacles::Octree(tree), straight);
+    const ArmResult r = arm.GoToJoints(goal, "the panned pose");
+    EXPECT_FALSE(r.ok()) << "the straight motion must collide for this test: " << r.message;
+    EXPECT_NE(r.message.find("occupied space"), std::string::npos) << r.message;
+  }
+  world_.SetArmConfiguration("scanning");
+  ArmController arm(world_, ArmObstacles::Octree(tree));
+  const ArmResult r = arm.GoToJoints(goal, "the panned pose");
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.planned);
+  EXPECT_NE(r.message.find("planned path"), std::string::npos) << r.message;
+  const Joints at = world_.arm_joints();
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(at[i], goal[i], 1e-9) << "joint " << i;
+  // Every executed pose is collision-free and consecutive poses are close.
+  ASSERT_GT(r.trajectory.size(), 10u);
+  for (size_t k = 0; k < r.trajectory.size(); ++k) {
+    world_.SetArmJoints(r.trajectory[k]);
+    ASSERT_EQ(arm.CollisionAtCurrentPose(), "") << "pose " << k;
+    if (k > 0) {
+      for (int i = 0; i < 6; ++i) {
+        ASSERT_LE(std::abs(r.trajectory[k][i] - r.trajectory[k - 1][i]), 0.02 + 1e-9);
+      }
+    }
+  }
+  // Determinism: the same request plans the same path.
+  world_.SetArmConfiguration("scanning");
+  ArmController again(world_, ArmObstacles::Octree(tree));
+  EXPECT_EQ(again.GoToJoints(goal, "the panned pose").trajectory, r.trajectory);
+}
+
+TEST_F(ArmOctreeTest, CentringPlansAroundAnObstacle) {
+  // Facing the north wall from 1 m; centring on a point to the right moves the camera sideways
+  // through a block of voxels that the image does not show.
+  world_.SetBasePose({0, 4.35 - 1.0, 90});
+  world_.SetArmConfiguration("scanning");
+  sim::Renderer renderer(world_);
+  const sim::Frame tip = renderer.Render(world_, {"tip", 640, 480, false, true, false});
+  const Eigen::Vector3d c0 = TipPosition();
+  const Eigen::Vector3d right = tip.X_WC.linear().col(0);
+  // Pixel 200 px right of the centre at the wall's depth (about 0.67 m): a shift of about 0.3 m.
+  const double u = 519.5, v = 239.5;
+  const Eigen::Vector3d mid = c0 + 0.15 * right;
+  const perception::OccupancyOctree tree = perception::OccupancyOctree::FromOccupiedPoints(
+      Block(mid - Eigen::Vector3d(0.05, 0.05, 0.1), mid + Eigen::Vector3d(0.05, 0.05, 0.1)), 0.05);
+  ArmController arm(world_, ArmObstacles::Octree(tree));
+  const ArmResult r = arm.CenterOn(tip, u, v);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.planned) << r.message;
+  EXPECT_NE(r.message.find("planned path"), std::string::npos) << r.message;
+  EXPECT_LE(r.remaining_error_px, 20) << r.message;
+  for (const Joints& q : r.trajectory) {
+    world_.SetArmJoints(q);
+    ASSERT_EQ(arm.CollisionAtCurrentPose(), "");
+  }
+}
+
+TEST(ArmOptionsTest, BadOptionsNameTheField) {
+  sim::World world(Complex());
+  ArmOptions o;
+  o.planner_iterations = 0;
+  try {
+    ArmController arm(world, ArmObstacles::TrueScene(), o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner_iterations: must be >= 1, got 0"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

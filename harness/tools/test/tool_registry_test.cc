@@ -18,7 +18,7 @@ class ToolRegistryTest : public ::testing::Test {
         world_(scene_),
         renderer_(world_),
         map_(perception::BuildGroundTruthMap(scene_)),
-        arm_(world_),
+        arm_(world_, control::ArmObstacles::Octree(map_.octree)),
         context_{world_, renderer_, map_, supervisor_} {
     context_.arm = &arm_;
     RegisterObservationTools(registry_);

@@ -1,0 +1,293 @@
+#include "harness/control/internal/arm_collision.h"
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/ellipsoid.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <octomap/OcTree.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/text_format.h"
+#include "scenes/robot_model.h"
+
+namespace horti::control::internal {
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> ShapeOf(const mjModel* m, int g) {
+  const double* s = m->geom_size + 3 * g;
+  switch (m->geom_type[g]) {
+    case mjGEOM_SPHERE:
+      return std::make_shared<fcl::Sphered>(s[0]);
+    case mjGEOM_CAPSULE:
+      return std::make_shared<fcl::Capsuled>(s[0], 2 * s[1]);
+    case mjGEOM_CYLINDER:
+      return std::make_shared<fcl::Cylinderd>(s[0], 2 * s[1]);
+    case mjGEOM_BOX:
+      return std::make_shared<fcl::Boxd>(2 * s[0], 2 * s[1], 2 * s[2]);
+    case mjGEOM_ELLIPSOID:
+      return std::make_shared<fcl::Ellipsoidd>(s[0], s[1], s[2]);
+    default:
+      return nullptr;
+  }
+}
+
+fcl::Transform3d PoseOf(const mjData* d, int g) {
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = d->geom_xmat[9 * g + 3 * i + j];
+  tf.linear() = r;
+  tf.translation() =
+      Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+  return tf;
+}
+
+struct BroadphaseQuery {
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  int hit = -1;  // geom id of the obstacle hit
+};
+
+bool OnBroadphaseCollision(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+  auto* q = static_cast<BroadphaseQuery*>(data);
+  q->result.clear();
+  fcl::collide(a, b, q->request, q->result);
+  if (!q->result.isCollision()) return false;
+  const void* user = a->getUserData() ? a->getUserData() : b->getUserData();
+  q->hit = static_cast<int>(reinterpret_cast<intptr_t>(user)) - 1;
+  return true;  // stop at the first contact
+}
+
+// Half extents of the axis-aligned box around a MuJoCo primitive of the given size rotated by R
+// (FCL's own boxes for rotated shapes bound the whole bounding sphere).
+Eigen::Vector3d HalfExtents(int type, const double* s, const Eigen::Matrix3d& R) {
+  const Eigen::Vector3d axis = R.col(2);
+  auto round_part = [&](double r) {
+    Eigen::Vector3d e;
+    for (int i = 0; i < 3; ++i) e[i] = r * std::sqrt(std::max(0.0, 1 - axis[i] * axis[i]));
+    return e;
+  };
+  switch (type) {
+    case mjGEOM_SPHERE:
+      return Eigen::Vector3d::Constant(s[0]);
+    case mjGEOM_CAPSULE:
+      return s[1] * axis.cwiseAbs() + Eigen::Vector3d::Constant(s[0]);
+    case mjGEOM_CYLINDER:
+      return s[1] * axis.cwiseAbs() + round_part(s[0]);
+    case mjGEOM_ELLIPSOID:
+      return (R * Eigen::Vector3d(s[0], s[1], s[2]).asDiagonal()).rowwise().norm();
+    default:  // boxes, and the bounding box of anything else
+      return R.cwiseAbs() * Eigen::Vector3d(s[0], s[1], s[2]);
+  }
+}
+
+std::string Point3(const Eigen::Vector3d& p) {
+  return "(" + FormatNumber(p.x(), 2) + ", " + FormatNumber(p.y(), 2) + ", " +
+         FormatNumber(p.z(), 2) + ")";
+}
+
+}  // namespace
+
+ArmCollisionChecker::ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles)
+    : world_(world), m_(world.model()), d_(world.data()), obstacles_(obstacles) {
+  const bool octree = obstacles.kind == ArmObstacles::Kind::kOctree;
+  HORTI_CHECK(!octree || obstacles.octree != nullptr, "octree obstacles without an octree");
+  std::map<int, int> chain_of_body;
+  const char* arm_bodies[] = {"arm_base",   "arm_upper",  "arm_fore",
+                              "arm_wrist1", "arm_wrist2", "arm_tip"};
+  for (int i = 0; i < 6; ++i) chain_of_body[mj_name2id(m_, mjOBJ_BODY, arm_bodies[i])] = i + 1;
+  const int robot_body = mj_name2id(m_, mjOBJ_BODY, "robot");
+  for (int g = 0; g < m_->ngeom; ++g) {
+    const scenes::GeomInfo& info = world.GeomSemantics(g);
+    if (info.part == scenes::Part::kRobot) {
+      const int body = m_->geom_bodyid[g];
+      const int chain = body == robot_body          ? 0
+                        : chain_of_body.count(body) ? chain_of_body[body]
+                                                    : -1;
+      auto shape = ShapeOf(m_, g);
+      if (chain < 0 || !shape) continue;
+      links_.push_back({g, chain, std::make_unique<fcl::CollisionObjectd>(shape)});
+      continue;
+    }
+    if (octree) continue;
+    // Rigid scene parts only: leaves, flowers and thin (mesh) stems give way to the arm.
+    const bool rigid = info.part == scenes::Part::kFruit || info.part == scenes::Part::kWall ||
+                       info.part == scenes::Part::kTable ||
+                       (info.part == scenes::Part::kStem && m_->geom_type[g] == mjGEOM_CAPSULE);
+    auto shape = rigid ? ShapeOf(m_, g) : nullptr;
+    if (!shape) continue;
+    auto object = std::make_unique<fcl::CollisionObjectd>(shape, PoseOf(d_, g));
+    object->setUserData(reinterpret_cast<void*>(static_cast<intptr_t>(g + 1)));
+    object->computeAABB();
+    scene_objects_.push_back(std::move(object));
+  }
+  if (!octree) {
+    for (auto& o : scene_objects_) scene_manager_.registerObject(o.get());
+    scene_manager_.setup();
+    return;
+  }
+  // FCL's octree holds its OctoMap tree through a shared_ptr; the tree is parsed from the map's
+  // binary stream once, here.
+  auto tree = std::make_shared<octomap::OcTree>(
+      obstacles.octree->empty() ? 0.05 : obstacles.octree->resolution_m());
+  if (!obstacles.octree->node_data().empty()) {
+    std::istringstream in{std::string(obstacles.octree->node_data())};
+    tree->readBinaryData(in);
+  }
+  map_tree_ = std::move(tree);
+  MeasureBodyBox();
+}
+
+ArmCollisionChecker::~ArmCollisionChecker() = default;
+
+void ArmCollisionChecker::MeasureBodyBox() {
+  const std::array<double, 6> joints = world_.arm_joints();
+  world_.SetArmConfiguration("home");
+  const int robot_body = mj_name2id(m_, mjOBJ_BODY, "robot");
+  fcl::Transform3d X_WB = fcl::Transform3d::Identity();
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = d_->xmat[9 * robot_body + 3 * i + j];
+  X_WB.linear() = r;
+  X_WB.translation() = Eigen::Vector3d(d_->xpos[3 * robot_body], d_->xpos[3 * robot_body + 1],
+                                       d_->xpos[3 * robot_body + 2]);
+  bool first = true;
+  for (int g = 0; g < m_->ngeom; ++g) {
+    if (world_.GeomSemantics(g).part != scenes::Part::kRobot) continue;
+    const fcl::Transform3d X_BG = X_WB.inverse() * PoseOf(d_, g);
+    const Eigen::Vector3d half =
+        HalfExtents(m_->geom_type[g], m_->geom_size + 3 * g, X_BG.linear());
+    const Eigen::Vector3d lo = X_BG.translation() - half, hi = X_BG.translation() + half;
+    body_min_B_ = first ? lo : body_min_B_.cwiseMin(lo);
+    body_max_B_ = first ? hi : body_max_B_.cwiseMax(hi);
+    first = false;
+  }
+  world_.SetArmJoints(joints);
+}
+
+void ArmCollisionChecker::UpdateOctreeForBase() {
+  const sim::BasePose pose = world_.base_pose();
+  if (have_base_pose_ && pose.x_m == octree_base_pose_.x_m && pose.y_m == octree_base_pose_.y_m &&
+      pose.yaw_deg == octree_base_pose_.yaw_deg) {
+    return;
+  }
+  have_base_pose_ = true;
+  octree_base_pose_ = pose;
+  const double yaw = pose.yaw_deg * M_PI / 180;
+  const Eigen::Rotation2Dd R_WB(yaw);
+  const Eigen::Vector2d p_WB(pose.x_m, pose.y_m);
+  const double res = map_tree_->getResolution();
+  // A voxel belongs to the body when it overlaps the box: its centre is within half a voxel.
+  const Eigen::Vector3d lo = body_min_B_ - Eigen::Vector3d::Constant(res / 2 - 1e-9);
+  const Eigen::Vector3d hi = body_max_B_ + Eigen::Vector3d::Constant(res / 2 - 1e-9);
+  Eigen::Vector2d min_W = Eigen::Vector2d::Constant(1e9), max_W = -min_W;
+  for (double x : {lo.x(), hi.x()}) {
+    for (double y : {lo.y(), hi.y()}) {
+      const Eigen::Vector2d c = p_WB + R_WB * Eigen::Vector2d(x, y);
+      min_W = min_W.cwiseMin(c);
+      max_W = max_W.cwiseMax(c);
+    }
+  }
+  octomap::OcTreeKey k0, k1;
+  std::vector<octomap::OcTreeKey> inside;
+  if (map_tree_->coordToKeyChecked(min_W.x(), min_W.y(), lo.z(), k0) &&
+      map_tree_->coordToKeyChecked(max_W.x(), max_W.y(), hi.z(), k1)) {
+    for (unsigned kx = k0[0]; kx <= k1[0]; ++kx) {
+      for (unsigned ky = k0[1]; ky <= k1[1]; ++ky) {
+        for (unsigned kz = k0[2]; kz <= k1[2]; ++kz) {
+          const octomap::OcTreeKey key(kx, ky, kz);
+          const octomap::point3d c = map_tree_->keyToCoord(key);
+          const Eigen::Vector2d c_B = R_WB.inverse() * (Eigen::Vector2d(c.x(), c.y()) - p_WB);
+          if (c_B.x() < lo.x() || c_B.x() > hi.x() || c_B.y() < lo.y() || c_B.y() > hi.y() ||
+              c.z() < lo.z() || c.z() > hi.z()) {
+            continue;
+          }
+          const octomap::OcTreeNode* node = map_tree_->search(key);
+          if (node != nullptr && map_tree_->isNodeOccupied(node)) inside.push_back(key);
+        }
+      }
+    }
+  }
+  cleared_voxels_ = static_cast<int>(inside.size());
+  if (inside.empty()) {
+    active_tree_ = map_tree_;
+  } else {
+    auto copy = std::make_shared<octomap::OcTree>(*map_tree_);
+    for (const octomap::OcTreeKey& key : inside)
+      copy->setNodeValue(key, copy->getClampingThresMinLog(), /*lazy_eval=*/true);
+    copy->updateInnerOccupancy();
+    active_tree_ = std::move(copy);
+  }
+  octree_object_ =
+      std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::OcTreed>(active_tree_));
+  octree_object_->computeAABB();
+}
+
+void ArmCollisionChecker::UpdateLinks() {
+  for (Link& l : links_) {
+    l.object->setTransform(PoseOf(d_, l.geom));
+    l.object->computeAABB();
+  }
+}
+
+std::string ArmCollisionChecker::SceneHit(Link& link) {
+  BroadphaseQuery q;
+  scene_manager_.collide(link.object.get(), &q, OnBroadphaseCollision);
+  if (q.hit < 0) return "";
+  return std::string(mj_id2name(m_, mjOBJ_GEOM, link.geom)) + " would hit " +
+         world_.GeomSemantics(q.hit).name;
+}
+
+std::string ArmCollisionChecker::OctreeHit(Link& link) {
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(link.object.get(), octree_object_.get(), request, result);
+  if (!result.isCollision()) return "";
+  // Ask again for a contact point, to say where.
+  request.enable_contact = true;
+  result.clear();
+  fcl::collide(link.object.get(), octree_object_.get(), request, result);
+  const Eigen::Vector3d at =
+      result.numContacts() > 0 ? result.getContact(0).pos : link.object->getTranslation();
+  return std::string(mj_id2name(m_, mjOBJ_GEOM, link.geom)) +
+         " would hit occupied space of the map at " + Point3(at);
+}
+
+std::string ArmCollisionChecker::SelfHit(Link& link) {
+  // Links two or more steps away along the chain (the base counts as 0).
+  for (Link& other : links_) {
+    if (other.chain >= link.chain - 1 || &other == &link) continue;
+    if (link.chain <= 2 && other.chain == 0)
+      continue;  // the shoulder and upper arm sit on the mast
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd r;
+    fcl::collide(link.object.get(), other.object.get(), request, r);
+    if (r.isCollision()) {
+      return std::string(mj_id2name(m_, mjOBJ_GEOM, link.geom)) + " would hit the robot's own " +
+             mj_id2name(m_, mjOBJ_GEOM, other.geom);
+    }
+  }
+  return "";
+}
+
+std::string ArmCollisionChecker::Check() {
+  const bool octree = obstacles_.kind == ArmObstacles::Kind::kOctree;
+  if (octree) UpdateOctreeForBase();
+  UpdateLinks();
+  for (Link& l : links_) {
+    if (l.chain == 0) continue;
+    std::string hit = octree ? OctreeHit(l) : SceneHit(l);
+    if (hit.empty()) hit = SelfHit(l);
+    if (!hit.empty()) return hit;
+  }
+  return "";
+}
+
+}  // namespace horti::control::internal

@@ -1,0 +1,65 @@
+#pragma once
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/octree/octree.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "harness/control/arm_controller.h"
+#include "harness/sim/world.h"
+
+namespace horti::control::internal {
+
+// FCL collision checks of the robot's arm at the world's current joint angles: every arm link
+// against the obstacles (the true scene's rigid primitives, or the map's octree) and against the
+// links two or more steps away along the chain and the base. Not thread-safe.
+class ArmCollisionChecker {
+ public:
+  ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles);
+  ~ArmCollisionChecker();
+
+  // Why the arm at the world's current pose collides ("<link> would hit <what>"), or "".
+  std::string Check();
+
+ private:
+  struct Link {
+    int geom;
+    int chain;  // 0 = base (chassis, mast, cameras), 1.. = arm bodies from the shoulder out
+    std::unique_ptr<fcl::CollisionObjectd> object;
+  };
+
+  void UpdateLinks();
+  std::string SceneHit(Link& link);
+  std::string OctreeHit(Link& link);
+  std::string SelfHit(Link& link);
+  // The box the robot's body (arm at home) takes, in the base frame.
+  void MeasureBodyBox();
+  // Points the octree object at the map's octree less the voxels inside the robot's body box at
+  // the current base pose (a copy is made only when there are such voxels).
+  void UpdateOctreeForBase();
+
+  sim::World& world_;
+  const mjModel* m_;
+  mjData* d_;
+  ArmObstacles obstacles_;
+  std::vector<Link> links_;
+
+  // kTrueScene: static obstacles in a broadphase tree; user data = geom id + 1.
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> scene_objects_;
+  fcl::DynamicAABBTreeCollisionManagerd scene_manager_;
+
+  // kOctree.
+  std::shared_ptr<const octomap::OcTree> map_tree_;     // the map's octree, as read
+  std::shared_ptr<const octomap::OcTree> active_tree_;  // map_tree_ or a copy without the body
+  std::unique_ptr<fcl::CollisionObjectd> octree_object_;
+  Eigen::Vector3d body_min_B_ = Eigen::Vector3d::Zero(), body_max_B_ = Eigen::Vector3d::Zero();
+  bool have_base_pose_ = false;
+  sim::BasePose octree_base_pose_;
+  int cleared_voxels_ = 0;
+};
+
+}  // namespace horti::control::internal
