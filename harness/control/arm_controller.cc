@@ -154,6 +154,16 @@ struct ArmController::Impl {
     };
     std::optional<std::vector<Joints>> path;
     if (r.state_valid(start) && r.state_valid(goal)) path = internal::PlanJointPath(r);
+    // RRT-Connect checks the goal tree's edges from their far end; execution checks every edge
+    // from its near end, so check the path that way too (the poses differ by rounding only).
+    if (path) {
+      for (size_t i = 1; i < path->size(); ++i) {
+        if (!r.motion_valid((*path)[i - 1], (*path)[i])) {
+          path.reset();
+          break;
+        }
+      }
+    }
     world.SetArmJoints(start);
     return path;
   }

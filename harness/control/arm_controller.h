@@ -60,7 +60,7 @@ struct ArmOptions {
   // straight joint-space line to a collision-free goal collides. Bounded by planner iterations,
   // not time, so that the same inputs give the same path.
   bool plan_around_obstacles = true;
-  int planner_iterations = 3000;
+  int planner_iterations = 1000;
   int shortcut_attempts = 50;
   uint32_t planner_seed = 1;
   // Throws InputError naming the field and value.

@@ -16,7 +16,7 @@ struct JointPlanRequest {
   // Whether the arm may rest at q, and move along the straight joint-space line from a to b.
   std::function<bool(const Joints& q)> state_valid;
   std::function<bool(const Joints& a, const Joints& b)> motion_valid;
-  int iterations = 3000;  // RRT-Connect iterations before giving up
+  int iterations = 1000;  // RRT-Connect iterations before giving up
   int shortcut_attempts = 50;
   uint32_t seed = 1;
 };
