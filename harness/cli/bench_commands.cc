@@ -216,9 +216,10 @@ void BenchArm(int trials, const std::string& map_file) {
                                           arm.MoveTip(control::TipDirection::kDown);
                                         }) /
                            2;
+    control::ArmResult centred;
     const double center_ms = TimeMedianMs(trials, [&] {
       world.SetArmJoints(start);
-      arm.CenterOn(tip, 420, 180);
+      centred = arm.CenterOn(tip, 420, 180);
     });
     world.SetArmJoints(start);
     const double config_ms = TimeMedianMs(trials,
@@ -227,9 +228,35 @@ void BenchArm(int trials, const std::string& map_file) {
                                             arm.GoToConfiguration("scanning");
                                           }) /
                              2;
-    std::printf("%-10s %8.2f %8.2f %8.2f %8.2f\n", octree ? "octree" : "true scene", setup_ms,
-                move_ms, center_ms, config_ms);
+    std::printf("%-10s %8.2f %8.2f %8.2f %8.2f   centring: %s\n", octree ? "octree" : "true scene",
+                setup_ms, move_ms, center_ms, config_ms, centred.message.c_str());
   }
+  // Joint-space planning on a synthetic octree in the central aisle: a block of voxels halfway
+  // along a 1.4 rad shoulder pan from scanning, which the straight motion would hit and a path
+  // over or under avoids.
+  world.SetBasePose({0, 0, 90});
+  auto panned = [](double pan) {
+    auto q = scenes::FindArmConfiguration("scanning", "bench").joints;
+    q[0] += pan;
+    return q;
+  };
+  world.SetArmJoints(panned(0.7));
+  const Eigen::Vector3d mid = world.CameraPose(world.CameraId("tip")).translation();
+  std::vector<Eigen::Vector3d> block;
+  for (double x = -0.05; x <= 0.05 + 1e-9; x += 0.025)
+    for (double y = -0.05; y <= 0.05 + 1e-9; y += 0.025)
+      for (double z = -0.1; z <= 0.1 + 1e-9; z += 0.025)
+        block.push_back(mid + Eigen::Vector3d(x, y, z));
+  const auto tree = perception::OccupancyOctree::FromOccupiedPoints(block, 0.05);
+  world.SetArmConfiguration("scanning");
+  control::ArmController planner_arm(world, control::ArmObstacles::Octree(tree));
+  control::ArmResult planned;
+  const double plan_ms = TimeMedianMs(trials, [&] {
+    world.SetArmConfiguration("scanning");
+    planned = planner_arm.GoToJoints(panned(1.4), "the panned pose");
+  });
+  std::printf("set_joint_configuration around a block (planned: %s, %zu poses)  %8.2f ms\n",
+              planned.planned ? "yes" : "no", planned.trajectory.size(), plan_ms);
   std::printf(
       "setup: ArmController construction (octree parse); move: move_tip_camera, 5 cm (IK + "
       "collision sweep);\ncenter: center_tip_camera_on_target_point; config: "

@@ -30,7 +30,8 @@ struct MapBuildOptions {
 
 // The ground-truth map: occupancy rasterised directly from scene geometry (every geom whose extent
 // reaches into the height band marks the cells under it), one object per plant from the metadata
-// with confidence 1.
+// with confidence 1, and an octree of the voxelised scene (walls, tables, plants and the layer of
+// voxels below the floor occupied, the rest unknown) at `resolution_m`. Deterministic.
 SemanticMap BuildGroundTruthMap(const scenes::Scene& scene, const MapBuildOptions& options = {});
 
 // A mapping pose of the robot base: where it stops and which way the front camera looks.
@@ -43,9 +44,9 @@ std::vector<MappingPose> MappingRoute(const scenes::Scene& scene,
                                       const MapBuildOptions& options = {});
 
 // The noisy map: an OctoMap fused from the front camera's depth along the mapping route, projected
-// over the height band, and objects from the simulated detector (see detector.h) fused by Kalman
-// tracks. Deterministic for a given scene, seed and detector settings. `progress` (optional) is
-// called with (frames done, frames total).
+// over the height band (and kept as the map's octree), and objects from the simulated detector
+// (see detector.h) fused by Kalman tracks. Deterministic for a given scene, seed and detector
+// settings. `progress` (optional) is called with (frames done, frames total).
 SemanticMap BuildNoisyMap(const scenes::Scene& scene, uint64_t seed, const DetectorConfig& detector,
                           const MapBuildOptions& options = {},
                           const std::function<void(int, int)>& progress = nullptr);

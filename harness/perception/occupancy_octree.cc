@@ -142,10 +142,11 @@ std::string_view OccupancyOctree::node_data() const {
   return std::string_view(impl_->binary).substr(impl_->data_offset);
 }
 
-std::string OccupancyOctree::Hash() const {
+std::string OccupancyOctree::Hash() const { return HashOf(impl_->binary); }
+
+std::string OccupancyOctree::HashOf(std::string_view bytes) {
   char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx",
-                static_cast<unsigned long long>(StableHash(impl_->binary)));
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(StableHash(bytes)));
   return buf;
 }
 

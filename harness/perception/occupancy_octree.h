@@ -37,6 +37,8 @@ class OccupancyOctree {
   std::string_view node_data() const;
   // A short stable hash of binary() (16 hex digits), which map files record.
   std::string Hash() const;
+  // The same hash of any bytes.
+  static std::string HashOf(std::string_view bytes);
   bool empty() const;
   double resolution_m() const;
 

@@ -275,15 +275,16 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
   } catch (const InputError& e) {
     t.Fail("octree.file", std::string(e.what()) + " (a map needs the octree file it names)");
   }
-  m.octree = OccupancyOctree::FromBinary(std::move(binary), octree_path.string());
-  if (static_cast<int64_t>(m.octree.binary().size()) != bytes || m.octree.Hash() != hash) {
-    t.Fail("octree.hash",
-           "'" + octree_path.string() + "' has " + std::to_string(m.octree.binary().size()) +
-               " bytes and hash " + m.octree.Hash() + ", the map expects " + std::to_string(bytes) +
-               " bytes and hash " + hash +
-               ": the octree file does not belong to this map; rebuild both with `horti-bench "
-               "map build`");
+  // The recorded size and hash first: a file from another map is named as such, not as corrupt.
+  const std::string actual_hash = OccupancyOctree::HashOf(binary);
+  if (static_cast<int64_t>(binary.size()) != bytes || actual_hash != hash) {
+    t.Fail("octree.hash", "'" + octree_path.string() + "' has " + std::to_string(binary.size()) +
+                              " bytes and hash " + actual_hash + ", the map expects " +
+                              std::to_string(bytes) + " bytes and hash " + hash +
+                              ": the octree file does not belong to this map; rebuild both with "
+                              "`horti-bench map build`");
   }
+  m.octree = OccupancyOctree::FromBinary(std::move(binary), octree_path.string());
   if (std::abs(m.octree.resolution_m() - octree_res) > 1e-9)
     t.Fail("octree.resolution_m", "is " + FormatNumber(octree_res, 6) + " but '" +
                                       octree_path.string() + "' has " +

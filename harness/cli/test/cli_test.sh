@@ -122,6 +122,14 @@ check "tool unknown" 2 "unknown tool 'fly'" -- "$BIN" tool fly '{}'
 # Maps.
 check "map build gt" 0 "wrote .*gt map of mono, 44 objects" -- "$BIN" map build --env mono --mode gt --out "$TMP/mono_gt.json"
 check "map preview" 0 "PNG image data" -- file "$TMP/mono_gt.png"
+check "map octree" 0 "" -- test -s "$TMP/mono_gt.bt"
+check "tool on a map file" 0 "move_tip_camera: done" -- "$BIN" tool --env mono --arm scanning --map "$TMP/mono_gt.json" move_tip_camera '{"direction": "up", "reasoning": "r"}'
+cp "$TMP/mono_gt.bt" "$TMP/mono_gt.bt.keep"
+printf 'x' >> "$TMP/mono_gt.bt"
+check "foreign octree" 2 "mono_gt.json: octree.hash: .*mono_gt.bt' has .*does not belong to this map" -- "$BIN" map stats "$TMP/mono_gt.json"
+rm "$TMP/mono_gt.bt"
+check "missing octree" 2 "mono_gt.json: octree.file: .*mono_gt.bt: cannot read octree file" -- "$BIN" tool --env mono --map "$TMP/mono_gt.json" move_tip_camera '{"direction": "up", "reasoning": "r"}'
+mv "$TMP/mono_gt.bt.keep" "$TMP/mono_gt.bt"
 check "map stats" 0 "recall +1.000 +\(44 of 44 plants found\)" -- "$BIN" map stats "$TMP/mono_gt.json"
 check "map for another scene" 2 "map was built for scene 'mono', not 'complex_poly'" -- "$BIN" map stats "$TMP/mono_gt.json" --env complex_poly
 head -c 300 "$TMP/mono_gt.json" > "$TMP/broken.json"
@@ -129,6 +137,7 @@ check "corrupted map" 2 "broken.json: malformed JSON" -- "$BIN" map stats "$TMP/
 echo "miss_probabilty: 0.2" > "$TMP/det.yaml"
 check "unknown detector key" 2 "det.yaml: miss_probabilty: unknown key" -- "$BIN" map build --env mono --mode noisy --detector "$TMP/det.yaml" --out "$TMP/noisy.json"
 absent "no map after bad detector" "$TMP/noisy.json"
+absent "no octree after bad detector" "$TMP/noisy.bt"
 check "shipped map loads" 0 "noisy, scene complex_poly" -- "$BIN" map stats "$(dirname "$0")/../../../maps/complex_poly_noisy.json"
 
 # Base navigation.

@@ -173,7 +173,10 @@ TEST(MapBuilderTest, ShippedNoisyMapIsReproducedByteForByte) {
   EXPECT_TRUE(map.octree.binary() == ReadFile(OctreePathFor(shipped)))
       << "the octree differs from " << OctreePathFor(shipped) << "; regenerate as above";
   // The fused octree holds the walls and the plants it saw, not the aisles it drove.
-  EXPECT_EQ(map.octree.At({0, 4.4, 1.0}), OccupancyOctree::Voxel::kOccupied) << "north wall";
+  // The north wall's inner face is at y = 4.35, a voxel boundary: its hits fall on either side.
+  EXPECT_TRUE(map.octree.At({0, 4.325, 1.0}) == OccupancyOctree::Voxel::kOccupied ||
+              map.octree.At({0, 4.375, 1.0}) == OccupancyOctree::Voxel::kOccupied)
+      << "north wall";
   EXPECT_NE(map.octree.At({0, 0, 1.0}), OccupancyOctree::Voxel::kOccupied) << "central aisle";
   const MapStats stats = ComputeMapStats(map, Complex());
   EXPECT_GE(stats.false_positives, 1);
