@@ -215,7 +215,6 @@ void ArmCollisionChecker::UpdateOctreeForBase() {
       }
     }
   }
-  cleared_voxels_ = static_cast<int>(inside.size());
   if (inside.empty()) {
     active_tree_ = map_tree_;
   } else {

@@ -52,14 +52,13 @@ class ArmCollisionChecker {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> scene_objects_;
   fcl::DynamicAABBTreeCollisionManagerd scene_manager_;
 
-  // kOctree.
+  // kOctree. shared_ptr because fcl::OcTree holds its OctoMap tree that way.
   std::shared_ptr<const octomap::OcTree> map_tree_;     // the map's octree, as read
   std::shared_ptr<const octomap::OcTree> active_tree_;  // map_tree_ or a copy without the body
   std::unique_ptr<fcl::CollisionObjectd> octree_object_;
   Eigen::Vector3d body_min_B_ = Eigen::Vector3d::Zero(), body_max_B_ = Eigen::Vector3d::Zero();
   bool have_base_pose_ = false;
   sim::BasePose octree_base_pose_;
-  int cleared_voxels_ = 0;
 };
 
 }  // namespace horti::control::internal
