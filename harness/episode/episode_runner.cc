@@ -78,7 +78,7 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
   }
   world.SetBasePose({task.start.x_m, task.start.y_m, task.start.yaw_deg});
   world.SetArmConfiguration("home");
-  control::ArmController arm(world);
+  control::ArmController arm(world, control::ArmObstacles::Octree(bench.map.octree));
   tools::ScriptedSupervisor supervisor;
   tools::ToolContext context{world, bench.renderer, bench.map, supervisor, options.tools};
   context.arm = &arm;
