@@ -9,6 +9,8 @@
 #include "agent/vlm/mock_server.h"
 #include "agent/vlm/prompt_pack.h"
 #include "core/error.h"
+#include "harness/episode/expert_policy.h"
+#include "harness/episode/run.h"
 #include "harness/tools/tool_schema.h"
 
 namespace horti::cli {
@@ -16,6 +18,9 @@ namespace {
 
 struct MockArgs {
   std::string script;
+  std::string policy;
+  episode::RunSpec suite;  // --env, --suite, --map for --policy expert
+  std::string prompt = "zero_shot";
   std::string host = "127.0.0.1";
   int port = 0;
   std::string model = "mock-vlm";
@@ -25,7 +30,18 @@ void RunMock(const MockArgs& a) {
   if (a.port < 0 || a.port > 65535) {
     throw InputError("--port", "", "must be in [0, 65535], got " + std::to_string(a.port));
   }
-  std::vector<agent::vlm::MockReply> script = agent::vlm::LoadMockScript(a.script);
+  if (a.script.empty() == a.policy.empty()) {
+    throw InputError("--script", "", "give either --script FILE or --policy expert");
+  }
+  std::unique_ptr<episode::ExpertPolicy> expert;
+  std::vector<agent::vlm::MockReply> script;
+  if (!a.policy.empty()) {
+    const agent::vlm::PromptPack pack = agent::vlm::LoadPromptPack(a.prompt);
+    expert = std::make_unique<episode::ExpertPolicy>(episode::LoadRunSuite(a.suite), a.suite.map,
+                                                     pack.completion_marker, a.model);
+  } else {
+    script = agent::vlm::LoadMockScript(a.script);
+  }
   // Block the stop signals before the server's threads start (they inherit the mask), so that
   // only sigwait below receives them.
   sigset_t stop;
@@ -33,11 +49,18 @@ void RunMock(const MockArgs& a) {
   sigaddset(&stop, SIGINT);
   sigaddset(&stop, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop, nullptr);
-  agent::vlm::MockServer server(std::move(script), {a.host, a.port, a.model});
+  std::unique_ptr<agent::vlm::MockServer> server_ptr =
+      expert ? std::make_unique<agent::vlm::MockServer>(
+                   [&](const std::string& body) { return expert->Respond(body); },
+                   agent::vlm::MockServerOptions{a.host, a.port, a.model})
+             : std::make_unique<agent::vlm::MockServer>(
+                   std::move(script), agent::vlm::MockServerOptions{a.host, a.port, a.model});
+  agent::vlm::MockServer& server = *server_ptr;
   std::printf("%d\n", server.port());
   std::fflush(stdout);
   std::fprintf(stderr, "mock-vlm: serving %s (%s) until SIGINT or SIGTERM\n",
-               server.base_url().c_str(), a.script.c_str());
+               server.base_url().c_str(),
+               expert ? ("the expert on " + a.suite.env).c_str() : a.script.c_str());
   int signal_number = 0;
   sigwait(&stop, &signal_number);
   server.Stop();
@@ -68,8 +91,15 @@ void RegisterMockCommands(CLI::App& app) {
       "serve an OpenAI-compatible mock model on the loopback interface (prints the port)");
   cmd->add_option("--script", a->script,
                   "YAML or JSON list of replies and faults, answered in order "
-                  "(format: agent/vlm/README.md)")
-      ->required();
+                  "(format: agent/vlm/README.md)");
+  cmd->add_option("--policy", a->policy,
+                  "expert: play the scripted expert on the task named in the prompt")
+      ->check(CLI::IsMember({"expert"}));
+  cmd->add_option("--env", a->suite.env, "the expert's greenhouse")->capture_default_str();
+  cmd->add_option("--suite", a->suite.suite_file, "the expert's task suite (default: the env's)");
+  cmd->add_option("--map", a->suite.map, "the expert's map: gt | noisy | FILE")->capture_default_str();
+  cmd->add_option("--prompt", a->prompt, "prompt pack whose completion marker the expert uses")
+      ->capture_default_str();
   cmd->add_option("--port", a->port, "port to listen on; 0 picks a free one")
       ->capture_default_str();
   cmd->add_option("--host", a->host, "address to listen on")->capture_default_str();

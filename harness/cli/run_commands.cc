@@ -54,6 +54,8 @@ std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::strin
   if (o.sampling.seed) j["seed"] = *o.sampling.seed;
   if (o.sampling.max_tokens) j["max_tokens"] = *o.sampling.max_tokens;
   j["episode_token_budget"] = o.episode_token_budget;
+  // A replay is a run of its own (its episodes are compared with the recording's).
+  j["llm_mode"] = agent::vlm::LlmModeName(o.llm_mode);
   return j.dump();
 }
 
@@ -166,7 +168,10 @@ void Run(RunArgs a) {
   std::printf("run %lld in %s: %d episodes selected, %d already finished, %d run now in %.1f s",
               static_cast<long long>(summary.run_id), a.spec.db.c_str(), summary.selected,
               summary.already_done, summary.ran, summary.wall_s);
-  if (summary.ran > 0) std::printf(" (%.1f episodes/min)", 60.0 * summary.ran / summary.wall_s);
+  if (summary.ran > 0) {
+    std::printf(" (%.1f episodes/min, peak RSS %.0f MiB per worker)", 60.0 * summary.ran / summary.wall_s,
+                summary.peak_rss_mib);
+  }
   std::printf("\n");
   if (summary.unfinished > 0 || summary.failed_workers > 0) {
     std::printf("%d episodes were not finished (%d workers failed); rerun with --resume\n",

@@ -1,6 +1,7 @@
 #include "harness/episode/run.h"
 
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -279,6 +280,9 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
   }
   summary.ran = reported;
   summary.unfinished = total - reported;
+  rusage usage{};
+  getrusage(jobs == 1 ? RUSAGE_SELF : RUSAGE_CHILDREN, &usage);
+  summary.peak_rss_mib = usage.ru_maxrss / 1024.0;  // Linux reports KiB
   summary.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return summary;
 }

@@ -59,6 +59,7 @@ struct RunSummary {
   int unfinished = 0;     // begun but not finished (a worker died)
   int failed_workers = 0;
   double wall_s = 0;
+  double peak_rss_mib = 0;  // the largest resident set of a worker (of this process for --jobs 1)
 };
 
 // Creates an agent factory for one worker (called once per worker process, after the fork).

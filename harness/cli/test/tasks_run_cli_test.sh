@@ -76,4 +76,26 @@ check "report from the run" 0 "Single Plant - Multiple Target \| Random \| 8" --
 check "random agent on a whole suite" 0 "60 run now" -- "$BIN" run --env simple_poly --agent random --jobs 2 --no-report --db "$TMP/random.sqlite"
 check "random SR <= 5%" 0 "^[0-3]$" -- sqlite3 "$TMP/random.sqlite" "select sum(success) from episodes"
 
+# The VLM agent end to end, offline: the expert plays the model behind a loopback endpoint.
+"$BIN" mock-vlm --policy expert --env complex_poly --port 0 >"$TMP/port.txt" 2>"$TMP/mock.err" &
+mock=$!
+for _ in $(seq 1 100); do [[ -s $TMP/port.txt ]] && break; sleep 0.1; done
+PORT=$(head -1 "$TMP/port.txt")
+VLM=("$BIN" run --env complex_poly --agent vlm --model mock-vlm --category 0 --no-report --db "$TMP/vlm.sqlite")
+check "vlm against the expert endpoint" 0 "20 run now" -- "${VLM[@]}" --base-url "http://127.0.0.1:$PORT/v1" --llm-mode record
+kill $mock; wait $mock 2>/dev/null
+check "vlm SR >= 90% on category 0" 0 "^(1[89]|20)$" -- sqlite3 "$TMP/vlm.sqlite" "select sum(success) from episodes"
+check "model calls recorded" 0 "^[1-9][0-9]+$" -- sqlite3 "$TMP/vlm.sqlite" "select count(*) from model_calls"
+# Replay with the endpoint gone: the same episodes, bit for bit.
+check "replay offline" 0 "20 run now" -- "${VLM[@]}" --base-url "http://127.0.0.1:9/v1" --llm-mode replay
+Q2="select task_id, termination, tool_calls, printf('%.9f', traveled_m), printf('%.9f', completion) from episodes where run_id = %d order by task_id"
+sqlite3 "$TMP/vlm.sqlite" "$(printf "$Q2" 1)" >"$TMP/rec.txt"
+sqlite3 "$TMP/vlm.sqlite" "$(printf "$Q2" 2)" >"$TMP/rep.txt"
+same "replay reproduces the recorded episodes" "$TMP/rec.txt" "$TMP/rep.txt"
+S2="select s.idx, s.tool, s.arguments_json, s.result_text from steps s join episodes e on e.id = s.episode_id where e.run_id = %d order by e.task_id, s.idx"
+sqlite3 "$TMP/vlm.sqlite" "$(printf "$S2" 1)" >"$TMP/rec_steps.txt"
+sqlite3 "$TMP/vlm.sqlite" "$(printf "$S2" 2)" >"$TMP/rep_steps.txt"
+same "replay reproduces every step" "$TMP/rec_steps.txt" "$TMP/rep_steps.txt"
+check "replay miss is an infrastructure error" 0 "infra_error" -- "$BIN" run --env complex_poly --agent vlm --model other-model --category 0 --episodes 1 --llm-mode replay --base-url "http://127.0.0.1:9/v1" --db "$TMP/vlm.sqlite"
+
 finish
