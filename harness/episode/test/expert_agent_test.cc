@@ -34,8 +34,9 @@ struct Env {
 };
 
 Env& EnvNamed(const std::string& name) {
-  static std::map<std::string, std::unique_ptr<Env>> envs;
-  auto& e = envs[name];
+  // Never destroyed: a renderer torn down after Mesa's own exit handlers crashes the process.
+  static auto* envs = new std::map<std::string, std::unique_ptr<Env>>();
+  auto& e = (*envs)[name];
   if (!e) e = std::make_unique<Env>(name);
   return *e;
 }
