@@ -97,7 +97,8 @@ void RegisterMockCommands(CLI::App& app) {
       ->check(CLI::IsMember({"expert"}));
   cmd->add_option("--env", a->suite.env, "the expert's greenhouse")->capture_default_str();
   cmd->add_option("--suite", a->suite.suite_file, "the expert's task suite (default: the env's)");
-  cmd->add_option("--map", a->suite.map, "the expert's map: gt | noisy | FILE")->capture_default_str();
+  cmd->add_option("--map", a->suite.map, "the expert's map: gt | noisy | FILE")
+      ->capture_default_str();
   cmd->add_option("--prompt", a->prompt, "prompt pack whose completion marker the expert uses")
       ->capture_default_str();
   cmd->add_option("--port", a->port, "port to listen on; 0 picks a free one")

@@ -125,9 +125,9 @@ void PrintProgress(const episode::RunProgress& p) {
   const double eta = per * (p.total - p.done);
   if (tty) {
     const int width = 30, filled = p.total ? width * p.done / p.total : width;
-    std::fprintf(stderr, "\r[%s%s] %d/%d  ETA %dm%02ds  %-28s %-20s", std::string(filled, '#').c_str(),
-                 std::string(width - filled, '.').c_str(), p.done, p.total,
-                 static_cast<int>(eta) / 60, static_cast<int>(eta) % 60, p.task_id.c_str(),
+    std::fprintf(stderr, "\r[%s%s] %d/%d  ETA %dm%02ds  %-28s %-20s",
+                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), p.done,
+                 p.total, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60, p.task_id.c_str(),
                  p.termination.c_str());
     if (p.done == p.total) std::fprintf(stderr, "\n");
   } else {
@@ -155,7 +155,8 @@ void Run(RunArgs a) {
     a.spec.prompt_pack = pack.name;
     a.spec.prompt_pack_hash = pack.Hash();
     a.spec.few_shot = !pack.demonstrations.empty();
-    const auto endpoint = agent::vlm::ResolveEndpoint(a.vlm, [](const char* n) { return std::getenv(n); });
+    const auto endpoint =
+        agent::vlm::ResolveEndpoint(a.vlm, [](const char* n) { return std::getenv(n); });
     a.spec.agent_config_json = VlmConfigJson(a.vlm, endpoint.base_url);
     a.spec.runner.encode_images = true;
     a.spec.runner.image_format = a.vlm.image_format;
@@ -164,13 +165,14 @@ void Run(RunArgs a) {
     a.spec.runner.encode_images = true;
     a.spec.runner.image_format = "png";
   }
-  const episode::RunSummary summary = episode::ExecuteRun(a.spec, MakeAgentFactory(a), PrintProgress);
+  const episode::RunSummary summary =
+      episode::ExecuteRun(a.spec, MakeAgentFactory(a), PrintProgress);
   std::printf("run %lld in %s: %d episodes selected, %d already finished, %d run now in %.1f s",
               static_cast<long long>(summary.run_id), a.spec.db.c_str(), summary.selected,
               summary.already_done, summary.ran, summary.wall_s);
   if (summary.ran > 0) {
-    std::printf(" (%.1f episodes/min, peak RSS %.0f MiB per worker)", 60.0 * summary.ran / summary.wall_s,
-                summary.peak_rss_mib);
+    std::printf(" (%.1f episodes/min, peak RSS %.0f MiB per worker)",
+                60.0 * summary.ran / summary.wall_s, summary.peak_rss_mib);
   }
   std::printf("\n");
   if (summary.unfinished > 0 || summary.failed_workers > 0) {
@@ -195,14 +197,17 @@ void Run(RunArgs a) {
 void RegisterRunCommands(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* run = app.add_subcommand(
-      "run", "run a benchmark: an agent on a task suite, every step stored in SQLite, then the report");
+      "run",
+      "run a benchmark: an agent on a task suite, every step stored in SQLite, then the report");
   episode::RunSpec& s = a->spec;
-  run->add_option("--env", s.env, "greenhouse: complex_poly, mono, simple_poly")->capture_default_str();
+  run->add_option("--env", s.env, "greenhouse: complex_poly, mono, simple_poly")
+      ->capture_default_str();
   run->add_option("--agent", s.agent, "expert | random | vlm | human")
       ->check(CLI::IsMember({"expert", "random", "vlm", "human"}))
       ->capture_default_str();
   run->add_option("--suite", s.suite_file, "task suite file (default: tasks/suites/<env>.json)");
-  run->add_option("--map", s.map, "gt | noisy (the env's shipped map) | a map file")->capture_default_str();
+  run->add_option("--map", s.map, "gt | noisy (the env's shipped map) | a map file")
+      ->capture_default_str();
   run->add_option("--mode", s.runner.mode, "polar | robot_centric (local navigation tools)")
       ->check(CLI::IsMember({"polar", "robot_centric"}))
       ->capture_default_str();
@@ -210,10 +215,13 @@ void RegisterRunCommands(CLI::App& app) {
   run->add_option("--episodes", s.episodes, "only the first N tasks of the selection (0: all)")
       ->capture_default_str();
   run->add_option("--repeats", s.repeats, "episodes per task")->capture_default_str();
-  run->add_option("--jobs", s.jobs, "episodes in parallel (worker processes)")->capture_default_str();
-  run->add_option("--seed", s.seed, "run seed (episode seeds derive from it)")->capture_default_str();
+  run->add_option("--jobs", s.jobs, "episodes in parallel (worker processes)")
+      ->capture_default_str();
+  run->add_option("--seed", s.seed, "run seed (episode seeds derive from it)")
+      ->capture_default_str();
   run->add_option("--db", s.db, "results database")->capture_default_str();
-  run->add_flag("--resume", s.resume, "continue this configuration's run, skipping finished episodes");
+  run->add_flag("--resume", s.resume,
+                "continue this configuration's run, skipping finished episodes");
   run->add_option("--early-stop", s.runner.early_stop_calls,
                   "tool calls without progress before a subgoal is skipped (0: never)")
       ->capture_default_str();
@@ -222,27 +230,36 @@ void RegisterRunCommands(CLI::App& app) {
   run->add_flag("--no-report", a->no_report, "do not print the report table at the end");
   // The VLM agent.
   agent::vlm::VlmAgentOptions& v = a->vlm;
-  run->add_option("--base-url", v.base_url, "OpenAI-compatible endpoint (default: $OPENAI_BASE_URL or OpenAI)");
+  run->add_option("--base-url", v.base_url,
+                  "OpenAI-compatible endpoint (default: $OPENAI_BASE_URL or OpenAI)");
   run->add_option("--model", v.model, "model name")->capture_default_str();
   run->add_option("--api-key-env", v.api_key_env, "environment variable holding the API key")
       ->capture_default_str();
-  run->add_option("--prompt", v.prompt, "prompt pack: zero_shot | few_shot | a YAML file")->capture_default_str();
-  run->add_option("--llm-mode", a->llm_mode, "live | record | replay | record-missing")->capture_default_str();
-  run->add_option("--max-concurrency", v.max_concurrency, "in-flight requests per endpoint, all workers")
+  run->add_option("--prompt", v.prompt, "prompt pack: zero_shot | few_shot | a YAML file")
       ->capture_default_str();
-  run->add_option("--temperature", a->temperature, "sampling temperature (unset: the server's default)");
+  run->add_option("--llm-mode", a->llm_mode, "live | record | replay | record-missing")
+      ->capture_default_str();
+  run->add_option("--max-concurrency", v.max_concurrency,
+                  "in-flight requests per endpoint, all workers")
+      ->capture_default_str();
+  run->add_option("--temperature", a->temperature,
+                  "sampling temperature (unset: the server's default)");
   run->add_option("--top-p", a->top_p, "nucleus sampling (unset: the server's default)");
-  run->add_option("--vlm-seed", a->vlm_seed, "the model's sampling seed, where the server honours it");
+  run->add_option("--vlm-seed", a->vlm_seed,
+                  "the model's sampling seed, where the server honours it");
   run->add_option("--max-tokens", a->max_tokens, "completion token limit per call");
   run->add_option("--timeout-s", v.timeout_s, "per-attempt request timeout")->capture_default_str();
-  run->add_option("--connect-timeout-s", v.connect_timeout_s, "connection timeout")->capture_default_str();
+  run->add_option("--connect-timeout-s", v.connect_timeout_s, "connection timeout")
+      ->capture_default_str();
   run->add_option("--max-attempts", v.retry.max_attempts, "attempts per model call (retries + 1)")
       ->capture_default_str();
   run->add_option("--image-format", v.image_format, "jpeg | png")->capture_default_str();
   run->add_option("--image-detail", v.image_detail, "auto | low | high")->capture_default_str();
-  run->add_option("--episode-token-budget", v.episode_token_budget, "tokens per episode (0: no limit)")
+  run->add_option("--episode-token-budget", v.episode_token_budget,
+                  "tokens per episode (0: no limit)")
       ->capture_default_str();
-  run->add_option("--max-cost-usd", a->max_cost_usd, "stop the run's VLM episodes at this spend (0: none)");
+  run->add_option("--max-cost-usd", a->max_cost_usd,
+                  "stop the run's VLM episodes at this spend (0: none)");
   run->add_option("--human-images", a->human_images, "where --agent human writes the images")
       ->capture_default_str();
   run->final_callback([a] { Run(*a); });

@@ -82,12 +82,12 @@ struct ExpertPolicy::Impl {
         model(std::move(mod)),
         world(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env))),
         renderer(world),
-        map(map_spec == "gt" ? perception::BuildGroundTruthMap(world.scene())
-                             : perception::LoadSemanticMap(
-                                   map_spec == "noisy"
-                                       ? DataDir() + "/maps/" + suite.env + "_noisy.json"
-                                       : map_spec,
-                                   world.scene())) {}
+        map(map_spec == "gt"
+                ? perception::BuildGroundTruthMap(world.scene())
+                : perception::LoadSemanticMap(map_spec == "noisy"
+                                                  ? DataDir() + "/maps/" + suite.env + "_noisy.json"
+                                                  : map_spec,
+                                              world.scene())) {}
 };
 
 ExpertPolicy::ExpertPolicy(tasks::Suite suite, std::string map, std::string completion_marker,
@@ -115,7 +115,8 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
     }
     break;
   }
-  if (task == nullptr) return Error(400, "no task of suite " + impl_->suite.name + " in the prompt");
+  if (task == nullptr)
+    return Error(400, "no task of suite " + impl_->suite.name + " in the prompt");
   std::vector<HistoryCall> history;
   for (const auto& m : messages) {
     if (m.value("role", "") != "assistant" || !m.contains("tool_calls")) continue;
@@ -123,7 +124,8 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
     if (!calls.is_array() || calls.empty()) continue;
     const json& f = calls[0].value("function", json::object());
     const json args = f.value("arguments", json("{}"));
-    history.push_back({f.value("name", ""), args.is_string() ? args.get<std::string>() : args.dump()});
+    history.push_back(
+        {f.value("name", ""), args.is_string() ? args.get<std::string>() : args.dump()});
   }
   RunnerOptions options;
   options.mode = "polar";
@@ -145,8 +147,8 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
   std::vector<agent::vlm::MockToolCall> calls;
   std::string text;
   if (next.kind == agent::Turn::Kind::kToolCall) {
-    calls.push_back({"call_" + std::to_string(history.size() + 1), next.call.name,
-                     next.call.arguments_json});
+    calls.push_back(
+        {"call_" + std::to_string(history.size() + 1), next.call.name, next.call.arguments_json});
     text = next.call.reasoning;
   } else {
     const std::string message = impl_->marker + ": every part of the task is done.";

@@ -42,9 +42,8 @@ uint64_t EpisodeSeed(uint64_t run_seed, const std::string& task_id, int repeat) 
 
 perception::SemanticMap LoadRunMap(const RunSpec& spec, const scenes::Scene& scene) {
   if (spec.map == "gt") return perception::BuildGroundTruthMap(scene);
-  const std::string path = spec.map == "noisy"
-                               ? DataDir() + "/maps/" + spec.env + "_noisy.json"
-                               : spec.map;
+  const std::string path =
+      spec.map == "noisy" ? DataDir() + "/maps/" + spec.env + "_noisy.json" : spec.map;
   return perception::LoadSemanticMap(path, scene);
 }
 
@@ -126,9 +125,12 @@ std::string DataDir() {
 }
 
 void RunSpec::Validate() const {
-  if (episodes < 0) throw InputError("--episodes", "", "must be >= 0, got " + std::to_string(episodes));
-  if (repeats < 1) throw InputError("--repeats", "", "must be >= 1, got " + std::to_string(repeats));
-  if (jobs < 1 || jobs > 64) throw InputError("--jobs", "", "must be 1..64, got " + std::to_string(jobs));
+  if (episodes < 0)
+    throw InputError("--episodes", "", "must be >= 0, got " + std::to_string(episodes));
+  if (repeats < 1)
+    throw InputError("--repeats", "", "must be >= 1, got " + std::to_string(repeats));
+  if (jobs < 1 || jobs > 64)
+    throw InputError("--jobs", "", "must be 1..64, got " + std::to_string(jobs));
   if (category && (*category < 0 || *category > 3)) {
     throw InputError("--category", "", "must be 0..3, got " + std::to_string(*category));
   }
@@ -262,7 +264,8 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
       size_t index = 0;
       char termination[64] = {0};
       int calls = 0;
-      if (std::sscanf(line, "%zu %63s %d", &index, termination, &calls) != 3 || index >= todo.size()) {
+      if (std::sscanf(line, "%zu %63s %d", &index, termination, &calls) != 3 ||
+          index >= todo.size()) {
         continue;
       }
       EpisodeOutcome o;

@@ -16,8 +16,8 @@ struct RunSpec {
   std::string env = "complex_poly";
   std::string suite_file;  // empty: the env's default suite (tasks/suites/<env>.json)
   std::string agent = "expert";
-  std::string model;             // VLM model name (empty for other agents)
-  std::string prompt_pack;       // VLM prompt pack name and hash
+  std::string model;        // VLM model name (empty for other agents)
+  std::string prompt_pack;  // VLM prompt pack name and hash
   std::string prompt_pack_hash;
   bool few_shot = false;
   std::string agent_config_json = "{}";  // agent options that change results (sampling, ...)
@@ -42,7 +42,7 @@ tasks::Suite LoadRunSuite(const RunSpec& spec);
 
 // Progress of a run, for the caller to display.
 struct RunProgress {
-  int done = 0, total = 0;       // episodes of this invocation
+  int done = 0, total = 0;  // episodes of this invocation
   std::string task_id;
   int repeat = 0;
   std::string termination;
@@ -53,10 +53,10 @@ using ProgressFn = std::function<void(const RunProgress&)>;
 
 struct RunSummary {
   int64_t run_id = 0;
-  int selected = 0;       // episodes the spec selects
-  int already_done = 0;   // finished before (resume)
-  int ran = 0;            // finished by this invocation
-  int unfinished = 0;     // begun but not finished (a worker died)
+  int selected = 0;      // episodes the spec selects
+  int already_done = 0;  // finished before (resume)
+  int ran = 0;           // finished by this invocation
+  int unfinished = 0;    // begun but not finished (a worker died)
   int failed_workers = 0;
   double wall_s = 0;
   double peak_rss_mib = 0;  // the largest resident set of a worker (of this process for --jobs 1)

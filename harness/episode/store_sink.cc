@@ -52,10 +52,10 @@ StoreSink::StoreSink(store::Store& store, int64_t run_id, const tasks::Task& tas
   std::vector<store::SubgoalRecord> subgoals;
   const auto order = tasks::SubgoalOrder(task);
   for (size_t i = 0; i < order.size(); ++i) {
-    subgoals.push_back({static_cast<int>(i),
-                        order[i].kind == tasks::SubgoalRef::Kind::kNavigation ? "navigation"
-                                                                              : "inspection",
-                        tasks::Describe(task, order[i])});
+    subgoals.push_back(
+        {static_cast<int>(i),
+         order[i].kind == tasks::SubgoalRef::Kind::kNavigation ? "navigation" : "inspection",
+         tasks::Describe(task, order[i])});
   }
   store_.RecordSubgoals(episode_id_, subgoals);
 }

@@ -16,8 +16,8 @@ class StoreSink : public EpisodeSink {
  public:
   // Begins episode (run_id, task.id, repeat) in `store` (restarting it if a killed process left it
   // unfinished) and records its subgoals.
-  StoreSink(store::Store& store, int64_t run_id, const tasks::Task& task, int repeat,
-            uint64_t seed, const std::string& suite_hash);
+  StoreSink(store::Store& store, int64_t run_id, const tasks::Task& task, int repeat, uint64_t seed,
+            const std::string& suite_hash);
   void OnStep(const StepRecord& step) override;
   void OnFinish(const EpisodeOutcome& outcome) override;
   int64_t episode_id() const { return episode_id_; }

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/json_reader.h"
 #include "core/rng.h"
 #include "core/text_format.h"
 #include "harness/sim/image_io.h"
@@ -46,63 +47,20 @@ char CellChar(Cell c) {
   HORTI_UNREACHABLE("bad cell");
 }
 
-// Strict reader of one JSON object: remembers the keys it read and rejects the rest.
-class ObjectReader {
- public:
-  ObjectReader(const json& j, std::string source, std::string path)
-      : j_(j), source_(std::move(source)), path_(std::move(path)) {
-    if (!j_.is_object()) Fail(path_, "must be an object");
+// A list of `n` numbers at `key` of a strict reader's object.
+Eigen::VectorXd Numbers(JsonObjectReader& r, const std::string& key, int n) {
+  const json& v = r.Get(key);
+  if (!v.is_array() || static_cast<int>(v.size()) != n) {
+    r.Fail(r.Field(key), "must be a list of " + std::to_string(n) + " numbers");
   }
-  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
-    throw InputError(source_, field, problem);
+  Eigen::VectorXd out(n);
+  for (int i = 0; i < n; ++i) {
+    if (!v[i].is_number())
+      r.Fail(r.Field(key), "must be a list of " + std::to_string(n) + " numbers");
+    out[i] = v[i].get<double>();
   }
-  std::string Field(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-  const json& Get(const std::string& key) {
-    seen_.insert(key);
-    auto it = j_.find(key);
-    if (it == j_.end()) Fail(Field(key), "missing required key");
-    return *it;
-  }
-  double Number(const std::string& key) {
-    const json& v = Get(key);
-    if (!v.is_number()) Fail(Field(key), "must be a number, got " + v.dump());
-    return v.get<double>();
-  }
-  int64_t Integer(const std::string& key) {
-    const json& v = Get(key);
-    if (!v.is_number_integer()) Fail(Field(key), "must be an integer, got " + v.dump());
-    return v.get<int64_t>();
-  }
-  std::string String(const std::string& key) {
-    const json& v = Get(key);
-    if (!v.is_string()) Fail(Field(key), "must be a string, got " + v.dump());
-    return v.get<std::string>();
-  }
-  Eigen::VectorXd Numbers(const std::string& key, int n) {
-    const json& v = Get(key);
-    if (!v.is_array() || static_cast<int>(v.size()) != n)
-      Fail(Field(key), "must be a list of " + std::to_string(n) + " numbers");
-    Eigen::VectorXd out(n);
-    for (int i = 0; i < n; ++i) {
-      if (!v[i].is_number())
-        Fail(Field(key), "must be a list of " + std::to_string(n) + " numbers");
-      out[i] = v[i].get<double>();
-    }
-    return out;
-  }
-  void Finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (!seen_.count(it.key())) Fail(Field(it.key()), "unknown key");
-    }
-  }
-
- private:
-  const json& j_;
-  std::string source_, path_;
-  std::set<std::string> seen_;
-};
+  return out;
+}
 
 }  // namespace
 
@@ -175,7 +133,7 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
   } catch (const json::parse_error& e) {
     throw InputError(source, "", std::string("malformed JSON: ") + e.what());
   }
-  ObjectReader r(root, source, "");
+  JsonObjectReader r(root, source, "");
   if (r.String("format") != "horti-bench semantic map")
     r.Fail("format", "not a horti-bench semantic map");
   const int64_t version = r.Integer("version");
@@ -195,10 +153,10 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
   m.seed = static_cast<uint64_t>(seed);
   m.detector = r.String("detector");
 
-  ObjectReader g(r.Get("grid"), source, "grid");
+  JsonObjectReader g(r.Get("grid"), source, "grid");
   const double res = g.Number("resolution_m");
   if (!(res > 0)) g.Fail("grid.resolution_m", "must be > 0, got " + FormatNumber(res));
-  const Eigen::VectorXd origin = g.Numbers("origin", 2);
+  const Eigen::VectorXd origin = Numbers(g, "origin", 2);
   const int64_t width = g.Integer("width"), height = g.Integer("height");
   if (width < 1 || height < 1 || width * height > 100000000)
     g.Fail("grid.width", "grid size out of range");
@@ -239,14 +197,14 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
   std::set<int> ids;
   for (size_t i = 0; i < objects.size(); ++i) {
     const std::string path = "objects[" + std::to_string(i) + "]";
-    ObjectReader o(objects[i], source, path);
+    JsonObjectReader o(objects[i], source, path);
     MapObject obj;
     obj.id = static_cast<int>(o.Integer("id"));
     if (!ids.insert(obj.id).second) o.Fail(path + ".id", "duplicate id " + std::to_string(obj.id));
     obj.label = o.String("label");
     if (CropOfLabel(obj.label).empty())
       o.Fail(path + ".label", "unknown label \"" + obj.label + "\"");
-    const Eigen::VectorXd p = o.Numbers("position", 3);
+    const Eigen::VectorXd p = Numbers(o, "position", 3);
     obj.position_W = {p[0], p[1], p[2]};
     obj.radius_m = o.Number("radius_m");
     if (!(obj.radius_m > 0))
@@ -258,7 +216,7 @@ SemanticMap SemanticMapFromJson(const std::string& text, const std::string& sour
     o.Finish();
     m.objects.push_back(obj);
   }
-  ObjectReader t(r.Get("octree"), source, "octree");
+  JsonObjectReader t(r.Get("octree"), source, "octree");
   const std::string file = t.String("file");
   const double octree_res = t.Number("resolution_m");
   const int64_t bytes = t.Integer("bytes");
