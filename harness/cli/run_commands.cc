@@ -98,6 +98,22 @@ episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
       o.repeat_index = view.repeat;
       agent::vlm::VlmAgentHooks hooks;
       hooks.cache = cache.get();
+      // Record and replay modes keep their exchanges through the cache; a live run logs every
+      // call too, so that any run's requests and responses can be looked at afterwards.
+      if (o.llm_mode == agent::vlm::LlmMode::kLive) {
+        hooks.on_model_call = [=](const agent::vlm::ModelCallRecord& call) {
+          store::ModelCallRecord r;
+          r.request_hash = call.response.key;
+          r.model = o.model;
+          r.request_json = call.canonical_request_json;
+          r.response_json = call.response.raw_json;
+          r.http_status = call.response.http_status;
+          r.latency_ms = call.response.latency_s * 1000.0;
+          r.prompt_tokens = call.response.prompt_tokens;
+          r.completion_tokens = call.response.completion_tokens;
+          if (!r.request_hash.empty()) store->PutModelCall(r);
+        };
+      }
       if (max_cost > 0) {
         hooks.budget_check = [=](const agent::Usage& usage) -> std::optional<std::string> {
           double spent = 0;
@@ -110,8 +126,8 @@ episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
           current.completion_tokens = usage.completion_tokens;
           spent += metrics::EpisodeCostUsd(current, *prices).value_or(0);
           if (spent < max_cost) return std::nullopt;
-          return "the run's cost reached $" + std::to_string(spent) + " (--max-cost-usd " +
-                 std::to_string(max_cost) + ")";
+          return "this database's spend on " + o.model + " reached $" + std::to_string(spent) +
+                 " (--max-cost-usd " + std::to_string(max_cost) + ")";
         };
       }
       return std::unique_ptr<agent::Agent>(agent::vlm::MakeVlmAgent(o, hooks).release());
