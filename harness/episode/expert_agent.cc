@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/text_format.h"
+#include "harness/control/arm_controller.h"
 #include "harness/control/motion.h"
 #include "harness/control/planning_grid.h"
 #include "harness/perception/camera_geometry.h"
@@ -784,6 +785,7 @@ class ExpertAgent : public agent::Agent {
     if (drive_ && call.name == "navigate_to_map_point") ++drive_->nav_calls;
     if (drive_ && call.name == rotate_tool_) ++drive_->turns;
     if (call.name == "set_joint_configuration") arm_failures_ = ok ? 0 : arm_failures_ + 1;
+    if (plan_ && plan_->sent) AfterPlannedAction(call);
     if (!shot_) return;
     if (call.name == "move_tip_camera") {
       ++shot_->depth_moves;
@@ -800,6 +802,7 @@ class ExpertAgent : public agent::Agent {
   void Notify(const std::string&) override {
     // The judge's state already says what was skipped; the next turn moves on from it.
     shot_.reset();
+    plan_.reset();
   }
 
  private:
@@ -823,6 +826,19 @@ class ExpertAgent : public agent::Agent {
     bool arm_ready = false;
     int centers = 0, depth_moves = 0, captures = 0;
     bool depth_blocked = false, final_capture = false, retry = false;
+  };
+
+  // A sequence of arm tool calls for one inspection whose outcome was predicted on the arm
+  // controller and renderer of the episode: the last call is the capture the judge should accept.
+  enum class ArmAction { kScanning, kLook, kCenter, kForward, kBackward, kCapture };
+  struct ArmPlan {
+    int order_index = -1;  // the inspection, as an index into the judge's order
+    Target target;
+    Eigen::Vector3d aim_W = Eigen::Vector3d::Zero();  // the point to centre on
+    std::vector<ArmAction> actions;                   // still to send, first first
+    std::vector<Eigen::Vector3d> p_WC;  // predicted camera position before each action
+    double share = 0;                   // predicted share of the image the target covers
+    bool sent = false;                  // actions.front() was sent and awaits its observation
   };
 
   static agent::Turn Done(const std::string& message) {
@@ -1150,8 +1166,17 @@ class ExpertAgent : public agent::Agent {
         if (out) return out;
       }
     }
+    return PixelFor(s.pose.target.p_W);
+  }
+
+  // The pixel of the last tip frame whose depth point lies nearest to the optical axis through
+  // `aim_W` once the camera is centred on it (same offset from the axis).
+  std::optional<std::pair<int, int>> PixelFor(const Eigen::Vector3d& aim_W) const {
+    const auto& frame = view_.tools.last_tip_frame;
+    if (!frame || frame->depth_m.empty()) return std::nullopt;
+    const auto& k = frame->intrinsics;
     const Eigen::Matrix3d R = frame->X_WC.linear();
-    const Eigen::Vector3d rel = s.pose.target.p_W - frame->X_WC.translation();
+    const Eigen::Vector3d rel = aim_W - frame->X_WC.translation();
     const double want_x = rel.dot(R.col(0)), want_y = rel.dot(R.col(1));
     double best = 1e18;
     std::optional<std::pair<int, int>> out;
@@ -1209,7 +1234,11 @@ class ExpertAgent : public agent::Agent {
     if (shot_ && std::find(open.begin(), open.end(), shot_->order_index) == open.end()) {
       shot_.reset();
     }
+    if (PlanHolds()) return RunPlan();
+    plan_.reset();
     if (!shot_) {
+      plan_ = PlanArm(plant, open);
+      if (plan_) return RunPlan();
       shot_ = PlanShot(open.front(), plant);
       if (!shot_) {
         given_up_.insert(open.front());
@@ -1228,6 +1257,11 @@ class ExpertAgent : public agent::Agent {
       }
       s.needs_base = false;
       drive_.reset();
+      plan_ = PlanArm(plant, open);
+      if (plan_) {
+        shot_.reset();
+        return RunPlan();
+      }
     }
     if (!s.arm_ready) {
       if (!ArmAtScanning()) {
@@ -1262,6 +1296,343 @@ class ExpertAgent : public agent::Agent {
                 "Taking the close-up photo of " + what + ".");
   }
 
+  // --- predicted arm plans ----------------------------------------------------------------------
+
+  control::ArmController& Arm() {
+    if (view_.tools.arm != nullptr) return *view_.tools.arm;
+    if (!own_arm_) own_arm_ = std::make_unique<control::ArmController>(world_);
+    return *own_arm_;
+  }
+
+  // Whether the tip camera looks horizontally along the base's heading, as from scanning: the
+  // orientation every move_tip_camera and centring keeps.
+  bool CameraHorizontal() const {
+    const Eigen::Matrix3d R = Camera().linear();
+    return (R.col(2) - HorizontalCamera(world_.base_pose().yaw_deg).col(2)).norm() < 0.02;
+  }
+
+  // The target's share of a low-resolution tip image at the arm's current pose, and whether the
+  // judge (with margins for the lower resolution) would accept it there.
+  struct Prediction {
+    double share = 0;
+    bool passes = false;
+  };
+  Prediction Predict(const Target& t) {
+    // A coarse grid of pixels, each a ray against the geoms near the camera's view: the tip
+    // camera's segmentation without rendering it (a software render costs ~50 ms).
+    constexpr int kW = 64, kH = 48;
+    const mjModel* m = world_.model();
+    const mjData* d = world_.data();
+    const Eigen::Isometry3d X_WC = Camera();
+    const Eigen::Matrix3d R = X_WC.linear();
+    const Eigen::Vector3d c = X_WC.translation();
+    const sim::CameraIntrinsics& k = TipIntrinsics();
+    std::vector<char>& mask = target_mask_;
+    mask.assign(world_.geom_count(), 0);
+    double far = 0;
+    for (int g : t.geoms) {
+      mask[g] = 1;
+      const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
+                              d->geom_xpos[3 * g + 2]);
+      far = std::max(far, (p - c).dot(R.col(2)) + m->geom_rbound[g]);
+    }
+    // Half-angles of the view, widened by each geom's bounding sphere below.
+    const double tan_x = (0.5 * k.width + 1) / k.fx, tan_y = (0.5 * k.height + 1) / k.fy;
+    std::vector<int>& near = near_geoms_;
+    near.clear();
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_type[g] == mjGEOM_PLANE || m->geom_group[g] > 2 || m->geom_rgba[4 * g + 3] == 0) {
+        continue;
+      }
+      const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
+                              d->geom_xpos[3 * g + 2]);
+      const Eigen::Vector3d q = R.transpose() * (p - c);
+      const double r = m->geom_rbound[g];
+      if (q.z() + r <= 0 || q.z() - r > far) continue;
+      const double zc = std::max(q.z(), 0.0);
+      if (std::abs(q.x()) - r > tan_x * zc + r || std::abs(q.y()) - r > tan_y * zc + r) continue;
+      near.push_back(g);
+    }
+    double su = 0, sv = 0;
+    int n = 0;
+    const mjtNum pnt[3] = {c.x(), c.y(), c.z()};
+    for (int j = 0; j < kH; ++j) {
+      for (int i = 0; i < kW; ++i) {
+        const double u = (i + 0.5) * k.width / kW - 0.5, v = (j + 0.5) * k.height / kH - 0.5;
+        const Eigen::Vector3d dir = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
+        const mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
+        const double len2 = dir.squaredNorm();
+        double best = 1e18;
+        int hit = -1;
+        for (int g : near) {
+          const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
+                                  d->geom_xpos[3 * g + 2]);
+          // Bounding-sphere test first: the ray's closest approach to the geom's centre.
+          const Eigen::Vector3d w = p - c;
+          const double along = w.dot(dir) / len2;
+          const double r = m->geom_rbound[g];
+          if ((w - along * dir).squaredNorm() > r * r) continue;
+          if (along - r / std::sqrt(len2) > best) continue;
+          const double dist = m->geom_type[g] == mjGEOM_MESH
+                                  ? mj_rayMesh(m, d, g, pnt, vec)
+                                  : mju_rayGeom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g,
+                                                m->geom_size + 3 * g, pnt, vec, m->geom_type[g]);
+          if (dist >= 0 && dist < best) {
+            best = dist;
+            hit = g;
+          }
+        }
+        if (hit >= 0 && mask[hit]) {
+          su += u;
+          sv += v;
+          ++n;
+        }
+      }
+    }
+    Prediction p;
+    p.share = static_cast<double>(n) / (kW * kH);
+    if (n == 0) return p;
+    const tasks::JudgeOptions& judge = view_.judge.options();
+    const double dx = su / n - k.cx, dy = sv / n - k.cy;
+    p.passes = p.share >= 1.3 * judge.min_area_fraction &&
+               std::abs(dx) <= 0.42 * judge.central_fraction * k.width &&
+               std::abs(dy) <= 0.42 * judge.central_fraction * k.height;
+    return p;
+  }
+
+  const sim::CameraIntrinsics& TipIntrinsics() {
+    if (!tip_intrinsics_) {
+      tip_intrinsics_ = view_.tools.renderer.Intrinsics(
+          world_, "tip", view_.tools.options.camera_width, view_.tools.options.camera_height);
+    }
+    return *tip_intrinsics_;
+  }
+
+  // A tip frame at the current (simulated) camera pose in which one pixel sees `aim_W`, for a dry
+  // run of center_tip_camera_on_target_point; the pixel is returned in `u`, `v`.
+  sim::Frame SyntheticFrame(const Eigen::Vector3d& aim_W, int& u, int& v) {
+    TipIntrinsics();
+    sim::Frame f;
+    f.camera = "tip";
+    f.intrinsics = tip_intrinsics_.value();
+    f.X_WC = Camera();
+    const auto& k = f.intrinsics;
+    const Eigen::Vector3d rel = f.X_WC.linear().transpose() * (aim_W - f.X_WC.translation());
+    // Any depth works as long as the pixel stays in the image: CenterOn only uses the point's
+    // offset from the optical axis.
+    double z = std::max({rel.z(), 0.05, 1.05 * std::abs(rel.x()) * k.fx / (k.cx - 1),
+                         1.05 * std::abs(rel.y()) * k.fy / (k.cy - 1)});
+    u = static_cast<int>(std::lround(k.fx * rel.x() / z + k.cx));
+    v = static_cast<int>(std::lround(k.fy * rel.y() / z + k.cy));
+    f.depth_m.assign(static_cast<size_t>(k.width) * k.height, 0.0f);
+    f.depth_m[static_cast<size_t>(v) * k.width + u] = static_cast<float>(z);
+    return f;
+  }
+
+  // The cheapest predicted plan for target `t` of inspection `order_index` starting with the arm
+  // where it is (`reset` false; the camera must look as from scanning) or from scanning. The arm is
+  // left where it was. nullopt when no centring and at most five depth steps give a photo the
+  // judge accepts.
+  std::optional<ArmPlan> PlanTarget(int order_index, const Target& t, bool reset) {
+    const std::array<double, 6> q0 = world_.arm_joints();
+    ArmPlan plan;
+    plan.order_index = order_index;
+    plan.target = t;
+    plan.aim_W = t.p_W;
+    auto restore = [&] { world_.SetArmJoints(q0); };
+    auto push = [&](ArmAction a) {
+      plan.actions.push_back(a);
+      plan.p_WC.push_back(Camera().translation());
+    };
+    if (reset) {
+      push(ArmAction::kScanning);
+      if (!Arm().GoToConfiguration("scanning").ok()) {
+        restore();
+        return std::nullopt;
+      }
+    }
+    Prediction here = Predict(t);
+    if (here.passes) {
+      push(ArmAction::kCapture);
+      plan.share = here.share;
+      restore();
+      return plan;
+    }
+    if (reset || !frame_fresh_) push(ArmAction::kLook);
+    push(ArmAction::kCenter);
+    int u = 0, v = 0;
+    if (!reset && frame_fresh_) {
+      const auto px = PixelFor(plan.aim_W);
+      if (!px) {
+        restore();
+        return std::nullopt;
+      }
+      u = px->first;
+      v = px->second;
+      Arm().CenterOn(*view_.tools.last_tip_frame, u, v);
+    } else {
+      const sim::Frame f = SyntheticFrame(plan.aim_W, u, v);
+      Arm().CenterOn(f, u, v);
+    }
+    const std::array<double, 6> q_centred = world_.arm_joints();
+    const std::vector<ArmAction> prefix = plan.actions;
+    const std::vector<Eigen::Vector3d> prefix_p = plan.p_WC;
+    const double z = (plan.aim_W - Camera().translation()).dot(Camera().linear().col(2));
+    const double standoff = site_.StandoffFor(t);
+    const ArmAction first = z > standoff ? ArmAction::kForward : ArmAction::kBackward;
+    const ArmAction second =
+        first == ArmAction::kForward ? ArmAction::kBackward : ArmAction::kForward;
+    for (const auto& [dir, max_steps] : {std::pair{first, 5}, std::pair{second, 2}}) {
+      world_.SetArmJoints(q_centred);
+      plan.actions = prefix;
+      plan.p_WC = prefix_p;
+      for (int k = 0; k <= max_steps; ++k) {
+        if (k > 0) {
+          push(dir);
+          const control::ArmResult r =
+              Arm().MoveTip(dir == ArmAction::kForward ? control::TipDirection::kForward
+                                                       : control::TipDirection::kBackward);
+          if (r.status == control::ArmResult::Status::kFailed) break;
+        }
+        const Prediction p = Predict(t);
+        if (p.passes) {
+          push(ArmAction::kCapture);
+          plan.share = p.share;
+          restore();
+          return plan;
+        }
+        // Past the standoff the target only grows out of the centre; stop at two steps beyond.
+      }
+    }
+    restore();
+    return std::nullopt;
+  }
+
+  // The cheapest predicted plan over the open inspections of `plant_id` and their unused targets,
+  // from the arm's current pose and from scanning.
+  std::optional<ArmPlan> PlanArm(int plant_id, const std::vector<int>& open) {
+    const std::set<std::string> excluded = ExcludedTargets();
+    const bool from_here = !control::ArmIsHome(world_) && !ArmAtScanning() && CameraHorizontal();
+    const Eigen::Isometry3d X_WC = Camera();
+    const Eigen::Matrix3d R = HorizontalCamera(world_.base_pose().yaw_deg);
+    const sim::BasePose b = world_.base_pose();
+    const Eigen::Vector2d heading(std::cos(b.yaw_deg * kDeg), std::sin(b.yaw_deg * kDeg));
+    std::optional<ArmPlan> best;
+    for (int order_index : open) {
+      const auto& insp = site_.InspectionAt(order_index);
+      struct Candidate {
+        double cost;
+        Target t;
+      };
+      std::vector<Candidate> candidates;
+      for (Target& t : TargetsOf(world_, plant_id, insp.part, insp.attribute)) {
+        if (excluded.count(t.key)) continue;
+        const double s = site_.StandoffFor(t);
+        const Eigen::Vector2d rel = t.p_W.head<2>() - BaseXY();
+        const double ahead = rel.dot(heading);
+        if (ahead < kScanningForwardM - 0.1) continue;  // behind the camera's reach
+        const double vis = site_.Visibility(t, t.p_W - s * R.col(2), R);
+        const double depth = ahead - kScanningForwardM;
+        const double steps = std::abs(depth - s) / kTipStepM;
+        const double offset =
+            std::hypot(rel.dot(Eigen::Vector2d(-heading.y(), heading.x())), t.p_W.z() - 1.26);
+        const double cost = steps + 2 * offset + 6 * (1 - vis);
+        candidates.push_back({cost, std::move(t)});
+      }
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+      if (candidates.size() > 4) candidates.resize(4);
+      for (const Candidate& c : candidates) {
+        for (bool reset : {false, true}) {
+          if (!reset && !from_here) continue;
+          if (reset && ArmAtScanning() && from_here) continue;
+          // From scanning itself, planning "from here" is the same as without a reset.
+          const bool do_reset = reset && !ArmAtScanning();
+          std::optional<ArmPlan> p = PlanTarget(order_index, c.t, do_reset);
+          if (!p) continue;
+          const int penalty = failed_captures_.count(c.t.key) ? 3 : 0;
+          p->share -= penalty;  // a target the judge refused once comes last among equals
+          if (!best || p->actions.size() + penalty < best->actions.size() ||
+              (p->actions.size() + penalty == best->actions.size() && p->share > best->share)) {
+            best = std::move(p);
+          }
+          if (!do_reset) break;
+        }
+      }
+    }
+    (void)X_WC;
+    return best;
+  }
+
+  // Sends the next action of plan_.
+  agent::Turn RunPlan() {
+    ArmPlan& p = *plan_;
+    const std::string what = p.target.key + " of " + PlantName(PlantOfPlan());
+    p.sent = true;
+    switch (p.actions.front()) {
+      case ArmAction::kScanning:
+        return Call("set_joint_configuration", {{"configuration_mode", "scanning_position"}},
+                    "Raising the tip camera to photograph " + what + ".");
+      case ArmAction::kLook:
+        return Call("capture_tip_camera_image", nlohmann::json::object(),
+                    "Looking with the tip camera before moving it to " + what + ".");
+      case ArmAction::kCenter: {
+        const auto px = PixelFor(p.aim_W);
+        HORTI_CHECK(px.has_value(), "centring without a tip frame");
+        return Call("center_tip_camera_on_target_point", {{"x", px->first}, {"y", px->second}},
+                    "Centring the tip camera on " + what + ", seen at pixel (" +
+                        std::to_string(px->first) + ", " + std::to_string(px->second) + ").");
+      }
+      case ArmAction::kForward:
+      case ArmAction::kBackward:
+        return Call(
+            "move_tip_camera",
+            {{"direction", p.actions.front() == ArmAction::kForward ? "forward" : "backward"}},
+            "Stepping the tip camera " +
+                std::string(p.actions.front() == ArmAction::kForward ? "closer to "
+                                                                     : "back from ") +
+                what + " so that it fills the photo.");
+      case ArmAction::kCapture:
+        return Call("capture_tip_camera_image", nlohmann::json::object(),
+                    "Taking the close-up photo of " + what + ".");
+    }
+    HORTI_UNREACHABLE("unknown arm action");
+  }
+
+  int PlantOfPlan() const {
+    return view_.judge.states()[plan_->order_index].status == Status::kAchieved
+               ? view_.judge.states()[plan_->order_index].plant_id
+               : (visit_ ? visit_->plant_id : -1);
+  }
+
+  void AfterPlannedAction(const agent::ToolCall& call) {
+    ArmPlan& p = *plan_;
+    p.sent = false;
+    const ArmAction a = p.actions.front();
+    p.actions.erase(p.actions.begin());
+    p.p_WC.erase(p.p_WC.begin());
+    if (view_.judge.states()[p.order_index].status != Status::kPending) {
+      plan_.reset();
+      return;
+    }
+    if (a == ArmAction::kCapture && call.name == "capture_tip_camera_image") {
+      if (++failed_captures_[p.target.key] >= options_.captures_per_target) {
+        banned_targets_.insert(p.target.key);
+      }
+      plan_.reset();
+    }
+  }
+
+  // Whether plan_ still holds: the camera is where the plan expected it before its next action.
+  bool PlanHolds() const {
+    if (!plan_ || plan_->actions.empty()) return false;
+    const std::vector<int> open = OpenInspections(visit_->nav);
+    if (std::find(open.begin(), open.end(), plan_->order_index) == open.end()) return false;
+    if ((Camera().translation() - plan_->p_WC.front()).norm() > 0.015) return false;
+    if (plan_->actions.front() == ArmAction::kCenter && !frame_fresh_) return false;
+    return true;
+  }
+
   EpisodeView view_;
   sim::World& world_;
   ExpertOptions options_;
@@ -1273,11 +1644,17 @@ class ExpertAgent : public agent::Agent {
   std::optional<Visit> visit_;
   std::optional<Drive> drive_;
   std::optional<Shot> shot_;
+  std::optional<ArmPlan> plan_;
+  std::map<std::string, int> failed_captures_;  // per target key: planned photos the judge refused
+  std::unique_ptr<control::ArmController> own_arm_;  // when the view lends none
   std::set<int> banned_cells_;
   std::set<std::string> banned_targets_;
   std::set<int> given_up_;
   bool frame_fresh_ = false;
   int arm_failures_ = 0;
+  std::vector<char> target_mask_;  // scratch of Predict, per geom
+  std::vector<int> near_geoms_;    // scratch of Predict
+  std::optional<sim::CameraIntrinsics> tip_intrinsics_;
 };
 
 }  // namespace
