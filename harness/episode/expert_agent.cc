@@ -1239,7 +1239,8 @@ class ExpertAgent : public agent::Agent {
     if (!shot_) {
       plan_ = PlanArm(plant, open);
       if (plan_) return RunPlan();
-      shot_ = PlanShot(open.front(), plant);
+      shot_ = VerifiedDrive(plant, open);
+      if (!shot_) shot_ = PlanShot(open.front(), plant);
       if (!shot_) {
         given_up_.insert(open.front());
         return std::nullopt;
@@ -1300,7 +1301,9 @@ class ExpertAgent : public agent::Agent {
 
   control::ArmController& Arm() {
     if (view_.tools.arm != nullptr) return *view_.tools.arm;
-    if (!own_arm_) own_arm_ = std::make_unique<control::ArmController>(world_);
+    if (!own_arm_)
+      own_arm_ = std::make_unique<control::ArmController>(
+          world_, control::ArmObstacles::Octree(view_.tools.map.octree));
     return *own_arm_;
   }
 
@@ -1433,7 +1436,7 @@ class ExpertAgent : public agent::Agent {
   // where it is (`reset` false; the camera must look as from scanning) or from scanning. The arm is
   // left where it was. nullopt when no centring and at most five depth steps give a photo the
   // judge accepts.
-  std::optional<ArmPlan> PlanTarget(int order_index, const Target& t, bool reset) {
+  std::optional<ArmPlan> PlanTarget(int order_index, const Target& t, bool reset, bool fresh) {
     const std::array<double, 6> q0 = world_.arm_joints();
     ArmPlan plan;
     plan.order_index = order_index;
@@ -1458,28 +1461,53 @@ class ExpertAgent : public agent::Agent {
       restore();
       return plan;
     }
-    if (reset || !frame_fresh_) push(ArmAction::kLook);
+    if (reset || !fresh) push(ArmAction::kLook);
     push(ArmAction::kCenter);
-    int u = 0, v = 0;
-    if (!reset && frame_fresh_) {
-      const auto px = PixelFor(plan.aim_W);
-      if (!px) {
-        restore();
-        return std::nullopt;
+    const std::array<double, 6> q_start = world_.arm_joints();
+    const std::vector<ArmAction> prefix = plan.actions;
+    const std::vector<Eigen::Vector3d> prefix_p = plan.p_WC;
+    // Off-centre aim points when the direct one cannot be reached: the judge only needs the
+    // target's centroid in the middle of the image.
+    const Eigen::Matrix3d R = Camera().linear();
+    const double o = std::clamp(
+        0.6 * site_.StandoffFor(t) * 0.2 * TipIntrinsics().width / TipIntrinsics().fx, 0.01, 0.05);
+    const Eigen::Vector3d offsets[] = {Eigen::Vector3d::Zero(), -o * R.col(1), o * R.col(1),
+                                       -o * R.col(0), o * R.col(0)};
+    for (const Eigen::Vector3d& offset : offsets) {
+      world_.SetArmJoints(q_start);
+      plan.aim_W = t.p_W + offset;
+      plan.actions = prefix;
+      plan.p_WC = prefix_p;
+      if (!reset && fresh) {
+        const auto px = PixelFor(plan.aim_W);
+        if (!px) continue;
+        Arm().CenterOn(*view_.tools.last_tip_frame, px->first, px->second);
+      } else {
+        int u = 0, v = 0;
+        const sim::Frame f = SyntheticFrame(plan.aim_W, u, v);
+        Arm().CenterOn(f, u, v);
       }
-      u = px->first;
-      v = px->second;
-      Arm().CenterOn(*view_.tools.last_tip_frame, u, v);
-    } else {
-      const sim::Frame f = SyntheticFrame(plan.aim_W, u, v);
-      Arm().CenterOn(f, u, v);
+      if (StepsToPass(plan, t)) {
+        restore();
+        return plan;
+      }
     }
+    restore();
+    return std::nullopt;
+  }
+
+  // From the centred pose, the fewest forward or backward steps (at most five towards the
+  // standoff, two the other way) after which `t` passes; appends them and the capture to `plan`.
+  bool StepsToPass(ArmPlan& plan, const Target& t) {
+    auto push = [&](ArmAction a) {
+      plan.actions.push_back(a);
+      plan.p_WC.push_back(Camera().translation());
+    };
     const std::array<double, 6> q_centred = world_.arm_joints();
     const std::vector<ArmAction> prefix = plan.actions;
     const std::vector<Eigen::Vector3d> prefix_p = plan.p_WC;
     const double z = (plan.aim_W - Camera().translation()).dot(Camera().linear().col(2));
-    const double standoff = site_.StandoffFor(t);
-    const ArmAction first = z > standoff ? ArmAction::kForward : ArmAction::kBackward;
+    const ArmAction first = z > site_.StandoffFor(t) ? ArmAction::kForward : ArmAction::kBackward;
     const ArmAction second =
         first == ArmAction::kForward ? ArmAction::kBackward : ArmAction::kForward;
     for (const auto& [dir, max_steps] : {std::pair{first, 5}, std::pair{second, 2}}) {
@@ -1498,14 +1526,11 @@ class ExpertAgent : public agent::Agent {
         if (p.passes) {
           push(ArmAction::kCapture);
           plan.share = p.share;
-          restore();
-          return plan;
+          return true;
         }
-        // Past the standoff the target only grows out of the centre; stop at two steps beyond.
       }
     }
-    restore();
-    return std::nullopt;
+    return false;
   }
 
   // The cheapest predicted plan over the open inspections of `plant_id` and their unused targets,
@@ -1548,7 +1573,7 @@ class ExpertAgent : public agent::Agent {
           if (reset && ArmAtScanning() && from_here) continue;
           // From scanning itself, planning "from here" is the same as without a reset.
           const bool do_reset = reset && !ArmAtScanning();
-          std::optional<ArmPlan> p = PlanTarget(order_index, c.t, do_reset);
+          std::optional<ArmPlan> p = PlanTarget(order_index, c.t, do_reset, frame_fresh_);
           if (!p) continue;
           const int penalty = failed_captures_.count(c.t.key) ? 3 : 0;
           p->share -= penalty;  // a target the judge refused once comes last among equals
@@ -1561,6 +1586,59 @@ class ExpertAgent : public agent::Agent {
       }
     }
     (void)X_WC;
+    return best;
+  }
+
+  // The best shot pose (by ShotPoses' score, among the first few of each open inspection) from
+  // which a predicted plan photographs its target: the base and arm are put there for the dry run
+  // (arm from home to scanning) and put back.
+  std::optional<Shot> VerifiedDrive(int plant_id, const std::vector<int>& open) {
+    const std::set<std::string> excluded = ExcludedTargets();
+    const sim::BasePose b0 = world_.base_pose();
+    const std::array<double, 6> q0 = world_.arm_joints();
+    // Restored bit for bit: degrees and back would not be.
+    const std::vector<mjtNum> qpos0(world_.data()->qpos, world_.data()->qpos + world_.model()->nq);
+    const std::array<double, 6> home = scenes::FindArmConfiguration("home", "expert").joints;
+    std::optional<Shot> best;
+    double best_cost = 1e9;
+    for (int order_index : open) {
+      const auto& insp = site_.InspectionAt(order_index);
+      std::vector<ShotPose> poses =
+          site_.ShotPoses(plant_id, insp.part, insp.attribute, excluded, false, true);
+      if (poses.empty()) {
+        poses = site_.ShotPoses(plant_id, insp.part, insp.attribute, excluded, false, false);
+      }
+      int tried = 0;
+      std::set<std::string> targets_tried;
+      for (const ShotPose& p : poses) {
+        if (tried >= 6) break;
+        if (banned_cells_.count(p.cell) || BindsWrongPlant(p.p_W, p.yaw_deg, plant_id)) continue;
+        if ((p.p_W - BaseXY()).norm() < 0.05 && std::abs(WrapDeg(p.yaw_deg - b0.yaw_deg)) < 3) {
+          continue;  // planned from here already
+        }
+        // Two poses per target at most: another target is likelier to work than a third pose.
+        if (targets_tried.count(p.target.key + "#2")) continue;
+        targets_tried.insert(targets_tried.count(p.target.key) ? p.target.key + "#2"
+                                                               : p.target.key);
+        ++tried;
+        world_.SetBasePose({p.p_W.x(), p.p_W.y(), p.yaw_deg});
+        world_.SetArmJoints(home);
+        std::optional<ArmPlan> plan = PlanTarget(order_index, p.target, true, false);
+        std::copy(qpos0.begin(), qpos0.end(), world_.data()->qpos);
+        world_.SetArmJoints(q0);  // and the forward kinematics of the restored state
+        if (!plan) continue;
+        const double cost = plan->actions.size() + 0.5 * p.score;
+        if (cost < best_cost) {
+          best_cost = cost;
+          Shot shot;
+          shot.order_index = order_index;
+          shot.pose = p;
+          shot.needs_base = true;
+          best = shot;
+        }
+        break;
+      }
+    }
     return best;
   }
 
