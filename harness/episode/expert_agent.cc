@@ -1299,11 +1299,16 @@ class ExpertAgent : public agent::Agent {
 
   // --- predicted arm plans ----------------------------------------------------------------------
 
+  // The expert's own controller for trying arm moves before it asks for them: the same octree
+  // checks as the episode's arm, with a smaller joint-space planning budget (150 iterations instead
+  // of 1000), so that a prediction stays cheap; a move it predicts is one the tool will make.
   control::ArmController& Arm() {
-    if (view_.tools.arm != nullptr) return *view_.tools.arm;
-    if (!own_arm_)
+    if (!own_arm_) {
+      control::ArmOptions options;
+      options.planner_iterations = 150;
       own_arm_ = std::make_unique<control::ArmController>(
-          world_, control::ArmObstacles::Octree(view_.tools.map.octree));
+          world_, control::ArmObstacles::Octree(view_.tools.map.octree), options);
+    }
     return *own_arm_;
   }
 
