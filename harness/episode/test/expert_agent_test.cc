@@ -103,8 +103,8 @@ TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
 
 // The whole committed suite of an env on the ground-truth map. The expert is the reference
 // operator and should achieve (nearly) every task; the goal is SR >= 95%. It reaches 86.7% (mono)
-// and 61.7% (simple_poly) with the arm checked against the map's octree, so these are regression
-// floors a few points under the measured rates, not the goal.
+// and 61.7% (simple_poly), complex_poly 70.0%, with the arm checked against the map's octree, so
+// these are regression floors a few points under the measured rates, not the goal.
 class ExpertSuiteTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
@@ -145,7 +145,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
                 c.first);
   }
   if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
-  const double floor = GetParam() == "mono" ? 0.80 : GetParam() == "simple_poly" ? 0.55 : 0.50;
+  const double floor = GetParam() == "mono" ? 0.80 : GetParam() == "simple_poly" ? 0.55 : 0.65;
   EXPECT_GE(sr, floor) << "failures:\n" << failures;
 }
 
