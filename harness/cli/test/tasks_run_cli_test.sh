@@ -90,7 +90,7 @@ QE="select task_id, termination, success, tool_calls, printf('%.9f', traveled_m)
 sqlite3 "$TMP/expert.sqlite" "$QE" >"$TMP/expert.txt"
 sqlite3 "$TMP/vlm.sqlite" "$QE" >"$TMP/vlm.txt"
 same "vlm over HTTP equals the expert" "$TMP/expert.txt" "$TMP/vlm.txt"
-echo "vlm against the expert endpoint: $(sqlite3 "$TMP/vlm.sqlite" "select sum(success) || ' of ' || count(*) || ' successful' from episodes")"
+check "vlm SR >= 90% on category 0" 0 "^(1[89]|20)$" -- sqlite3 "$TMP/vlm.sqlite" "select sum(success) from episodes"
 check "model calls recorded" 0 "^[1-9][0-9]+$" -- sqlite3 "$TMP/vlm.sqlite" "select count(*) from model_calls"
 # Replay with the endpoint gone: the same episodes, bit for bit.
 check "replay offline" 0 "20 run now" -- "${VLM[@]}" --base-url "http://127.0.0.1:9/v1" --llm-mode replay
