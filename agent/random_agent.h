@@ -19,8 +19,8 @@ struct RandomAgentOptions {
 // uniformly random valid value: an enum value, a number within the schema's minimum/maximum (a
 // whole number where the parameter is integral or an integer), a short text for free strings.
 // Numbers without a maximum are drawn from [minimum, minimum + 640] (pixel coordinates), without a
-// minimum from [maximum - 20, maximum], and without either from [-10, 10] (map metres). Seeded from EpisodeStart::seed, so an episode replays
-// exactly. Every call passes tools::ValidateArguments.
+// minimum from [maximum - 20, maximum], and without either from [-10, 10] (map metres). Seeded from
+// EpisodeStart::seed, so an episode replays exactly. Every call passes tools::ValidateArguments.
 class RandomAgent final : public Agent {
  public:
   explicit RandomAgent(RandomAgentOptions options = {}) : options_(options) {}

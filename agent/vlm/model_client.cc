@@ -12,9 +12,9 @@
 
 #include "agent/vlm/concurrency_limiter.h"
 #include "agent/vlm/internal/base64.h"
-#include "core/sha256.h"
 #include "core/error.h"
 #include "core/rng.h"
+#include "core/sha256.h"
 
 namespace horti::agent::vlm {
 namespace {
@@ -44,8 +44,8 @@ ordered_json MessageJson(const ChatMessage& m, const std::string& detail, bool c
     const std::string url =
         canonical
             ? "sha256:" +
-                  Sha256Hex(std::string_view(
-                      reinterpret_cast<const char*>(m.image->bytes.data()), m.image->bytes.size()))
+                  Sha256Hex(std::string_view(reinterpret_cast<const char*>(m.image->bytes.data()),
+                                             m.image->bytes.size()))
             : "data:" + m.image->mime + ";base64," + internal::Base64Encode(m.image->bytes);
     ordered_json parts = ordered_json::array();
     if (!m.content.empty()) parts.push_back({{"type", "text"}, {"text", m.content}});

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "core/sha256.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/sha256.h"
 
 namespace horti::agent::internal {
 const std::map<std::string, std::string>& EmbeddedPromptPacks();

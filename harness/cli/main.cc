@@ -6,8 +6,8 @@
 #include "core/error.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/import_commands.h"
-#include "harness/cli/report_commands.h"
 #include "harness/cli/mock_commands.h"
+#include "harness/cli/report_commands.h"
 #include "harness/cli/run_commands.h"
 
 int main(int argc, char** argv) {
