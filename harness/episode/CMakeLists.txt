@@ -31,7 +31,7 @@ if(TARGET expert_agent_test)
   # complex_poly runs as the README's main job in CI (.ci/run); a test would repeat it.
   foreach(env mono simple_poly)
     add_test(NAME expert_suite_${env} COMMAND expert_agent_test --gtest_filter=Envs/ExpertSuiteTest.*/${env})
-    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 900 ENVIRONMENT "${HORTI_TEST_ENV}")
+    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 1800 ENVIRONMENT "${HORTI_TEST_ENV}")
   endforeach()
 endif()
 

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -32,11 +33,21 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kTipStepM = 0.05;  // move_tip_camera's fixed step
+// Route stops dry-run before the expert drives to the first one.
+constexpr int kStopVerifications = 12;
+// Failed stops of one plant after which the expert rules the plant out for the subgoal.
+constexpr int kStopsPerPlant = 3;
 
 double WrapDeg(double a) {
   a = std::fmod(a + 180.0, 360.0);
   if (a < 0) a += 360.0;
   return a - 180.0;
+}
+
+std::string Num(double v, int digits = 2) { return FormatNumber(v, digits); }
+
+Eigen::Vector2d RoundMm(const Eigen::Vector2d& p) {
+  return {std::round(p.x() * 1000) / 1000, std::round(p.y() * 1000) / 1000};
 }
 
 double BearingDeg(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
@@ -452,8 +463,10 @@ class Site {
         std::optional<double> vis;
         for (int steps = 0; steps <= 3; ++steps) {
           for (double lateral : laterals) {
-            const Eigen::Vector2d p =
-                t.p_W.head<2>() - (kScanningForwardM + steps * kTipStepM + s) * v - lateral * n;
+            // In whole millimetres, as navigate_to_map_point is sent it: the dry runs then see
+            // the base exactly where it will stand.
+            const Eigen::Vector2d p = RoundMm(
+                t.p_W.head<2>() - (kScanningForwardM + steps * kTipStepM + s) * v - lateral * n);
             const auto [ix, iy] = grid_.CellOf(p.x(), p.y());
             if (!IsFree(grid_, ix, iy)) continue;
             const double facing = std::abs(WrapDeg(BearingDeg(p, stem) - yaw));
@@ -461,7 +474,7 @@ class Site {
                          (stem - p).norm() > judge.reach_radius_m - 0.05)) {
               continue;
             }
-            if (scenes::PoseConflict(world.scene(), p.x(), p.y(), yaw)) continue;
+            if (scenes::PoseConflict(world.scene(), p.x(), p.y(), yaw) || !TurnFree(p)) continue;
             double score =
                 3 * std::abs(lateral) + facing / 45 + 4 * std::max(0.0, behind + 0.05) + steps;
             if (visibility) {
@@ -480,26 +493,53 @@ class Site {
     return out;
   }
 
-  // The route's stops at a plant for a navigation subgoal: the best shot pose of its first
-  // pending inspection on each side (at most four), cached per plant and demand.
-  const std::vector<ShotPose>& StopsOf(int plant_id, int nav) {
+  // Whether the base can turn a full circle at p without touching a wall, a table or a stem
+  // zone: a stop where it can is one it can also leave whatever its heading on arrival.
+  bool TurnFree(const Eigen::Vector2d& p) const {
+    const std::pair<long, long> key{std::lround(p.x() * 1000), std::lround(p.y() * 1000)};
+    auto it = turn_free_.find(key);
+    if (it != turn_free_.end()) return it->second;
+    bool free = true;
+    for (int k = 0; k < 36 && free; ++k) {
+      free = !scenes::PoseConflict(view_.tools.world.scene(), p.x(), p.y(), k * 10.0);
+    }
+    turn_free_.emplace(key, free);
+    return free;
+  }
+
+  // The route's stops at a plant for a navigation subgoal: on each side (at most four), the best
+  // shot pose of its first pending inspection that has not been rejected, cached per plant and
+  // demand.
+  std::vector<ShotPose> StopsOf(int plant_id, int nav) {
+    if (rejected_plants_.count({plant_id, nav})) return {};
     const std::vector<int> pending = PendingInspections(nav);
     const std::string demand = pending.empty() ? "" : DemandKey(InspectionAt(pending.front()));
     const std::string key = std::to_string(plant_id) + "|" + demand;
     auto it = stops_.find(key);
-    if (it != stops_.end()) return it->second;
-    std::vector<ShotPose> out;
-    if (!pending.empty()) {
-      const auto& insp = InspectionAt(pending.front());
-      std::array<bool, 4> taken{};
-      for (const ShotPose& p : ShotPoses(plant_id, insp.part, insp.attribute, {}, true, false)) {
-        if (taken[p.side]) continue;
-        taken[p.side] = true;
-        out.push_back(p);
+    if (it == stops_.end()) {
+      std::vector<ShotPose> all;
+      if (!pending.empty()) {
+        const auto& insp = InspectionAt(pending.front());
+        all = ShotPoses(plant_id, insp.part, insp.attribute, {}, true, false);
       }
+      it = stops_.emplace(key, std::move(all)).first;
     }
-    return stops_.emplace(key, std::move(out)).first->second;
+    std::vector<ShotPose> out;
+    std::array<bool, 4> taken{};
+    for (const ShotPose& p : it->second) {
+      if (taken[p.side] || rejected_.count(StopKey(p))) continue;
+      taken[p.side] = true;
+      out.push_back(p);
+    }
+    return out;
   }
+
+  // Takes a stop out of StopsOf (a dry run found no photo from it); the side's next best pose
+  // takes its place.
+  void Reject(const ShotPose& p) { rejected_.insert(StopKey(p)); }
+  // Takes every stop of a plant for a navigation subgoal out (its inspections cannot all be
+  // photographed).
+  void RejectPlant(int plant_id, int nav) { rejected_plants_.insert({plant_id, nav}); }
 
  private:
   EpisodeView view_;
@@ -507,7 +547,15 @@ class Site {
   ExpertOptions options_;
   std::vector<tasks::PlantTargets> inventory_;
   std::vector<std::vector<int>> accepted_;
-  std::map<std::string, std::vector<ShotPose>> stops_;
+  std::map<std::string, std::vector<ShotPose>> stops_;  // every binding shot pose, best first
+  std::set<std::string> rejected_;
+  std::set<std::pair<int, int>> rejected_plants_;  // (plant, navigation subgoal)
+  mutable std::map<std::pair<long, long>, bool> turn_free_;
+
+  static std::string StopKey(const ShotPose& p) {
+    return std::to_string(p.plant_id) + "|" + std::to_string(p.cell) + "|" + Num(p.yaw_deg, 1) +
+           "|" + p.target.key;
+  }
 };
 
 // --- the judge's binding rule, simulated ------------------------------------------------------
@@ -750,8 +798,6 @@ class RouteSearch {
 
 // --- the agent --------------------------------------------------------------------------------
 
-std::string Num(double v, int digits = 2) { return FormatNumber(v, digits); }
-
 class ExpertAgent : public agent::Agent {
  public:
   ExpertAgent(const EpisodeView& view, ExpertOptions options)
@@ -782,16 +828,28 @@ class ExpertAgent : public agent::Agent {
   void Observe(const agent::ToolCall& call, const agent::Observation& observation) override {
     const bool ok = observation.status == "ok";
     frame_fresh_ = call.name == "capture_tip_camera_image" && ok;
-    if (drive_ && call.name == "navigate_to_map_point") ++drive_->nav_calls;
+    if (drive_ && call.name == "navigate_to_map_point") {
+      ++drive_->nav_calls;
+      // A drive that could not even start (blocked turning in place) would fail the same way
+      // again: give up on the stop.
+      if (!ok && (BaseXY() - drive_->from).norm() < 0.01) drive_->failed = true;
+    }
     if (drive_ && call.name == rotate_tool_) ++drive_->turns;
-    if (call.name == "set_joint_configuration") arm_failures_ = ok ? 0 : arm_failures_ + 1;
     if (plan_ && plan_->sent) AfterPlannedAction(call);
     if (!shot_) return;
     if (call.name == "move_tip_camera") {
       ++shot_->depth_moves;
       if (!ok) shot_->depth_blocked = true;
     }
-    if (call.name == "center_tip_camera_on_target_point") ++shot_->centers;
+    if (call.name == "center_tip_camera_on_target_point") {
+      ++shot_->centers;
+      // An unpredicted centring the arm refused: this target is out of its reach from here.
+      if (!ok) {
+        banned_targets_.insert(shot_->pose.target.key);
+        shot_.reset();
+        return;
+      }
+    }
     if (call.name == "capture_tip_camera_image" && shot_->final_capture) {
       shot_->final_capture = false;
       ++shot_->captures;
@@ -818,6 +876,7 @@ class ExpertAgent : public agent::Agent {
     bool pre_done = false;
     int nav_calls = 0, turns = 0;
     bool failed = false;
+    Eigen::Vector2d from = Eigen::Vector2d::Zero();  // where the last navigate call started
   };
   struct Shot {
     int order_index = -1;  // the inspection, as an index into the judge's order
@@ -839,6 +898,7 @@ class ExpertAgent : public agent::Agent {
     std::vector<Eigen::Vector3d> p_WC;  // predicted camera position before each action
     double share = 0;                   // predicted share of the image the target covers
     bool sent = false;                  // actions.front() was sent and awaits its observation
+    bool validated = false;             // PlanStillWorks checked the centring on the real frame
   };
 
   static agent::Turn Done(const std::string& message) {
@@ -901,6 +961,7 @@ class ExpertAgent : public agent::Agent {
 
   std::set<std::string> ExcludedTargets() const {
     std::set<std::string> out = banned_targets_;
+    out.insert(dry_excluded_.begin(), dry_excluded_.end());
     for (const auto& s : view_.judge.states()) {
       if (!s.target.empty()) out.insert(s.target);
     }
@@ -916,12 +977,75 @@ class ExpertAgent : public agent::Agent {
         return true;
       }
     }
-    RouteSearch search(site_, options_.judge, banned_cells_, false);
-    const ExpertRoute route = search.Run(BaseXY());
-    if (route.stops.empty() || search.first_stop() == nullptr) return false;
-    visit_ =
-        Visit{route.stops.front().navigation, route.stops.front().plant_id, *search.first_stop()};
-    return true;
+    // The route's first stop must be one from which a dry run photographs its plant's first
+    // pending inspection: a stop that fails is rejected and the route searched again, with the
+    // next best pose on that side of the plant in its place.
+    std::optional<Visit> unverified;
+    for (int attempt = 0; attempt < kStopVerifications; ++attempt) {
+      RouteSearch search(site_, options_.judge, banned_cells_, false);
+      const ExpertRoute route = search.Run(BaseXY());
+      if (route.stops.empty() || search.first_stop() == nullptr) break;
+      const Visit visit{route.stops.front().navigation, route.stops.front().plant_id,
+                        *search.first_stop()};
+      if (!unverified) unverified = visit;
+      if (StopWorks(visit)) {
+        visit_ = visit;
+        return true;
+      }
+      site_.Reject(*visit.first);
+      // A plant whose best poses on several sides all fail is one whose targets the arm cannot
+      // reach: another plant is a better bet than its remaining poses.
+      if (++failed_stops_[{visit.plant_id, visit.nav}] >= kStopsPerPlant) {
+        site_.RejectPlant(visit.plant_id, visit.nav);
+      }
+    }
+    // No stop verified: the first route's stop is still the best guess.
+    visit_ = unverified;
+    return visit_.has_value();
+  }
+
+  // Whether a dry run at the visit's stop (the base there, the arm from home) finds a photo for
+  // the first open inspection of its navigation subgoal.
+  bool StopWorks(const Visit& visit) {
+    const std::vector<int> open = OpenInspections(visit.nav);
+    if (open.empty()) return true;
+    const std::array<double, 6> q0 = world_.arm_joints();
+    // Restored bit for bit: degrees and back would not be.
+    const std::vector<mjtNum> qpos0(world_.data()->qpos, world_.data()->qpos + world_.model()->nq);
+    const bool fresh = frame_fresh_;
+    frame_fresh_ = false;
+    world_.SetBasePose({visit.first->p_W.x(), visit.first->p_W.y(), visit.first->yaw_deg});
+    world_.SetArmJoints(scenes::FindArmConfiguration("home", "expert").joints);
+    const std::optional<ArmPlan> plan = PlanArm(visit.plant_id, {open.front()});
+    bool works = plan.has_value();
+    if (works && open.size() > 1 && !RestFeasible(visit, open, plan->target.key)) {
+      works = false;
+      site_.RejectPlant(visit.plant_id, visit.nav);
+    }
+    std::copy(qpos0.begin(), qpos0.end(), world_.data()->qpos);
+    world_.SetArmJoints(q0);  // and the forward kinematics of the restored state
+    frame_fresh_ = fresh;
+    return works;
+  }
+
+  // With the base at the visit's stop: whether every open inspection after the first has a
+  // target of its own (other than `first_key`) with a predicted photo, from this stop (the arm
+  // from scanning) or from another shot pose around the plant.
+  bool RestFeasible(const Visit& visit, const std::vector<int>& open,
+                    const std::string& first_key) {
+    dry_excluded_ = {first_key};
+    bool feasible = true;
+    for (size_t i = 1; i < open.size() && feasible; ++i) {
+      if (const std::optional<ArmPlan> plan = PlanArm(visit.plant_id, {open[i]})) {
+        dry_excluded_.insert(plan->target.key);
+      } else if (const std::optional<Shot> shot = VerifiedDrive(visit.plant_id, {open[i]})) {
+        dry_excluded_.insert(shot->pose.target.key);
+      } else {
+        feasible = false;
+      }
+    }
+    dry_excluded_.clear();
+    return feasible;
   }
 
   bool VisitDone() const {
@@ -930,11 +1054,34 @@ class ExpertAgent : public agent::Agent {
     return OpenInspections(visit_->nav).empty();
   }
 
-  // Sends the arm home, backing the tip camera out first when the way home was blocked.
+  // Sends the arm home, or first where a dry run shows the way home is open from: scanning (the
+  // reverse of the straight moves that brought the camera out), or one step back.
   agent::Turn ArmHome(const std::string& why) {
-    if (arm_failures_ % 2 == 1) {
-      return Call("move_tip_camera", {{"direction", "backward"}},
-                  "The arm could not fold from here; backing the tip camera out first.");
+    const std::array<double, 6> q0 = world_.arm_joints();
+    auto works = [&](const std::function<bool()>& moves) {
+      const bool ok = moves();
+      world_.SetArmJoints(q0);
+      return ok;
+    };
+    auto home = [&] { return Arm().GoToConfiguration("home").ok(); };
+    if (works(home)) {
+      return Call("set_joint_configuration", {{"configuration_mode", "home_position"}}, why);
+    }
+    if (!ArmAtScanning() &&
+        works([&] { return Arm().GoToConfiguration("scanning").ok() && home(); })) {
+      return Call("set_joint_configuration", {{"configuration_mode", "scanning_position"}},
+                  "The arm cannot fold straight from here; going back to scanning first, from "
+                  "where it can.");
+    }
+    for (const auto& [direction, name] : {std::pair{control::TipDirection::kBackward, "backward"},
+                                          std::pair{control::TipDirection::kUp, "up"}}) {
+      if (works([&, direction = direction] {
+            return Arm().MoveTip(direction).status == control::ArmResult::Status::kOk && home();
+          })) {
+        return Call("move_tip_camera", {{"direction", name}},
+                    std::string("The arm cannot fold from here; moving the tip camera ") + name +
+                        " first, from where it can.");
+      }
     }
     return Call("set_joint_configuration", {{"configuration_mode", "home_position"}}, why);
   }
@@ -991,9 +1138,12 @@ class ExpertAgent : public agent::Agent {
     if (!wrong && (delta <= 3 || !polar || delta >= 20)) return std::nullopt;
     const Eigen::Vector2d v(std::cos(goal.yaw_deg * kDeg), std::sin(goal.yaw_deg * kDeg));
     for (double back : {0.35, 0.5, 0.25, 0.7}) {
-      const Eigen::Vector2d pre = goal.p_W - back * v;
+      const Eigen::Vector2d pre = RoundMm(goal.p_W - back * v);
       const auto [ix, iy] = grid_.CellOf(pre.x(), pre.y());
-      if (!IsFree(grid_, ix, iy) || !control::SegmentIsFree(grid_, pre, goal.p_W)) continue;
+      if (!IsFree(grid_, ix, iy) || !control::SegmentIsFree(grid_, pre, goal.p_W) ||
+          !site_.TurnFree(pre)) {
+        continue;
+      }
       const control::PlanResult to_pre = control::PlanPath(grid_, BaseXY(), pre);
       if (!to_pre.ok() || to_pre.status == control::PlanStatus::kGoalSnapped) continue;
       if (BindsWrongPlant(pre, PathHeading(to_pre.waypoints), goal.plant_id)) continue;
@@ -1003,6 +1153,7 @@ class ExpertAgent : public agent::Agent {
   }
 
   agent::Turn Navigate(const Eigen::Vector2d& p, int plant_id, const std::string& why) {
+    if (drive_) drive_->from = BaseXY();
     return Call("navigate_to_map_point",
                 {{"x", std::round(p.x() * 1000) / 1000},
                  {"y", std::round(p.y() * 1000) / 1000},
@@ -1051,7 +1202,8 @@ class ExpertAgent : public agent::Agent {
       if (!control::ArmIsHome(world_)) {
         return ArmHome("The base only turns with the arm folded; folding it first.");
       }
-      const double angle = std::min(180.0, std::round(std::abs(delta) * 10) / 10);
+      // To a thousandth of a degree: the dry runs at the stop assumed its exact heading.
+      const double angle = std::min(180.0, std::round(std::abs(delta) * 1000) / 1000);
       const std::string why = "Turning " + Num(angle, 1) + " degrees to face " + plant + ".";
       if (polar) {
         return Call("rotate_robot", {{"angle", angle}, {"direction", delta > 0 ? "left" : "right"}},
@@ -1234,12 +1386,14 @@ class ExpertAgent : public agent::Agent {
     if (shot_ && std::find(open.begin(), open.end(), shot_->order_index) == open.end()) {
       shot_.reset();
     }
-    if (PlanHolds()) return RunPlan();
+    if (PlanHolds() && PlanStillWorks()) return RunPlan();
     plan_.reset();
     if (!shot_) {
       plan_ = PlanArm(plant, open);
       if (plan_) return RunPlan();
       shot_ = VerifiedDrive(plant, open);
+      // Before an unpredicted attempt, a wider search: a photo missed here is a skipped subgoal.
+      if (!shot_) shot_ = VerifiedDrive(plant, open, 48, 8);
       if (!shot_) shot_ = PlanShot(open.front(), plant);
       if (!shot_) {
         given_up_.insert(open.front());
@@ -1258,7 +1412,9 @@ class ExpertAgent : public agent::Agent {
       }
       s.needs_base = false;
       drive_.reset();
-      plan_ = PlanArm(plant, open);
+      // The target the dry run verified from this pose first, then any other.
+      plan_ = PlanTarget(s.order_index, s.pose.target, !ArmAtScanning(), frame_fresh_);
+      if (!plan_) plan_ = PlanArm(plant, open);
       if (plan_) {
         shot_.reset();
         return RunPlan();
@@ -1300,14 +1456,12 @@ class ExpertAgent : public agent::Agent {
   // --- predicted arm plans ----------------------------------------------------------------------
 
   // The expert's own controller for trying arm moves before it asks for them: the same octree
-  // checks as the episode's arm, with a smaller joint-space planning budget (150 iterations instead
-  // of 1000), so that a prediction stays cheap; a move it predicts is one the tool will make.
+  // checks and the same planning budget as the episode's arm, so that a move it predicts is the
+  // move the tool makes (with a smaller joint-space budget the two can take different paths).
   control::ArmController& Arm() {
     if (!own_arm_) {
-      control::ArmOptions options;
-      options.planner_iterations = 150;
       own_arm_ = std::make_unique<control::ArmController>(
-          world_, control::ArmObstacles::Octree(view_.tools.map.octree), options);
+          world_, control::ArmObstacles::Octree(view_.tools.map.octree), control::ArmOptions{});
     }
     return *own_arm_;
   }
@@ -1442,6 +1596,25 @@ class ExpertAgent : public agent::Agent {
   // left where it was. nullopt when no centring and at most five depth steps give a photo the
   // judge accepts.
   std::optional<ArmPlan> PlanTarget(int order_index, const Target& t, bool reset, bool fresh) {
+    // From scanning the plan depends only on where the base stands, where the arm starts and the
+    // target (the scene is static): dry runs repeated from the same state are looked up.
+    if (!reset) return PlanTargetUncached(order_index, t, reset, fresh);
+    const sim::BasePose b = world_.base_pose();
+    std::string key = t.key;
+    for (double v : {b.x_m, b.y_m, b.yaw_deg})
+      key += "|" + std::to_string(std::bit_cast<uint64_t>(v));
+    for (double v : world_.arm_joints()) key += "|" + std::to_string(std::bit_cast<uint64_t>(v));
+    auto it = plan_cache_.find(key);
+    if (it == plan_cache_.end()) {
+      it = plan_cache_.emplace(key, PlanTargetUncached(order_index, t, reset, fresh)).first;
+    }
+    std::optional<ArmPlan> plan = it->second;
+    if (plan) plan->order_index = order_index;
+    return plan;
+  }
+
+  std::optional<ArmPlan> PlanTargetUncached(int order_index, const Target& t, bool reset,
+                                            bool fresh) {
     const std::array<double, 6> q0 = world_.arm_joints();
     ArmPlan plan;
     plan.order_index = order_index;
@@ -1597,7 +1770,8 @@ class ExpertAgent : public agent::Agent {
   // The best shot pose (by ShotPoses' score, among the first few of each open inspection) from
   // which a predicted plan photographs its target: the base and arm are put there for the dry run
   // (arm from home to scanning) and put back.
-  std::optional<Shot> VerifiedDrive(int plant_id, const std::vector<int>& open) {
+  std::optional<Shot> VerifiedDrive(int plant_id, const std::vector<int>& open, int max_tries = 16,
+                                    int tries_per_target = 3) {
     const std::set<std::string> excluded = ExcludedTargets();
     const sim::BasePose b0 = world_.base_pose();
     const std::array<double, 6> q0 = world_.arm_joints();
@@ -1614,17 +1788,15 @@ class ExpertAgent : public agent::Agent {
         poses = site_.ShotPoses(plant_id, insp.part, insp.attribute, excluded, false, false);
       }
       int tried = 0;
-      std::set<std::string> targets_tried;
+      std::map<std::string, int> targets_tried;
       for (const ShotPose& p : poses) {
-        if (tried >= 6) break;
+        if (tried >= max_tries) break;
         if (banned_cells_.count(p.cell) || BindsWrongPlant(p.p_W, p.yaw_deg, plant_id)) continue;
         if ((p.p_W - BaseXY()).norm() < 0.05 && std::abs(WrapDeg(p.yaw_deg - b0.yaw_deg)) < 3) {
           continue;  // planned from here already
         }
-        // Two poses per target at most: another target is likelier to work than a third pose.
-        if (targets_tried.count(p.target.key + "#2")) continue;
-        targets_tried.insert(targets_tried.count(p.target.key) ? p.target.key + "#2"
-                                                               : p.target.key);
+        // A few poses per target: another target is likelier to work than yet another pose.
+        if (targets_tried[p.target.key]++ >= tries_per_target) continue;
         ++tried;
         world_.SetBasePose({p.p_W.x(), p.p_W.y(), p.yaw_deg});
         world_.SetArmJoints(home);
@@ -1645,6 +1817,35 @@ class ExpertAgent : public agent::Agent {
       }
     }
     return best;
+  }
+
+  // Before the centring of plan_, which was predicted on a synthetic frame: whether the rest of
+  // the plan still gives an accepted photo when centred on the pixel of the real frame it will
+  // send (depth points and pixel rounding differ a little, and near an obstacle that matters).
+  bool PlanStillWorks() {
+    ArmPlan& p = *plan_;
+    if (p.validated || p.actions.front() != ArmAction::kCenter) return true;
+    p.validated = true;
+    const auto px = PixelFor(p.aim_W);
+    if (!px) return false;
+    const std::array<double, 6> q0 = world_.arm_joints();
+    Arm().CenterOn(*view_.tools.last_tip_frame, px->first, px->second);
+    // The plan holds only where the camera lands where the plan expects it.
+    bool works = p.p_WC.size() < 2 || (Camera().translation() - p.p_WC[1]).norm() <= 0.015;
+    for (size_t i = 1; works && i < p.actions.size(); ++i) {
+      const ArmAction a = p.actions[i];
+      if (a == ArmAction::kForward || a == ArmAction::kBackward) {
+        works = Arm()
+                    .MoveTip(a == ArmAction::kForward ? control::TipDirection::kForward
+                                                      : control::TipDirection::kBackward)
+                    .status != control::ArmResult::Status::kFailed;
+      } else if (a == ArmAction::kCapture) {
+        works = Predict(p.target).passes;
+      }
+    }
+    world_.SetArmJoints(q0);
+    if (!works) ++failed_captures_[p.target.key];  // it comes last among equals from now on
+    return works;
   }
 
   // Sends the next action of plan_.
@@ -1732,9 +1933,11 @@ class ExpertAgent : public agent::Agent {
   std::unique_ptr<control::ArmController> own_arm_;  // when the view lends none
   std::set<int> banned_cells_;
   std::set<std::string> banned_targets_;
+  std::map<std::string, std::optional<ArmPlan>> plan_cache_;  // PlanTarget from scanning
+  std::map<std::pair<int, int>, int> failed_stops_;  // (plant, navigation subgoal) -> stops
+  std::set<std::string> dry_excluded_;  // targets a feasibility dry run has already assigned
   std::set<int> given_up_;
   bool frame_fresh_ = false;
-  int arm_failures_ = 0;
   std::vector<char> target_mask_;  // scratch of Predict, per geom
   std::vector<int> near_geoms_;    // scratch of Predict
   std::optional<sim::CameraIntrinsics> tip_intrinsics_;

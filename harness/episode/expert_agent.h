@@ -72,7 +72,12 @@ ExpertRoute PlanExpertRoute(const EpisodeView& view, const perception::Occupancy
 // whose depth point has the target's image-plane offset), steps forward or backward to the
 // close-up distance and captures again; a capture the judge rejects is corrected once, then
 // another target is tried. It follows skip notices (the judge's state tells it what is left) and
-// declares done when nothing is left. Deterministic. `view` must outlive the agent.
+// declares done when nothing is left. Every arm sequence it sends is first dry-run on its own arm
+// controller (same octree, same planning budget as the tool) and the tip camera's view ray-cast,
+// and so is the route's next stop before it drives there (a stop without a predicted photo of its
+// plant's first inspection, or a plant whose further inspections have none, is replaced by the
+// next best); stops are poses where the base can turn a full circle, so it can always leave them.
+// Deterministic. `view` must outlive the agent.
 std::unique_ptr<agent::Agent> MakeExpertAgent(const EpisodeView& view, ExpertOptions options = {});
 
 }  // namespace horti::episode

@@ -113,6 +113,7 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // one line per episode as it finishes
   try {
     return Run(argc, argv);
   } catch (const horti::InputError& e) {

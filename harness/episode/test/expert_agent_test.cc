@@ -11,6 +11,7 @@
 #include "harness/control/planning_grid.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
+#include "scenes/scene.h"
 #include "tasks/suite.h"
 
 namespace horti::episode {
@@ -96,15 +97,24 @@ TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
       EXPECT_EQ(std::find(plants.begin(), plants.end(), s.plant_id), plants.end())
           << task.id << ": plant " << s.plant_id << " visited twice";
       plants.push_back(s.plant_id);
+      // A stop is a pose the base can turn a full circle at: it can leave whatever its heading.
+      for (int k = 0; k < 36; ++k) {
+        const auto conflict = scenes::PoseConflict(env.scene, s.x_m, s.y_m, k * 10.0);
+        EXPECT_FALSE(conflict.has_value())
+            << task.id << ": stop (" << s.x_m << ", " << s.y_m << ") at heading " << k * 10 << ": "
+            << conflict.value_or("");
+      }
     }
   }
   EXPECT_EQ(multi, 4);
 }
 
 // The whole committed suite of an env on the ground-truth map. The expert is the reference
-// operator and should achieve (nearly) every task; the goal is SR >= 95%. It reaches 86.7% (mono)
-// and 61.7% (simple_poly), complex_poly 70.0%, with the arm checked against the map's octree, so
-// these are regression floors a few points under the measured rates, not the goal.
+// operator and should achieve (nearly) every task; the goal is SR >= 95%. With the arm checked
+// against the map's octree (leaves are obstacles) it reaches 93.3% (mono), 85.0%
+// (simple_poly) and 95.0% (complex_poly): most misses are targets no collision-free close-up
+// reaches (low bell peppers inside the canopy) on a plant the judge bound before the expert could
+// choose another. These are regression floors a few points under the measured rates, not the goal.
 class ExpertSuiteTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
@@ -145,7 +155,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
                 c.first);
   }
   if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
-  const double floor = GetParam() == "mono" ? 0.80 : GetParam() == "simple_poly" ? 0.55 : 0.65;
+  const double floor = GetParam() == "mono" ? 0.90 : GetParam() == "simple_poly" ? 0.80 : 0.92;
   EXPECT_GE(sr, floor) << "failures:\n" << failures;
 }
 
