@@ -18,5 +18,5 @@ endif()
 if(HORTI_BUILD_TESTS)
   add_test(NAME tasks_run_cli_test
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/tasks_run_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
-  set_tests_properties(tasks_run_cli_test PROPERTIES TIMEOUT 1800 ENVIRONMENT "${HORTI_TEST_ENV}")
+  set_tests_properties(tasks_run_cli_test PROPERTIES TIMEOUT 1800 COST 900 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()

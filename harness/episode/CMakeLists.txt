@@ -31,7 +31,8 @@ if(TARGET expert_agent_test)
   # complex_poly runs as the README's main job in CI (.ci/run); a test would repeat it.
   foreach(env mono simple_poly)
     add_test(NAME expert_suite_${env} COMMAND expert_agent_test --gtest_filter=Envs/ExpertSuiteTest.*/${env})
-    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 1800 ENVIRONMENT "${HORTI_TEST_ENV}")
+    # The longest tests start first (COST), so that ctest -j packs the short ones around them.
+    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 1800 COST 1000 ENVIRONMENT "${HORTI_TEST_ENV}")
   endforeach()
 endif()
 
