@@ -12,6 +12,7 @@
 #include <optional>
 #include <queue>
 #include <set>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/text_format.h"
@@ -901,6 +902,13 @@ class ExpertAgent : public agent::Agent {
     bool validated = false;             // PlanStillWorks checked the centring on the real frame
   };
 
+  // The move_tip_camera direction of a depth step.
+  static control::TipDirection TipDirectionOf(ArmAction a) {
+    HORTI_CHECK(a == ArmAction::kForward || a == ArmAction::kBackward, "not a depth step");
+    return a == ArmAction::kForward ? control::TipDirection::kForward
+                                    : control::TipDirection::kBackward;
+  }
+
   static agent::Turn Done(const std::string& message) {
     agent::Turn t;
     t.kind = agent::Turn::Kind::kDone;
@@ -1009,23 +1017,33 @@ class ExpertAgent : public agent::Agent {
   bool StopWorks(const Visit& visit) {
     const std::vector<int> open = OpenInspections(visit.nav);
     if (open.empty()) return true;
-    const std::array<double, 6> q0 = world_.arm_joints();
-    // Restored bit for bit: degrees and back would not be.
-    const std::vector<mjtNum> qpos0(world_.data()->qpos, world_.data()->qpos + world_.model()->nq);
     const bool fresh = frame_fresh_;
-    frame_fresh_ = false;
-    world_.SetBasePose({visit.first->p_W.x(), visit.first->p_W.y(), visit.first->yaw_deg});
-    world_.SetArmJoints(scenes::FindArmConfiguration("home", "expert").joints);
-    const std::optional<ArmPlan> plan = PlanArm(visit.plant_id, {open.front()});
-    bool works = plan.has_value();
-    if (works && open.size() > 1 && !RestFeasible(visit, open, plan->target.key)) {
-      works = false;
-      site_.RejectPlant(visit.plant_id, visit.nav);
-    }
-    std::copy(qpos0.begin(), qpos0.end(), world_.data()->qpos);
-    world_.SetArmJoints(q0);  // and the forward kinematics of the restored state
+    frame_fresh_ = false;  // no tip frame exists at the stop yet
+    const bool works = AtPose(*visit.first, [&] {
+      const std::optional<ArmPlan> plan = PlanArm(visit.plant_id, {open.front()});
+      if (!plan) return false;
+      if (open.size() > 1 && !RestFeasible(visit, open, plan->target.key)) {
+        site_.RejectPlant(visit.plant_id, visit.nav);
+        return false;
+      }
+      return true;
+    });
     frame_fresh_ = fresh;
     return works;
+  }
+
+  // Runs `dry_run` with the base at `pose` and the arm home, then puts the world back exactly as
+  // it was (restored bit for bit: degrees and back would not be).
+  template <class DryRun>
+  std::invoke_result_t<DryRun&> AtPose(const ShotPose& pose, DryRun&& dry_run) {
+    const std::vector<mjtNum> qpos0(world_.data()->qpos, world_.data()->qpos + world_.model()->nq);
+    const std::array<double, 6> q0 = world_.arm_joints();
+    world_.SetBasePose({pose.p_W.x(), pose.p_W.y(), pose.yaw_deg});
+    world_.SetArmJoints(scenes::FindArmConfiguration("home", "expert").joints);
+    auto result = dry_run();
+    std::copy(qpos0.begin(), qpos0.end(), world_.data()->qpos);
+    world_.SetArmJoints(q0);  // and the forward kinematics of the restored state
+    return result;
   }
 
   // With the base at the visit's stop: whether every open inspection after the first has a
@@ -1154,11 +1172,9 @@ class ExpertAgent : public agent::Agent {
 
   agent::Turn Navigate(const Eigen::Vector2d& p, int plant_id, const std::string& why) {
     if (drive_) drive_->from = BaseXY();
-    return Call("navigate_to_map_point",
-                {{"x", std::round(p.x() * 1000) / 1000},
-                 {"y", std::round(p.y() * 1000) / 1000},
-                 {"object_name", PlantName(plant_id)}},
-                why);
+    return Call(
+        "navigate_to_map_point",
+        {{"x", RoundMm(p).x()}, {"y", RoundMm(p).y()}, {"object_name", PlantName(plant_id)}}, why);
   }
 
   // Drives to a shot pose; nullopt once there (or when it cannot get there: drive_->failed).
@@ -1455,10 +1471,11 @@ class ExpertAgent : public agent::Agent {
 
   // --- predicted arm plans ----------------------------------------------------------------------
 
-  // The expert's own controller for trying arm moves before it asks for them: the same octree
-  // checks and the same planning budget as the episode's arm, so that a move it predicts is the
-  // move the tool makes (with a smaller joint-space budget the two can take different paths).
+  // The controller for trying arm moves before asking for them: the episode's own (the tool's
+  // octree checks and planning budget, so that a move it predicts is the move the tool makes; with
+  // a smaller joint-space budget the two can take different paths), else one configured the same.
   control::ArmController& Arm() {
+    if (view_.tools.arm != nullptr) return *view_.tools.arm;
     if (!own_arm_) {
       own_arm_ = std::make_unique<control::ArmController>(
           world_, control::ArmObstacles::Octree(view_.tools.map.octree), control::ArmOptions{});
@@ -1695,9 +1712,7 @@ class ExpertAgent : public agent::Agent {
       for (int k = 0; k <= max_steps; ++k) {
         if (k > 0) {
           push(dir);
-          const control::ArmResult r =
-              Arm().MoveTip(dir == ArmAction::kForward ? control::TipDirection::kForward
-                                                       : control::TipDirection::kBackward);
+          const control::ArmResult r = Arm().MoveTip(TipDirectionOf(dir));
           if (r.status == control::ArmResult::Status::kFailed) break;
         }
         const Prediction p = Predict(t);
@@ -1774,10 +1789,6 @@ class ExpertAgent : public agent::Agent {
                                     int tries_per_target = 3) {
     const std::set<std::string> excluded = ExcludedTargets();
     const sim::BasePose b0 = world_.base_pose();
-    const std::array<double, 6> q0 = world_.arm_joints();
-    // Restored bit for bit: degrees and back would not be.
-    const std::vector<mjtNum> qpos0(world_.data()->qpos, world_.data()->qpos + world_.model()->nq);
-    const std::array<double, 6> home = scenes::FindArmConfiguration("home", "expert").joints;
     std::optional<Shot> best;
     double best_cost = 1e9;
     for (int order_index : open) {
@@ -1798,11 +1809,8 @@ class ExpertAgent : public agent::Agent {
         // A few poses per target: another target is likelier to work than yet another pose.
         if (targets_tried[p.target.key]++ >= tries_per_target) continue;
         ++tried;
-        world_.SetBasePose({p.p_W.x(), p.p_W.y(), p.yaw_deg});
-        world_.SetArmJoints(home);
-        std::optional<ArmPlan> plan = PlanTarget(order_index, p.target, true, false);
-        std::copy(qpos0.begin(), qpos0.end(), world_.data()->qpos);
-        world_.SetArmJoints(q0);  // and the forward kinematics of the restored state
+        const std::optional<ArmPlan> plan =
+            AtPose(p, [&] { return PlanTarget(order_index, p.target, true, false); });
         if (!plan) continue;
         const double cost = plan->actions.size() + 0.5 * p.score;
         if (cost < best_cost) {
@@ -1835,10 +1843,7 @@ class ExpertAgent : public agent::Agent {
     for (size_t i = 1; works && i < p.actions.size(); ++i) {
       const ArmAction a = p.actions[i];
       if (a == ArmAction::kForward || a == ArmAction::kBackward) {
-        works = Arm()
-                    .MoveTip(a == ArmAction::kForward ? control::TipDirection::kForward
-                                                      : control::TipDirection::kBackward)
-                    .status != control::ArmResult::Status::kFailed;
+        works = Arm().MoveTip(TipDirectionOf(a)).status != control::ArmResult::Status::kFailed;
       } else if (a == ArmAction::kCapture) {
         works = Predict(p.target).passes;
       }
