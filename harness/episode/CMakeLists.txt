@@ -41,3 +41,5 @@ horti_library(NAME expert_policy
   SRCS expert_policy.cc
   DEPS expert episode agent vlm_mock
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+horti_test(NAME expert_policy_test SRCS test/expert_policy_test.cc
+  DEPS expert_policy expert episode perception scenes tasks nlohmann_json::nlohmann_json)

@@ -1,7 +1,12 @@
 #include "harness/episode/expert_policy.h"
 
+#include <algorithm>
+#include <condition_variable>
+#include <list>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include "core/error.h"
 #include "harness/episode/expert_agent.h"
 #include "harness/episode/run.h"
 #include "harness/perception/map_builder.h"
@@ -14,40 +19,128 @@ using nlohmann::json;
 
 struct HistoryCall {
   std::string name, arguments;
+  bool operator==(const HistoryCall& o) const { return name == o.name && arguments == o.arguments; }
 };
 
-// Returns the recorded calls in order, then the expert's own: `next` receives the expert's answer
-// to the first turn past the history.
-class ReplayingExpert : public agent::Agent {
+// One conversation kept live: a thread runs the episode in its own world through the same runner
+// as the client's, feeding the expert's agent the calls the client executed, and pauses at the
+// turn after the last of them with the expert's answer. The next request of the conversation
+// resumes it, so an episode costs one run whatever its length (a fresh replay per request would
+// cost quadratically). Requests are served one at a time, so at most one session thread runs.
+class Session {
  public:
-  ReplayingExpert(std::unique_ptr<agent::Agent> expert, std::vector<HistoryCall> history,
-                  agent::Turn* next)
-      : expert_(std::move(expert)), history_(std::move(history)), next_(next) {}
-  void Begin(const agent::EpisodeStart& start) override { expert_->Begin(start); }
-  agent::Turn Next() override {
-    agent::Turn own = expert_->Next();
-    if (calls_ >= history_.size()) {
-      *next_ = own;
-      agent::Turn stop;
-      stop.kind = agent::Turn::Kind::kDone;
-      return stop;
+  Session(const tasks::Task& task, const scenes::Scene& scene, const perception::SemanticMap& map,
+          RunnerOptions options)
+      : task_(task), mode_(options.mode) {
+    thread_ = std::thread([this, &scene, &map, options] { Main(scene, map, options); });
+  }
+  ~Session() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      cancelled_ = true;
     }
-    agent::Turn t;
-    t.call.name = history_[calls_].name;
-    t.call.arguments_json = history_[calls_].arguments;
-    ++calls_;
-    return t;
+    changed_.notify_all();
+    thread_.join();
   }
-  void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
-    expert_->Observe(call, o);
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  // Whether `history` continues this conversation: same task and mode, and the calls fed so far
+  // are its first ones.
+  bool Continues(const tasks::Task& task, const std::string& mode,
+                 const std::vector<HistoryCall>& history) const {
+    if (&task != &task_ || mode != mode_ || history.size() < fed_.size()) return false;
+    if (finished_ && history.size() != fed_.size()) return false;
+    return std::equal(fed_.begin(), fed_.end(), history.begin());
   }
-  void Notify(const std::string& message) override { expert_->Notify(message); }
+
+  // Feeds the calls of `history` past those already fed and returns the expert's next turn
+  // (kDone once the episode is over). Throws what the episode thread failed with.
+  agent::Turn Advance(const std::vector<HistoryCall>& history) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    fed_ = history;
+    changed_.notify_all();
+    answered_.wait(lock, [&] { return finished_ || (paused_ && taken_ == fed_.size()); });
+    if (!error_.empty()) throw InternalError(error_);
+    if (finished_) {
+      agent::Turn done;
+      done.kind = agent::Turn::Kind::kDone;
+      return done;
+    }
+    return answer_;
+  }
 
  private:
-  std::unique_ptr<agent::Agent> expert_;
-  std::vector<HistoryCall> history_;
-  size_t calls_ = 0;
-  agent::Turn* next_;
+  // The episode's agent: the expert, fed the client's calls.
+  class Feeder : public agent::Agent {
+   public:
+    Feeder(Session& s, std::unique_ptr<agent::Agent> expert) : s_(s), expert_(std::move(expert)) {}
+    void Begin(const agent::EpisodeStart& start) override { expert_->Begin(start); }
+    agent::Turn Next() override {
+      const agent::Turn own = expert_->Next();
+      std::unique_lock<std::mutex> lock(s_.mutex_);
+      if (s_.taken_ == s_.fed_.size()) {
+        if (own.kind != agent::Turn::Kind::kToolCall) return own;  // the episode ends
+        s_.answer_ = own;
+        s_.paused_ = true;
+        s_.answered_.notify_all();
+        s_.changed_.wait(lock, [&] { return s_.cancelled_ || s_.taken_ < s_.fed_.size(); });
+        s_.paused_ = false;
+        if (s_.cancelled_) {
+          agent::Turn stop;
+          stop.kind = agent::Turn::Kind::kDone;
+          return stop;
+        }
+      }
+      agent::Turn t;
+      t.call.name = s_.fed_[s_.taken_].name;
+      t.call.arguments_json = s_.fed_[s_.taken_].arguments;
+      ++s_.taken_;
+      return t;
+    }
+    void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
+      expert_->Observe(call, o);
+    }
+    void Notify(const std::string& message) override { expert_->Notify(message); }
+
+   private:
+    Session& s_;
+    std::unique_ptr<agent::Agent> expert_;
+  };
+
+  void Main(const scenes::Scene& scene, const perception::SemanticMap& map,
+            const RunnerOptions& options) {
+    std::string error;
+    try {
+      sim::World world(scene);
+      sim::Renderer renderer(world);
+      Workbench bench{world, renderer, map};
+      RunEpisode(
+          task_, bench,
+          [&](const EpisodeView& view) {
+            return std::make_unique<Feeder>(*this, MakeExpertAgent(view));
+          },
+          options, nullptr);
+    } catch (const std::exception& e) {
+      error = std::string("the expert's episode failed: ") + e.what();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = error;
+    finished_ = true;
+    answered_.notify_all();
+  }
+
+  const tasks::Task& task_;
+  const std::string mode_;
+  std::mutex mutex_;
+  std::condition_variable changed_;   // fed_ grew or the session is cancelled
+  std::condition_variable answered_;  // paused at a new turn, or finished
+  std::vector<HistoryCall> fed_;      // the client's calls so far
+  size_t taken_ = 0;                  // of fed_, handed to the runner
+  bool paused_ = false, finished_ = false, cancelled_ = false;
+  agent::Turn answer_;
+  std::string error_;
+  std::thread thread_;
 };
 
 std::string ContentText(const json& content) {
@@ -71,23 +164,24 @@ agent::vlm::MockReply Error(int status, const std::string& message) {
 }  // namespace
 
 struct ExpertPolicy::Impl {
+  // Live conversations kept at most (each holds a world, ~250 MB); the least recently used goes.
+  static constexpr size_t kMaxSessions = 4;
   tasks::Suite suite;
   std::string marker, model;
-  sim::World world;
-  sim::Renderer renderer;
+  scenes::Scene scene;
   perception::SemanticMap map;
+  std::list<std::unique_ptr<Session>> sessions;  // most recently used first
   Impl(tasks::Suite s, const std::string& map_spec, std::string m, std::string mod)
       : suite(std::move(s)),
         marker(std::move(m)),
         model(std::move(mod)),
-        world(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env))),
-        renderer(world),
+        scene(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env))),
         map(map_spec == "gt"
-                ? perception::BuildGroundTruthMap(world.scene())
+                ? perception::BuildGroundTruthMap(scene)
                 : perception::LoadSemanticMap(map_spec == "noisy"
                                                   ? DataDir() + "/maps/" + suite.env + "_noisy.json"
                                                   : map_spec,
-                                              world.scene())) {}
+                                              scene)) {}
 };
 
 ExpertPolicy::ExpertPolicy(tasks::Suite suite, std::string map, std::string completion_marker,
@@ -135,15 +229,17 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
       options.mode = "robot_centric";
     }
   }
-  agent::Turn next;
-  next.kind = agent::Turn::Kind::kDone;
-  Workbench bench{impl_->world, impl_->renderer, impl_->map};
-  RunEpisode(
-      *task, bench,
-      [&](const EpisodeView& view) {
-        return std::make_unique<ReplayingExpert>(MakeExpertAgent(view), history, &next);
-      },
-      options, nullptr);
+  auto& sessions = impl_->sessions;
+  auto live = std::find_if(sessions.begin(), sessions.end(), [&](const auto& session) {
+    return session->Continues(*task, options.mode, history);
+  });
+  if (live == sessions.end()) {
+    if (sessions.size() >= Impl::kMaxSessions) sessions.pop_back();
+    sessions.push_front(std::make_unique<Session>(*task, impl_->scene, impl_->map, options));
+  } else {
+    sessions.splice(sessions.begin(), sessions, live);
+  }
+  const agent::Turn next = sessions.front()->Advance(history);
   std::vector<agent::vlm::MockToolCall> calls;
   std::string text;
   if (next.kind == agent::Turn::Kind::kToolCall) {

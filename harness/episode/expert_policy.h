@@ -12,10 +12,13 @@ namespace horti::episode {
 // Plays the expert behind an OpenAI-compatible endpoint, so that the whole VLM path (client,
 // agent, HTTP, record/replay) can be run and tested offline: `horti-bench mock-vlm --policy
 // expert`. For each chat-completions request it finds the task (the suite task whose prompt the
-// first user message contains), replays the conversation's executed tool calls in its own world
-// through the same episode runner (so the judge and the early stop match the client's), and
+// first user message contains) and the conversation's executed tool calls, runs them in its own
+// world through the same episode runner (so the judge and the early stop match the client's), and
 // answers with the expert's next tool call; when the expert is done it answers with
-// ask_or_notify_human carrying `completion_marker`. Requests are served one at a time.
+// ask_or_notify_human carrying `completion_marker`. Conversations stay live between requests (up
+// to four, each in its own world), so a request that continues one costs only its new calls; any
+// other request (a different history, a restarted client) starts a fresh replay. Requests are
+// served one at a time.
 class ExpertPolicy {
  public:
   // `map` is "gt", "noisy" or a map file, as for `run --map`.

@@ -2,7 +2,7 @@
 // --steps, every tool call). A development and benchmark tool; the acceptance figures live in
 // test/expert_agent_test.cc.
 //
-//   expert_run SUITE.json [--task ID] [--steps] [--mode polar|robot_centric]
+//   expert_run SUITE.json [--task ID] [--steps] [--full] [--mode polar|robot_centric]
 
 #include <chrono>
 #include <cstdio>
@@ -21,31 +21,40 @@ using namespace horti;
 
 class StepPrinter : public episode::EpisodeSink {
  public:
+  explicit StepPrinter(bool full) : width_(full ? std::string::npos : 90) {}
   void OnStep(const episode::StepRecord& s) override {
     std::string achieved;
     for (int a : s.achieved) achieved += " +" + std::to_string(a);
     if (s.skipped) achieved += " skip" + std::to_string(*s.skipped);
     std::printf("  %2d %-34s %-6s (%.2f, %.2f, %.0f)%s  agent %.1f ms  %s\n", s.index,
                 s.call.name.c_str(), s.status.c_str(), s.pose.x_m, s.pose.y_m, s.pose.yaw_deg,
-                achieved.c_str(), s.agent_ms, s.call.arguments_json.substr(0, 90).c_str());
-    if (!s.ok) std::printf("       %s\n", s.result_text.substr(0, 200).c_str());
+                achieved.c_str(), s.agent_ms, s.call.arguments_json.substr(0, width_).c_str());
+    if (!s.ok) {
+      std::printf("       %s\n", s.result_text.substr(0, width_ == 90 ? 200 : width_).c_str());
+    }
   }
   void OnFinish(const episode::EpisodeOutcome&) override {}
+
+ private:
+  std::size_t width_;
 };
 
 int Run(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: expert_run SUITE.json [--task ID] [--steps] [--mode MODE]\n");
+    std::fprintf(stderr,
+                 "usage: expert_run SUITE.json [--task ID] [--steps] [--full] [--mode MODE]\n");
     return 2;
   }
   std::string task_id, mode = "polar";
-  bool steps = false;
+  bool steps = false, full = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--task" && i + 1 < argc) {
       task_id = argv[++i];
     } else if (a == "--steps") {
       steps = true;
+    } else if (a == "--full") {
+      steps = full = true;
     } else if (a == "--mode" && i + 1 < argc) {
       mode = argv[++i];
     } else {
@@ -66,7 +75,7 @@ int Run(int argc, char** argv) {
   int agent_turns = 0;
   for (const tasks::Task& task : suite.tasks) {
     if (!task_id.empty() && task.id != task_id) continue;
-    StepPrinter printer;
+    StepPrinter printer(full);
     struct Timing : episode::EpisodeSink {
       episode::EpisodeSink* inner = nullptr;
       double sum = 0, max = 0;
