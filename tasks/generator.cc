@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/text_format.h"
+#include "tasks/judge.h"
 #include "tasks/plant_selection.h"
 #include "tasks/prompt_parser.h"
 
@@ -629,6 +630,9 @@ Suite GenerateSuite(const scenes::Scene& scene, const GeneratorOptions& options)
           for (const auto& plant : meta.plants) {
             clear = clear && std::hypot(plant.position_W.x() - x, plant.position_W.y() - y) >= 0.8;
           }
+          // Not already at a plant the task asks for: the judge would count a navigation subgoal
+          // as reached before the agent did anything, and bind that plant for it.
+          clear = clear && Judge(task, meta).Observe(0, {x, y, yaw}, nullptr).achieved.empty();
           if (clear) {
             task.start = {x, y, yaw};
             placed = true;

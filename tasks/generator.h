@@ -34,7 +34,8 @@ std::vector<int> FeasibleAssignment(const Task& task, const scenes::SceneMetadat
 
 // Random feasible tasks for the scene's env: category counts as asked, plant types, parts,
 // attributes, numbers of plants (1-3) and targets (1-3), optional spatial selectors, and a start
-// pose on free floor in an aisle with a random heading. Prompts come from a paraphrase grammar
+// pose on free floor in an aisle with a random heading, from which no navigation subgoal is
+// already reached (by the judge's default rule). Prompts come from a paraphrase grammar
 // (at least 12 sentence frames per category, synonyms for verbs and parts, number words,
 // ordinals) and are checked to parse back to exactly the task's subgoals. Unlike the paper, which
 // kept infeasible picks and scored them as failures, every generated task is feasible.

@@ -495,14 +495,15 @@ class Site {
   }
 
   // Whether the base can turn a full circle at p without touching a wall, a table or a stem
-  // zone: a stop where it can is one it can also leave whatever its heading on arrival.
+  // zone (every whole degree; the rotate tool checks every 3 degrees from wherever it starts): a
+  // stop where it can is one it can also leave whatever its heading on arrival.
   bool TurnFree(const Eigen::Vector2d& p) const {
     const std::pair<long, long> key{std::lround(p.x() * 1000), std::lround(p.y() * 1000)};
     auto it = turn_free_.find(key);
     if (it != turn_free_.end()) return it->second;
     bool free = true;
-    for (int k = 0; k < 36 && free; ++k) {
-      free = !scenes::PoseConflict(view_.tools.world.scene(), p.x(), p.y(), k * 10.0);
+    for (int k = 0; k < 360 && free; ++k) {
+      free = !scenes::PoseConflict(view_.tools.world.scene(), p.x(), p.y(), k);
     }
     turn_free_.emplace(key, free);
     return free;
@@ -1074,7 +1075,11 @@ class ExpertAgent : public agent::Agent {
 
   // Sends the arm home, or first where a dry run shows the way home is open from: scanning (the
   // reverse of the straight moves that brought the camera out), or one step back.
-  agent::Turn ArmHome(const std::string& why) {
+  // The first move that folds the arm from where it is, dry-run: straight home, back to scanning
+  // (from where home works), or a tip step backward or up (from where home works). Leaves the arm
+  // where it was; nullopt when none works.
+  enum class Fold { kHome, kScanning, kBackward, kUp };
+  std::optional<Fold> FoldingMove() {
     const std::array<double, 6> q0 = world_.arm_joints();
     auto works = [&](const std::function<bool()>& moves) {
       const bool ok = moves();
@@ -1082,22 +1087,37 @@ class ExpertAgent : public agent::Agent {
       return ok;
     };
     auto home = [&] { return Arm().GoToConfiguration("home").ok(); };
-    if (works(home)) {
-      return Call("set_joint_configuration", {{"configuration_mode", "home_position"}}, why);
-    }
+    if (works(home)) return Fold::kHome;
     if (!ArmAtScanning() &&
         works([&] { return Arm().GoToConfiguration("scanning").ok() && home(); })) {
-      return Call("set_joint_configuration", {{"configuration_mode", "scanning_position"}},
-                  "The arm cannot fold straight from here; going back to scanning first, from "
-                  "where it can.");
+      return Fold::kScanning;
     }
-    for (const auto& [direction, name] : {std::pair{control::TipDirection::kBackward, "backward"},
-                                          std::pair{control::TipDirection::kUp, "up"}}) {
+    for (const auto& [direction, fold] :
+         {std::pair{control::TipDirection::kBackward, Fold::kBackward},
+          std::pair{control::TipDirection::kUp, Fold::kUp}}) {
       if (works([&, direction = direction] {
             return Arm().MoveTip(direction).status == control::ArmResult::Status::kOk && home();
           })) {
+        return fold;
+      }
+    }
+    return std::nullopt;
+  }
+
+  agent::Turn ArmHome(const std::string& why) {
+    const Fold fold = FoldingMove().value_or(Fold::kHome);
+    switch (fold) {
+      case Fold::kHome:
+        return Call("set_joint_configuration", {{"configuration_mode", "home_position"}}, why);
+      case Fold::kScanning:
+        return Call("set_joint_configuration", {{"configuration_mode", "scanning_position"}},
+                    "The arm cannot fold straight from here; going back to scanning first, from "
+                    "where it can.");
+      case Fold::kBackward:
+      case Fold::kUp: {
+        const std::string name = fold == Fold::kUp ? "up" : "backward";
         return Call("move_tip_camera", {{"direction", name}},
-                    std::string("The arm cannot fold from here; moving the tip camera ") + name +
+                    "The arm cannot fold from here; moving the tip camera " + name +
                         " first, from where it can.");
       }
     }
@@ -1716,6 +1736,8 @@ class ExpertAgent : public agent::Agent {
           if (r.status == control::ArmResult::Status::kFailed) break;
         }
         const Prediction p = Predict(t);
+        // A photo pose the arm could not fold from would strand the robot there.
+        if (p.passes && !FoldingMove()) break;
         if (p.passes) {
           push(ArmAction::kCapture);
           plan.share = p.share;

@@ -222,7 +222,7 @@ SemanticMap BuildGroundTruthMap(const scenes::Scene& scene, const MapBuildOption
   }
   map.inflated = Inflate(map.grid, map.inflation_radius_m);
   map.objects = GroundTruthObjects(scene);
-  map.octree = GroundTruthOctree(world, scene, opt.resolution_m);
+  map.octree = GroundTruthOctree(world, scene, opt.gt_octree_resolution_m);
   return map;
 }
 

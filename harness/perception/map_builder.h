@@ -13,7 +13,11 @@ namespace horti::perception {
 
 // How maps are built. Heights are above the floor (m).
 struct MapBuildOptions {
-  double resolution_m = 0.05;
+  double resolution_m = 0.05;  // the occupancy grid, and the noisy map's OctoMap
+  // The ground-truth map's octree (the arm's obstacles). Finer than the grid: at 5 cm a leaf a few
+  // millimetres thick fills a 5 cm cube, which walls off fruit that a real arm reaches between the
+  // leaves; at 2.5 cm the voxelised foliage stays within about a centimetre of the true surfaces.
+  double gt_octree_resolution_m = 0.025;
   // Obstacles count when they occupy this band: from just above the floor to the robot's top.
   double band_min_z_m = 0.10;
   double band_max_z_m = 1.40;
@@ -31,7 +35,7 @@ struct MapBuildOptions {
 // The ground-truth map: occupancy rasterised directly from scene geometry (every geom whose extent
 // reaches into the height band marks the cells under it), one object per plant from the metadata
 // with confidence 1, and an octree of the voxelised scene (walls, tables, plants and the layer of
-// voxels below the floor occupied, the rest unknown) at `resolution_m`. Deterministic.
+// voxels below the floor occupied, the rest unknown) at `gt_octree_resolution_m`. Deterministic.
 SemanticMap BuildGroundTruthMap(const scenes::Scene& scene, const MapBuildOptions& options = {});
 
 // A mapping pose of the robot base: where it stops and which way the front camera looks.

@@ -58,6 +58,11 @@ TEST_P(GeneratorEnvTest, DefaultSuiteHasThePapersCountsAndOnlyFeasibleParseableT
     // Multi-plant tasks need as many plants as they name; the judge agrees they exist.
     Judge judge(t, scene.metadata);
     for (size_t n = 0; n < t.navigation.size(); ++n) EXPECT_FALSE(judge.AcceptedPlants(n).empty());
+    // The robot does not start at a plant the task asks for: no navigation subgoal is reached
+    // before the agent acts.
+    const StepVerdict at_start =
+        judge.Observe(0, {t.start.x_m, t.start.y_m, t.start.yaw_deg}, nullptr);
+    EXPECT_TRUE(at_start.achieved.empty()) << t.id << " starts within reach of a plant it asks for";
   }
   EXPECT_EQ(counts, (std::array<int, 4>{20, 20, 10, 10}));
 }

@@ -187,18 +187,26 @@ std::vector<Eigen::Vector3d> Block(const Eigen::Vector3d& lo, const Eigen::Vecto
   return out;
 }
 
+// Scanning, then the tip camera lowered to the height of the tomato plant's trusses (about
+// 0.92 m), where its foliage is dense (the top of the canopy is sparse enough for the camera to
+// pass between the 2.5 cm voxels of its leaves).
+void ToTrussHeight(sim::World& world, ArmController& arm) {
+  world.SetArmConfiguration("scanning");
+  for (int k = 0; k < 7; ++k) arm.MoveTip(TipDirection::kDown);
+}
+
 TEST_F(ArmOctreeTest, RefusesAMoveIntoAPlantThatTheTrueSceneLetsThrough) {
   // Facing a tomato plant: the octree holds its leaves, which the true-scene check lets the arm
   // brush; with the map's octree the camera stops before the foliage.
   world_.SetBasePose({-2.0, -1.73, -90});
-  world_.SetArmConfiguration("scanning");
   ArmController octree_arm(world_, ArmObstacles::Octree(GroundTruthOctree()));
+  ToTrussHeight(world_, octree_arm);
   const ArmResult r = ForwardUntilRefused(octree_arm);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message.find("would hit occupied space of the map"), std::string::npos) << r.message;
   const double octree_reach = TipPosition().y();
-  world_.SetArmConfiguration("scanning");
   ArmController scene_arm(world_, ArmObstacles::TrueScene());
+  ToTrussHeight(world_, scene_arm);
   ForwardUntilRefused(scene_arm);
   EXPECT_LT(TipPosition().y(), octree_reach - 0.05) << "the true scene lets it go deeper";
 }
@@ -207,8 +215,8 @@ TEST_F(ArmOctreeTest, CloseUpStandoffIsAchievable) {
   // Stepping forward toward the tomato plant's trusses until refused leaves the nearest surface
   // ahead (the central third of the tip image) within 10 cm: close-ups at 10-25 cm are possible.
   world_.SetBasePose({-2.0, -1.73, -90});
-  world_.SetArmConfiguration("scanning");
   ArmController arm(world_, ArmObstacles::Octree(GroundTruthOctree()));
+  ToTrussHeight(world_, arm);
   ForwardUntilRefused(arm);
   sim::Renderer renderer(world_);
   const sim::Frame tip = renderer.Render(world_, {"tip", 160, 120, false, true, false});

@@ -98,11 +98,10 @@ TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
           << task.id << ": plant " << s.plant_id << " visited twice";
       plants.push_back(s.plant_id);
       // A stop is a pose the base can turn a full circle at: it can leave whatever its heading.
-      for (int k = 0; k < 36; ++k) {
-        const auto conflict = scenes::PoseConflict(env.scene, s.x_m, s.y_m, k * 10.0);
-        EXPECT_FALSE(conflict.has_value())
-            << task.id << ": stop (" << s.x_m << ", " << s.y_m << ") at heading " << k * 10 << ": "
-            << conflict.value_or("");
+      for (int k = 0; k < 360; ++k) {
+        const auto conflict = scenes::PoseConflict(env.scene, s.x_m, s.y_m, k);
+        EXPECT_FALSE(conflict.has_value()) << task.id << ": stop (" << s.x_m << ", " << s.y_m
+                                           << ") at heading " << k << ": " << conflict.value_or("");
       }
     }
   }
@@ -110,11 +109,8 @@ TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
 }
 
 // The whole committed suite of an env on the ground-truth map. The expert is the reference
-// operator and should achieve (nearly) every task; the goal is SR >= 95%. With the arm checked
-// against the map's octree (leaves are obstacles) it reaches 93.3% (mono), 85.0%
-// (simple_poly) and 95.0% (complex_poly): most misses are targets no collision-free close-up
-// reaches (low bell peppers inside the canopy) on a plant the judge bound before the expert could
-// choose another. These are regression floors a few points under the measured rates, not the goal.
+// operator: on every env it achieves at least 95% of the tasks (the goal), which this asserts.
+// The expert is deterministic, so the rate is the same on every run of the same build.
 class ExpertSuiteTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
@@ -155,8 +151,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
                 c.first);
   }
   if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
-  const double floor = GetParam() == "mono" ? 0.90 : GetParam() == "simple_poly" ? 0.80 : 0.92;
-  EXPECT_GE(sr, floor) << "failures:\n" << failures;
+  EXPECT_GE(sr, 0.95) << "failures:\n" << failures;
 }
 
 INSTANTIATE_TEST_SUITE_P(Envs, ExpertSuiteTest,

@@ -74,7 +74,8 @@ TEST(MapBuilderTest, GroundTruthGridMarksPlantsWallsAndFreeAisles) {
 TEST(MapBuilderTest, GroundTruthOctreeHoldsTheSceneGeometryAndNotTheAisles) {
   const SemanticMap map = BuildGroundTruthMap(Complex());
   const OccupancyOctree& t = map.octree;
-  EXPECT_DOUBLE_EQ(t.resolution_m(), 0.05);
+  EXPECT_DOUBLE_EQ(t.resolution_m(), MapBuildOptions{}.gt_octree_resolution_m);
+  EXPECT_DOUBLE_EQ(t.resolution_m(), 0.025);
   using V = OccupancyOctree::Voxel;
   // Walls through their whole height, tables at their tops.
   for (const auto& w : Complex().spec.walls) {
