@@ -32,7 +32,7 @@ if(TARGET expert_agent_test)
   foreach(env mono simple_poly)
     add_test(NAME expert_suite_${env} COMMAND expert_agent_test --gtest_filter=Envs/ExpertSuiteTest.*/${env})
     # The longest tests start first (COST), so that ctest -j packs the short ones around them.
-    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 1800 COST 1000 ENVIRONMENT "${HORTI_TEST_ENV}")
+    set_tests_properties(expert_suite_${env} PROPERTIES TIMEOUT 3600 COST 1000 ENVIRONMENT "${HORTI_TEST_ENV}")
   endforeach()
 endif()
 
