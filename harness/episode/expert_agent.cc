@@ -1073,8 +1073,6 @@ class ExpertAgent : public agent::Agent {
     return OpenInspections(visit_->nav).empty();
   }
 
-  // Sends the arm home, or first where a dry run shows the way home is open from: scanning (the
-  // reverse of the straight moves that brought the camera out), or one step back.
   // The first move that folds the arm from where it is, dry-run: straight home, back to scanning
   // (from where home works), or a tip step backward or up (from where home works). Leaves the arm
   // where it was; nullopt when none works.
@@ -1104,6 +1102,8 @@ class ExpertAgent : public agent::Agent {
     return std::nullopt;
   }
 
+  // Sends the arm home, or first where a dry run shows the way home is open from (FoldingMove);
+  // home when nothing does.
   agent::Turn ArmHome(const std::string& why) {
     const Fold fold = FoldingMove().value_or(Fold::kHome);
     switch (fold) {
