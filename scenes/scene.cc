@@ -52,6 +52,21 @@ constexpr const char* kAssets =
     <material name="arm_joint" specular="0.3" shininess="0.4" rgba="0.25 0.38 0.62 1"/>
 )";
 
+// The robot moves kinematically and tools check collisions explicitly, so MuJoCo's contact
+// pipeline is off: with collidable foliage it dominated every mj_step.
+constexpr const char* kCompilerAndOptions =
+    R"(  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.002" gravity="0 0 -9.81">
+    <flag contact="disable" gravity="disable"/>
+  </option>
+)";
+
+constexpr const char* kDefaults =
+    R"(  <default>
+    <geom contype="0" conaffinity="0" density="500"/>
+  </default>
+)";
+
 // Leaf blades share mesh assets, one per size quantised to 5 mm (and 0.5 mm thickness).
 struct LeafMeshKey {
   int length_mm, width_mm, thickness_tenth_mm;
@@ -276,12 +291,7 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
   std::ostringstream& o = mjcf.out();  // worldbody content; assets are known only at the end
   const double extent = 10.0;  // fixed so znear/zfar (relative to extent) are known: 1 cm .. 50 m
   header << "<mujoco model=\"" << spec.name << "\">\n";
-  header << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n";
-  header << "  <option timestep=\"0.002\" gravity=\"0 0 -9.81\">\n";
-  // The robot moves kinematically and tools check collisions explicitly, so MuJoCo's contact
-  // pipeline is off: with collidable foliage it dominated every mj_step.
-  header << "    <flag contact=\"disable\" gravity=\"disable\"/>\n";
-  header << "  </option>\n";
+  header << kCompilerAndOptions;
   header << "  <statistic extent=\"" << N(extent) << "\" center=\""
          << Vec(center + Eigen::Vector3d(0, 0, 1)) << "\"/>\n";
   header << "  <visual>\n";
@@ -297,8 +307,7 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
             "specular=\"0.05 0.05 0.05\"/>\n";
   header << "    <map znear=\"0.001\" zfar=\"5\"/>\n";
   header << "  </visual>\n";
-  header
-      << "  <default>\n    <geom contype=\"0\" conaffinity=\"0\" density=\"500\"/>\n  </default>\n";
+  header << kDefaults;
   o << "  <worldbody>\n";
   o << "    <light name=\"sun\" directional=\"true\" castshadow=\"" << (fast ? "false" : "true")
     << "\" pos=\"" << Vec(center + Eigen::Vector3d(0, 0, 10))
@@ -471,6 +480,16 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
   header << "  </asset>\n";
   scene.mjcf = header.str() + o.str();
   return scene;
+}
+
+std::string RobotOnlyMjcf(const RobotSpec& robot) {
+  std::ostringstream o;
+  o << "<mujoco model=\"robot\">\n"
+    << kCompilerAndOptions << "  <asset>\n"
+    << kAssets << "  </asset>\n"
+    << kDefaults << "  <worldbody>\n"
+    << RobotMjcf(robot, 4) << "  </worldbody>\n</mujoco>\n";
+  return o.str();
 }
 
 std::string MetadataJson(const SceneMetadata& m) {

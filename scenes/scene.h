@@ -89,6 +89,10 @@ struct BuildOptions {
 // MJCF and metadata. `spec` must have passed Validate().
 Scene BuildScene(const SceneSpec& spec, const BuildOptions& options = {});
 
+// The robot alone as a standalone MJCF document, compiled with the same settings and defaults as
+// BuildScene's scenes, so its kinematics match the robot's in any scene to the last bit.
+std::string RobotOnlyMjcf(const RobotSpec& robot);
+
 // The metadata as pretty-printed JSON (stable key order and number formatting).
 std::string MetadataJson(const SceneMetadata& metadata);
 

@@ -71,8 +71,10 @@ struct ArmController::Impl {
   // Checks the poses of the joint-space line from a to b that a motion along it visits (at most
   // check_step_m of tip travel and check_step_rad of any joint apart, b included, a not), in
   // order, until one collides. Appends the free ones to `free_poses` (when given) and returns the
-  // first collision's reason, "" when there is none. Leaves the world at the last pose checked.
-  std::string CheckLine(const Joints& a, const Joints& b, std::vector<Joints>* free_poses) {
+  // first collision's reason ("collides" unless `describe`), "" when there is none. Leaves the
+  // world at the last pose checked.
+  std::string CheckLine(const Joints& a, const Joints& b, std::vector<Joints>* free_poses,
+                        bool describe = true) {
     world.SetArmJoints(a);
     const Eigen::Vector3d p0 = SitePos();
     world.SetArmJoints(b);
@@ -86,8 +88,7 @@ struct ArmController::Impl {
       Joints q;
       for (int i = 0; i < 6; ++i) q[i] = a[i] + t * (b[i] - a[i]);
       world.SetArmJoints(q);
-      std::string hit = Collision();
-      if (!hit.empty()) return hit;
+      if (checker.Collides()) return describe ? Collision() : "collides";
       if (free_poses) free_poses->push_back(q);
     }
     return "";
@@ -147,10 +148,10 @@ struct ArmController::Impl {
     r.seed = options.planner_seed;
     r.state_valid = [this](const Joints& q) {
       world.SetArmJoints(q);
-      return Collision().empty();
+      return !checker.Collides();
     };
     r.motion_valid = [this](const Joints& a, const Joints& b) {
-      return CheckLine(a, b, nullptr).empty();
+      return CheckLine(a, b, nullptr, /*describe=*/false).empty();
     };
     std::optional<std::vector<Joints>> path;
     if (r.state_valid(start) && r.state_valid(goal)) path = internal::PlanJointPath(r);

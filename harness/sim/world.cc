@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -50,6 +51,64 @@ void RunKinematics(void* p) {
   mj_camlight(args->m, args->d);
 }
 
+struct RobotForwardArgs {
+  const mjModel* m;
+  mjData* d;
+  const mjModel* rm;
+  mjData* rd;
+  int body, joint, geom, site;  // offsets from the robot model's ids to the scene's
+};
+
+template <int N>
+void CopyRows(const mjtNum* from, mjtNum* to, int count, int to_offset) {
+  std::memcpy(to + N * to_offset, from, sizeof(mjtNum) * N * count);
+}
+
+// The scene's own kinematics when only the robot's joints changed since the last full pass: the
+// robot-only model's forward kinematics (the same compiled bodies, so the same numbers), copied
+// into the scene's data, then the centre-of-mass quantities and camera/light poses as usual.
+void RunRobotKinematics(void* p) {
+  auto* a = static_cast<RobotForwardArgs*>(p);
+  const mjModel* rm = a->rm;
+  for (int j = 0; j < rm->njnt; ++j) {
+    const int width = rm->jnt_type[j] == mjJNT_FREE ? 7 : rm->jnt_type[j] == mjJNT_BALL ? 4 : 1;
+    std::memcpy(a->rd->qpos + rm->jnt_qposadr[j], a->d->qpos + a->m->jnt_qposadr[j + a->joint],
+                sizeof(mjtNum) * width);
+  }
+  mj_kinematics(rm, a->rd);
+  const int nb = rm->nbody - 1;  // the robot model's world body is the scene's
+  CopyRows<3>(a->rd->xpos + 3, a->d->xpos, nb, 1 + a->body);
+  CopyRows<4>(a->rd->xquat + 4, a->d->xquat, nb, 1 + a->body);
+  CopyRows<9>(a->rd->xmat + 9, a->d->xmat, nb, 1 + a->body);
+  CopyRows<3>(a->rd->xipos + 3, a->d->xipos, nb, 1 + a->body);
+  CopyRows<9>(a->rd->ximat + 9, a->d->ximat, nb, 1 + a->body);
+  CopyRows<3>(a->rd->xanchor, a->d->xanchor, rm->njnt, a->joint);
+  CopyRows<3>(a->rd->xaxis, a->d->xaxis, rm->njnt, a->joint);
+  CopyRows<3>(a->rd->geom_xpos, a->d->geom_xpos, rm->ngeom, a->geom);
+  CopyRows<9>(a->rd->geom_xmat, a->d->geom_xmat, rm->ngeom, a->geom);
+  CopyRows<3>(a->rd->site_xpos, a->d->site_xpos, rm->nsite, a->site);
+  CopyRows<9>(a->rd->site_xmat, a->d->site_xmat, rm->nsite, a->site);
+  mj_comPos(a->m, a->d);
+  mj_camlight(a->m, a->d);
+}
+
+// Offset from `small`'s ids of one element type to `big`'s, when the elements [first, n) of
+// `small` appear in `big` in the same order under the same names; nullopt otherwise.
+std::optional<int> IdOffset(const mjModel* small, const mjModel* big, mjtObj type, int first,
+                            int n_small, int n_big) {
+  if (first >= n_small) return 0;
+  const char* name = mj_id2name(small, type, first);
+  if (name == nullptr) return std::nullopt;
+  const int offset = mj_name2id(big, type, name) - first;
+  if (offset + first < 0) return std::nullopt;
+  for (int i = first; i < n_small; ++i) {
+    const char* a = mj_id2name(small, type, i);
+    const char* b = i + offset < n_big ? mj_id2name(big, type, i + offset) : nullptr;
+    if (a == nullptr || b == nullptr || std::strcmp(a, b) != 0) return std::nullopt;
+  }
+  return offset;
+}
+
 }  // namespace
 
 void World::ModelDeleter::operator()(mjModel_* m) const { mj_deleteModel(m); }
@@ -90,7 +149,31 @@ World::World(scenes::Scene scene) : scene_(std::move(scene)) {
     arm_joint_ids_[i] = j;
     arm_qpos_[i] = model_->jnt_qposadr[j];
   }
+  SetUpRobotKinematics();
   SetArmConfiguration("home");
+}
+
+void World::SetUpRobotKinematics() {
+  const std::string xml = scenes::RobotOnlyMjcf(scene_.robot);
+  CompileArgs args{&xml, nullptr, {0}};
+  internal::GuardedMujocoCall(CompileFromMemory, &args, "compiling the robot model");
+  if (args.model == nullptr) {
+    throw InternalError(std::string("the robot model does not compile: ") + args.error);
+  }
+  std::unique_ptr<mjModel_, ModelDeleter> robot(args.model);
+  const mjModel* m = model_.get();
+  const mjModel* r = robot.get();
+  // Only when the scene's robot is this robot and nothing else in the scene moves; a scene that
+  // differs keeps full kinematics.
+  const auto body = IdOffset(r, m, mjOBJ_BODY, 1, r->nbody, m->nbody);
+  const auto joint = IdOffset(r, m, mjOBJ_JOINT, 0, r->njnt, m->njnt);
+  const auto geom = IdOffset(r, m, mjOBJ_GEOM, 0, r->ngeom, m->ngeom);
+  const auto site = IdOffset(r, m, mjOBJ_SITE, 0, r->nsite, m->nsite);
+  if (!body || !joint || !geom || !site || m->njnt != r->njnt || m->nmocap != 0) return;
+  robot_offsets_ = {*body, *joint, *geom, *site};
+  robot_data_.reset(mj_makeData(r));
+  if (!robot_data_) throw InternalError("MuJoCo could not allocate data for the robot model");
+  robot_model_ = std::move(robot);
 }
 
 World::~World() = default;
@@ -98,8 +181,16 @@ World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
 void World::Forward() {
+  if (robot_model_ != nullptr && static_poses_done_) {
+    RobotForwardArgs args{model_.get(),        data_.get(),         robot_model_.get(),
+                          robot_data_.get(),   robot_offsets_.body, robot_offsets_.joint,
+                          robot_offsets_.geom, robot_offsets_.site};
+    internal::GuardedMujocoCall(RunRobotKinematics, &args, "kinematics");
+    return;
+  }
   ForwardArgs args{model_.get(), data_.get()};
   internal::GuardedMujocoCall(RunKinematics, &args, "kinematics");
+  static_poses_done_ = true;
 }
 
 void World::SetBasePose(const BasePose& pose) {

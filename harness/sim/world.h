@@ -58,6 +58,9 @@ class World {
   // Vertical field of view of a camera (degrees).
   double CameraFovyDeg(int camera_id) const;
 
+  // Whether pose updates recompute only the robot (see Forward); true for every built scene.
+  bool robot_only_kinematics() const { return robot_model_ != nullptr; }
+
   // Warnings MuJoCo raised since the last call (e.g. a buffer that overflowed), oldest first.
   std::vector<std::string> TakeWarnings();
 
@@ -73,11 +76,24 @@ class World {
     void operator()(mjData_* d) const;
   };
 
+  // Recomputes kinematics and camera poses. After the first full pass only the robot moves, so
+  // its poses come from a robot-only model (the greenhouse's thousands of static geoms made
+  // mj_kinematics the costliest part of every arm collision check).
   void Forward();
+  void SetUpRobotKinematics();
+
+  // Element id offsets from the robot-only model to the scene's (same order, names checked).
+  struct RobotOffsets {
+    int body = 0, joint = 0, geom = 0, site = 0;
+  };
 
   scenes::Scene scene_;
   std::unique_ptr<mjModel_, ModelDeleter> model_;
   std::unique_ptr<mjData_, DataDeleter> data_;
+  std::unique_ptr<mjModel_, ModelDeleter> robot_model_;  // null: full kinematics every time
+  std::unique_ptr<mjData_, DataDeleter> robot_data_;
+  RobotOffsets robot_offsets_;
+  bool static_poses_done_ = false;
   std::vector<int> geom_semantics_;  // MuJoCo geom id -> index into scene_.metadata.geoms
   std::array<int, 3> base_qpos_{};
   std::array<int, 6> arm_qpos_{};

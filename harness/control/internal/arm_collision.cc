@@ -236,57 +236,77 @@ void ArmCollisionChecker::UpdateLinks() {
   }
 }
 
-std::string ArmCollisionChecker::SceneHit(Link& link) {
+int ArmCollisionChecker::SceneHit(Link& link) {
   BroadphaseQuery q;
   scene_manager_.collide(link.object.get(), &q, OnBroadphaseCollision);
-  if (q.hit < 0) return "";
-  return std::string(mj_id2name(m_, mjOBJ_GEOM, link.geom)) + " would hit " +
-         world_.GeomSemantics(q.hit).name;
+  return q.hit;
 }
 
-std::string ArmCollisionChecker::OctreeHit(Link& link) {
+bool ArmCollisionChecker::OctreeHit(Link& link) {
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
   fcl::collide(link.object.get(), octree_object_.get(), request, result);
-  if (!result.isCollision()) return "";
-  // Ask again for a contact point, to say where.
-  request.enable_contact = true;
-  result.clear();
-  fcl::collide(link.object.get(), octree_object_.get(), request, result);
-  const Eigen::Vector3d at =
-      result.numContacts() > 0 ? result.getContact(0).pos : link.object->getTranslation();
-  return std::string(mj_id2name(m_, mjOBJ_GEOM, link.geom)) +
-         " would hit occupied space of the map at " + Point3(at);
+  return result.isCollision();
 }
 
-std::string ArmCollisionChecker::SelfHit(Link& link) {
+const ArmCollisionChecker::Link* ArmCollisionChecker::SelfHit(Link& link) {
   // Links two or more steps away along the chain (the base counts as 0).
+  const fcl::AABBd& box = link.object->getAABB();
   for (Link& other : links_) {
     if (other.chain >= link.chain - 1 || &other == &link) continue;
     if (link.chain <= 2 && other.chain == 0)
       continue;  // the shoulder and upper arm sit on the mast
+    // Shapes whose (enclosing) boxes are apart cannot touch; most pairs end here.
+    if (!box.overlap(other.object->getAABB())) continue;
     fcl::CollisionRequestd request;
     fcl::CollisionResultd r;
     fcl::collide(link.object.get(), other.object.get(), request, r);
-    if (r.isCollision()) {
-      return std::string(mj_id2name(m_, mjOBJ_GEOM, link.geom)) + " would hit the robot's own " +
-             mj_id2name(m_, mjOBJ_GEOM, other.geom);
-    }
+    if (r.isCollision()) return &other;
   }
-  return "";
+  return nullptr;
 }
 
-std::string ArmCollisionChecker::Check() {
+std::optional<ArmCollisionChecker::Hit> ArmCollisionChecker::FirstHit() {
   const bool octree = obstacles_.kind == ArmObstacles::Kind::kOctree;
   if (octree) UpdateOctreeForBase();
   UpdateLinks();
   for (Link& l : links_) {
     if (l.chain == 0) continue;
-    std::string hit = octree ? OctreeHit(l) : SceneHit(l);
-    if (hit.empty()) hit = SelfHit(l);
-    if (!hit.empty()) return hit;
+    if (octree) {
+      if (OctreeHit(l)) return Hit{&l, HitKind::kOctree, -1};
+    } else if (const int g = SceneHit(l); g >= 0) {
+      return Hit{&l, HitKind::kScene, g};
+    }
+    if (const Link* other = SelfHit(l)) return Hit{&l, HitKind::kSelf, other->geom};
   }
-  return "";
+  return std::nullopt;
 }
+
+std::string ArmCollisionChecker::Describe(const Hit& hit) {
+  const std::string link = mj_id2name(m_, mjOBJ_GEOM, hit.link->geom);
+  switch (hit.kind) {
+    case HitKind::kScene:
+      return link + " would hit " + world_.GeomSemantics(hit.other).name;
+    case HitKind::kSelf:
+      return link + " would hit the robot's own " + mj_id2name(m_, mjOBJ_GEOM, hit.other);
+    case HitKind::kOctree:
+      break;
+  }
+  // Ask again for a contact point, to say where.
+  fcl::CollisionRequestd request;
+  request.enable_contact = true;
+  fcl::CollisionResultd result;
+  fcl::collide(hit.link->object.get(), octree_object_.get(), request, result);
+  const Eigen::Vector3d at =
+      result.numContacts() > 0 ? result.getContact(0).pos : hit.link->object->getTranslation();
+  return link + " would hit occupied space of the map at " + Point3(at);
+}
+
+std::string ArmCollisionChecker::Check() {
+  const std::optional<Hit> hit = FirstHit();
+  return hit ? Describe(*hit) : "";
+}
+
+bool ArmCollisionChecker::Collides() { return FirstHit().has_value(); }
 
 }  // namespace horti::control::internal

@@ -6,6 +6,7 @@
 #include <mujoco/mujoco.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ class ArmCollisionChecker {
 
   // Why the arm at the world's current pose collides ("<link> would hit <what>"), or "".
   std::string Check();
+  // Whether it collides: the same test as Check(), without describing the hit (what planning
+  // asks thousands of times).
+  bool Collides();
 
  private:
   struct Link {
@@ -31,11 +35,20 @@ class ArmCollisionChecker {
     int chain;  // 0 = base (chassis, mast, cameras), 1.. = arm bodies from the shoulder out
     std::unique_ptr<fcl::CollisionObjectd> object;
   };
+  enum class HitKind { kScene, kOctree, kSelf };
+  struct Hit {
+    Link* link;
+    HitKind kind;
+    int other;  // kScene: the scene geom; kSelf: the robot's own geom; kOctree: unused
+  };
 
+  // The first link (base outwards) that collides, and with what.
+  std::optional<Hit> FirstHit();
+  std::string Describe(const Hit& hit);
   void UpdateLinks();
-  std::string SceneHit(Link& link);
-  std::string OctreeHit(Link& link);
-  std::string SelfHit(Link& link);
+  int SceneHit(Link& link);  // geom id, -1 for none
+  bool OctreeHit(Link& link);
+  const Link* SelfHit(Link& link);
   // The box the robot's body (arm at home) takes, in the base frame.
   void MeasureBodyBox();
   // Points the octree object at the map's octree less the voxels inside the robot's body box at

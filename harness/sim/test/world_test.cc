@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <array>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "harness/sim/internal/mujoco_guard.h"
@@ -165,6 +167,70 @@ TEST_F(WorldTest, WarningsAreRecordedNotLost) {
   auto w = internal::TakeThreadWarnings();
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("a warning for the test"), std::string::npos);
+}
+
+// The robot-only kinematics after the first pass must leave the scene's data exactly as a full
+// pass would: every pose the renderer, the cameras, the collision checks and the Jacobians read.
+TEST_F(WorldTest, RobotOnlyKinematicsEqualFullKinematicsBitForBit) {
+  for (const std::string& env : scenes::BuiltinSceneNames()) {
+    World world(Build(env));
+    ASSERT_TRUE(world.robot_only_kinematics()) << env;
+    const mjModel* m = world.model();
+    mjData* full = mj_makeData(m);
+    const std::array<BasePose, 3> poses = {{{0.4, -1.2, 37}, {-2.0, 1.5, -120}, {0, 0, 90}}};
+    const std::array<std::array<double, 6>, 3> arms = {
+        {{0.3, -0.8, 1.9, 0.2, -0.7, 1.1}, {-2.5, 1.1, -2.0, 3.0, 1.8, -3.0}, {0, 0, 0, 0, 0, 0}}};
+    for (size_t k = 0; k < poses.size(); ++k) {
+      world.SetBasePose(poses[k]);
+      world.SetArmJoints(arms[k]);
+      mj_copyData(full, m, world.data());
+      mj_kinematics(m, full);
+      mj_comPos(m, full);
+      mj_camlight(m, full);
+      const mjData* d = world.data();
+      auto same = [&](const mjtNum* a, const mjtNum* b, int n, const char* what) {
+        EXPECT_EQ(std::memcmp(a, b, sizeof(mjtNum) * n), 0) << env << " pose " << k << ": " << what;
+      };
+      same(d->xpos, full->xpos, 3 * m->nbody, "xpos");
+      same(d->xquat, full->xquat, 4 * m->nbody, "xquat");
+      same(d->xmat, full->xmat, 9 * m->nbody, "xmat");
+      same(d->xipos, full->xipos, 3 * m->nbody, "xipos");
+      same(d->ximat, full->ximat, 9 * m->nbody, "ximat");
+      same(d->xanchor, full->xanchor, 3 * m->njnt, "xanchor");
+      same(d->xaxis, full->xaxis, 3 * m->njnt, "xaxis");
+      same(d->geom_xpos, full->geom_xpos, 3 * m->ngeom, "geom_xpos");
+      same(d->geom_xmat, full->geom_xmat, 9 * m->ngeom, "geom_xmat");
+      same(d->site_xpos, full->site_xpos, 3 * m->nsite, "site_xpos");
+      same(d->site_xmat, full->site_xmat, 9 * m->nsite, "site_xmat");
+      same(d->cam_xpos, full->cam_xpos, 3 * m->ncam, "cam_xpos");
+      same(d->cam_xmat, full->cam_xmat, 9 * m->ncam, "cam_xmat");
+      same(d->light_xpos, full->light_xpos, 3 * m->nlight, "light_xpos");
+      same(d->light_xdir, full->light_xdir, 3 * m->nlight, "light_xdir");
+      same(d->subtree_com, full->subtree_com, 3 * m->nbody, "subtree_com");
+      same(d->cinert, full->cinert, 10 * m->nbody, "cinert");
+      same(d->cdof, full->cdof, 6 * m->nv, "cdof");
+    }
+    mj_deleteData(full);
+  }
+}
+
+// A scene whose robot differs from the robot model's (here: an extra moving body) keeps full
+// kinematics rather than copying poses it cannot map.
+TEST_F(WorldTest, SceneWithOtherMovingBodiesKeepsFullKinematics) {
+  scenes::Scene scene = Build("mono");
+  const std::string close = "  </worldbody>";
+  const size_t at = scene.mjcf.rfind(close);
+  ASSERT_NE(at, std::string::npos);
+  scene.mjcf.insert(at,
+                    "    <body name=\"cart\"><joint name=\"cart_x\" type=\"slide\"/><geom "
+                    "name=\"cart\" type=\"box\" size=\"0.1 0.1 0.1\"/></body>\n");
+  scenes::GeomInfo cart;
+  cart.name = "cart";
+  scene.metadata.geoms.push_back(cart);
+  World world(std::move(scene));
+  EXPECT_FALSE(world.robot_only_kinematics());
+  world.SetBasePose({0.5, 0.5, 10});
+  EXPECT_NEAR(world.base_pose().x_m, 0.5, 1e-12);
 }
 
 }  // namespace
