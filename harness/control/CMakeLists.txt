@@ -6,3 +6,5 @@ horti_library(NAME control
 
 horti_test(NAME arm_controller_test SRCS test/arm_controller_test.cc DEPS control mujoco::mujoco)
 horti_test(NAME navigation_test SRCS test/navigation_test.cc DEPS control)
+horti_test(NAME arm_collision_test SRCS test/arm_collision_test.cc DEPS control mujoco::mujoco fcl
+           octomap::octomap)

@@ -95,7 +95,8 @@ std::string Point3(const Eigen::Vector3d& p) {
 
 }  // namespace
 
-ArmCollisionChecker::ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles)
+ArmCollisionChecker::ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles,
+                                         bool coarse_filter)
     : world_(world), m_(world.model()), d_(world.data()), obstacles_(obstacles) {
   const bool octree = obstacles.kind == ArmObstacles::Kind::kOctree;
   HORTI_CHECK(!octree || obstacles.octree != nullptr, "octree obstacles without an octree");
@@ -143,6 +144,74 @@ ArmCollisionChecker::ArmCollisionChecker(sim::World& world, const ArmObstacles& 
   }
   map_tree_ = std::move(tree);
   MeasureBodyBox();
+  if (coarse_filter) BuildCoarseOccupancy();
+}
+
+void ArmCollisionChecker::BuildCoarseOccupancy() {
+  // Leaves FCL would test as occupied (its threshold, less a margin for the probability/log-odds
+  // round trip), each covering 2^(16 - depth) keys a side.
+  const double threshold = map_tree_->getOccupancyThres() - 1e-6;
+  struct Span {
+    std::array<int, 3> lo, hi;  // inclusive key range
+  };
+  std::vector<Span> spans;
+  std::array<int, 3> lo{INT32_MAX, INT32_MAX, INT32_MAX}, hi{INT32_MIN, INT32_MIN, INT32_MIN};
+  const unsigned max_depth = map_tree_->getTreeDepth();
+  for (auto it = map_tree_->begin_leafs(), end = map_tree_->end_leafs(); it != end; ++it) {
+    if (it->getOccupancy() < threshold) continue;
+    const int size = 1 << (max_depth - it.getDepth());
+    const octomap::OcTreeKey key = it.getKey();
+    Span span;
+    for (int a = 0; a < 3; ++a) {
+      span.lo[a] = key[a] & ~(size - 1);
+      span.hi[a] = span.lo[a] + size - 1;
+      lo[a] = std::min(lo[a], span.lo[a]);
+      hi[a] = std::max(hi[a], span.hi[a]);
+    }
+    spans.push_back(span);
+  }
+  coarse_filter_ = true;
+  if (spans.empty()) {
+    coarse_dims_ = {0, 0, 0};
+    return;
+  }
+  for (int a = 0; a < 3; ++a) {
+    coarse_min_key_[a] = lo[a] >> kCoarseShift << kCoarseShift;
+    coarse_dims_[a] = ((hi[a] - coarse_min_key_[a]) >> kCoarseShift) + 1;
+  }
+  coarse_.assign(static_cast<size_t>(coarse_dims_[0]) * coarse_dims_[1] * coarse_dims_[2], 0);
+  for (const Span& s : spans) {
+    std::array<int, 3> c0, c1;
+    for (int a = 0; a < 3; ++a) {
+      c0[a] = (s.lo[a] - coarse_min_key_[a]) >> kCoarseShift;
+      c1[a] = (s.hi[a] - coarse_min_key_[a]) >> kCoarseShift;
+    }
+    for (int x = c0[0]; x <= c1[0]; ++x)
+      for (int y = c0[1]; y <= c1[1]; ++y)
+        for (int z = c0[2]; z <= c1[2]; ++z)
+          coarse_[(static_cast<size_t>(x) * coarse_dims_[1] + y) * coarse_dims_[2] + z] = 1;
+  }
+}
+
+bool ArmCollisionChecker::MayHitOctree(const fcl::AABBd& box) const {
+  if (!coarse_filter_) return true;
+  // Voxel keys the box touches (a margin for boxes that just touch a voxel's face), as cells.
+  const double res = map_tree_->getResolution();
+  constexpr double kMargin = 1e-6;
+  std::array<int, 3> c0, c1;
+  for (int a = 0; a < 3; ++a) {
+    const int k0 = static_cast<int>(std::floor((box.min_[a] - kMargin) / res)) + 32768;
+    const int k1 = static_cast<int>(std::floor((box.max_[a] + kMargin) / res)) + 32768;
+    c0[a] = std::max(0, (k0 - coarse_min_key_[a]) >> kCoarseShift);
+    c1[a] = std::min(coarse_dims_[a] - 1, (k1 - coarse_min_key_[a]) >> kCoarseShift);
+    if (c0[a] > c1[a]) return false;
+  }
+  for (int x = c0[0]; x <= c1[0]; ++x)
+    for (int y = c0[1]; y <= c1[1]; ++y)
+      for (int z = c0[2]; z <= c1[2]; ++z)
+        if (coarse_[(static_cast<size_t>(x) * coarse_dims_[1] + y) * coarse_dims_[2] + z])
+          return true;
+  return false;
 }
 
 ArmCollisionChecker::~ArmCollisionChecker() = default;
@@ -243,6 +312,7 @@ int ArmCollisionChecker::SceneHit(Link& link) {
 }
 
 bool ArmCollisionChecker::OctreeHit(Link& link) {
+  if (!MayHitOctree(link.object->getAABB())) return false;
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
   fcl::collide(link.object.get(), octree_object_.get(), request, result);

@@ -5,6 +5,8 @@
 #include <fcl/narrowphase/collision_object.h>
 #include <mujoco/mujoco.h>
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,7 +22,10 @@ namespace horti::control::internal {
 // links two or more steps away along the chain and the base. Not thread-safe.
 class ArmCollisionChecker {
  public:
-  ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles);
+  // `coarse_filter` (octree obstacles only): skip FCL's octree traversal for a link whose box
+  // touches no occupied cell of a coarse bitmap of the map. It never changes an answer (the
+  // bitmap covers every occupied voxel); off only to test exactly that.
+  ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles, bool coarse_filter = true);
   ~ArmCollisionChecker();
 
   // Why the arm at the world's current pose collides ("<link> would hit <what>"), or "".
@@ -51,6 +56,10 @@ class ArmCollisionChecker {
   const Link* SelfHit(Link& link);
   // The box the robot's body (arm at home) takes, in the base frame.
   void MeasureBodyBox();
+  // Builds coarse_ from map_tree_.
+  void BuildCoarseOccupancy();
+  // Whether the world box [lo, hi] touches a coarse cell holding an occupied voxel.
+  bool MayHitOctree(const fcl::AABBd& box) const;
   // Points the octree object at the map's octree less the voxels inside the robot's body box at
   // the current base pose (a copy is made only when there are such voxels).
   void UpdateOctreeForBase();
@@ -70,6 +79,14 @@ class ArmCollisionChecker {
   std::shared_ptr<const octomap::OcTree> active_tree_;  // map_tree_ or a copy without the body
   std::unique_ptr<fcl::CollisionObjectd> octree_object_;
   Eigen::Vector3d body_min_B_ = Eigen::Vector3d::Zero(), body_max_B_ = Eigen::Vector3d::Zero();
+  // Coarse occupancy of map_tree_: cells of 2^kCoarseShift voxels a side, in octree key space
+  // from coarse_min_key_; a cell is set when any occupied voxel lies in it (a superset of what the
+  // active tree holds).
+  static constexpr int kCoarseShift = 2;
+  bool coarse_filter_ = false;
+  std::array<int, 3> coarse_min_key_{};
+  std::array<int, 3> coarse_dims_{};
+  std::vector<uint8_t> coarse_;
   bool have_base_pose_ = false;
   sim::BasePose octree_base_pose_;
 };
