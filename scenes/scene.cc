@@ -212,23 +212,29 @@ GeomSpec BoxGeom(const Eigen::Vector3d& half, const Eigen::Vector3d& pos, double
   return g;
 }
 
+// An oriented rectangle; its axes' cosine and sine are computed once (PoseConflict runs thousands
+// of times per route search).
 struct Rect {
+  Rect(const Eigen::Vector2d& c, double hx, double hy, double yaw_rad)
+      : center(c),
+        half_x(hx),
+        half_y(hy),
+        ux(std::cos(yaw_rad), std::sin(yaw_rad)),
+        uy(-std::sin(yaw_rad), std::cos(yaw_rad)),
+        circumradius(std::hypot(hx, hy)) {}
   Eigen::Vector2d center;
-  double half_x, half_y, yaw_rad;
+  double half_x, half_y;
+  Eigen::Vector2d ux, uy;  // the rectangle's x and y axes in the world
+  double circumradius;
 };
 
 // Separating-axis overlap test between two oriented rectangles.
 bool RectsOverlap(const Rect& a, const Rect& b) {
-  const Eigen::Vector2d axes[4] = {{std::cos(a.yaw_rad), std::sin(a.yaw_rad)},
-                                   {-std::sin(a.yaw_rad), std::cos(a.yaw_rad)},
-                                   {std::cos(b.yaw_rad), std::sin(b.yaw_rad)},
-                                   {-std::sin(b.yaw_rad), std::cos(b.yaw_rad)}};
+  const Eigen::Vector2d axes[4] = {a.ux, a.uy, b.ux, b.uy};
   const Eigen::Vector2d d = b.center - a.center;
   for (const Eigen::Vector2d& axis : axes) {
     auto extent = [&](const Rect& r) {
-      const Eigen::Vector2d ux(std::cos(r.yaw_rad), std::sin(r.yaw_rad)),
-          uy(-std::sin(r.yaw_rad), std::cos(r.yaw_rad));
-      return r.half_x * std::abs(ux.dot(axis)) + r.half_y * std::abs(uy.dot(axis));
+      return r.half_x * std::abs(r.ux.dot(axis)) + r.half_y * std::abs(r.uy.dot(axis));
     };
     if (std::abs(d.dot(axis)) > extent(a) + extent(b)) return false;
   }
@@ -237,8 +243,11 @@ bool RectsOverlap(const Rect& a, const Rect& b) {
 
 bool RectCircleOverlap(const Rect& r, const Eigen::Vector2d& c, double radius) {
   const Eigen::Vector2d d = c - r.center;
-  const double lx = std::cos(r.yaw_rad) * d.x() + std::sin(r.yaw_rad) * d.y();
-  const double ly = -std::sin(r.yaw_rad) * d.x() + std::cos(r.yaw_rad) * d.y();
+  // Far apart: the circle cannot reach the rectangle's circumcircle (most plants, most poses).
+  const double far = r.circumradius + radius;
+  if (std::abs(d.x()) > far || std::abs(d.y()) > far) return false;
+  const double lx = r.ux.x() * d.x() + r.ux.y() * d.y();
+  const double ly = r.uy.x() * d.x() + r.uy.y() * d.y();
   const double qx = std::clamp(lx, -r.half_x, r.half_x), qy = std::clamp(ly, -r.half_y, r.half_y);
   return std::hypot(lx - qx, ly - qy) < radius;
 }

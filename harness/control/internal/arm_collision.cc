@@ -145,6 +145,9 @@ ArmCollisionChecker::ArmCollisionChecker(sim::World& world, const ArmObstacles& 
   map_tree_ = std::move(tree);
   MeasureBodyBox();
   if (coarse_filter) BuildCoarseOccupancy();
+  octree_object_ =
+      std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::OcTreed>(map_tree_));
+  octree_object_->computeAABB();
 }
 
 void ArmCollisionChecker::BuildCoarseOccupancy() {
@@ -249,6 +252,11 @@ void ArmCollisionChecker::UpdateOctreeForBase() {
   }
   have_base_pose_ = true;
   octree_base_pose_ = pose;
+  // Give back the voxels cleared for the previous pose; a node split to clear one is pruned
+  // again once all its children hold their old value.
+  for (auto it = cleared_.rbegin(); it != cleared_.rend(); ++it)
+    map_tree_->setNodeValue(it->first, it->second, /*lazy_eval=*/false);
+  cleared_.clear();
   const double yaw = pose.yaw_deg * M_PI / 180;
   const Eigen::Rotation2Dd R_WB(yaw);
   const Eigen::Vector2d p_WB(pose.x_m, pose.y_m);
@@ -284,18 +292,11 @@ void ArmCollisionChecker::UpdateOctreeForBase() {
       }
     }
   }
-  if (inside.empty()) {
-    active_tree_ = map_tree_;
-  } else {
-    auto copy = std::make_shared<octomap::OcTree>(*map_tree_);
-    for (const octomap::OcTreeKey& key : inside)
-      copy->setNodeValue(key, copy->getClampingThresMinLog(), /*lazy_eval=*/true);
-    copy->updateInnerOccupancy();
-    active_tree_ = std::move(copy);
+  for (const octomap::OcTreeKey& key : inside) {
+    cleared_.push_back({key, map_tree_->search(key)->getLogOdds()});
+    // Not lazy: the inner nodes on the way keep the maximum of their children, as FCL expects.
+    map_tree_->setNodeValue(key, map_tree_->getClampingThresMinLog(), /*lazy_eval=*/false);
   }
-  octree_object_ =
-      std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::OcTreed>(active_tree_));
-  octree_object_->computeAABB();
 }
 
 void ArmCollisionChecker::UpdateLinks() {

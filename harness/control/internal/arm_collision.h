@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "harness/control/arm_controller.h"
@@ -60,8 +61,8 @@ class ArmCollisionChecker {
   void BuildCoarseOccupancy();
   // Whether the world box [lo, hi] touches a coarse cell holding an occupied voxel.
   bool MayHitOctree(const fcl::AABBd& box) const;
-  // Points the octree object at the map's octree less the voxels inside the robot's body box at
-  // the current base pose (a copy is made only when there are such voxels).
+  // Clears the voxels inside the robot's body box at the current base pose from map_tree_, after
+  // giving back those cleared for the previous one.
   void UpdateOctreeForBase();
 
   sim::World& world_;
@@ -75,8 +76,10 @@ class ArmCollisionChecker {
   fcl::DynamicAABBTreeCollisionManagerd scene_manager_;
 
   // kOctree. shared_ptr because fcl::OcTree holds its OctoMap tree that way.
-  std::shared_ptr<const octomap::OcTree> map_tree_;     // the map's octree, as read
-  std::shared_ptr<const octomap::OcTree> active_tree_;  // map_tree_ or a copy without the body
+  // The map's octree less the occupied voxels inside the robot's body box at the current base
+  // pose (cleared in place; cleared_ holds their keys and former log-odds).
+  std::shared_ptr<octomap::OcTree> map_tree_;
+  std::vector<std::pair<octomap::OcTreeKey, float>> cleared_;
   std::unique_ptr<fcl::CollisionObjectd> octree_object_;
   Eigen::Vector3d body_min_B_ = Eigen::Vector3d::Zero(), body_max_B_ = Eigen::Vector3d::Zero();
   // Coarse occupancy of map_tree_: cells of 2^kCoarseShift voxels a side, in octree key space
