@@ -56,7 +56,7 @@ struct RobotForwardArgs {
   mjData* d;
   const mjModel* rm;
   mjData* rd;
-  int body, joint, geom, site;  // offsets from the robot model's ids to the scene's
+  int body, joint, geom, site, dof;  // offsets from the robot model's ids to the scene's
 };
 
 template <int N>
@@ -88,7 +88,12 @@ void RunRobotKinematics(void* p) {
   CopyRows<9>(a->rd->geom_xmat, a->d->geom_xmat, rm->ngeom, a->geom);
   CopyRows<3>(a->rd->site_xpos, a->d->site_xpos, rm->nsite, a->site);
   CopyRows<9>(a->rd->site_xmat, a->d->site_xmat, rm->nsite, a->site);
-  mj_comPos(a->m, a->d);
+  // The robot's centre-of-mass quantities are relative to its own root body, so the robot model's
+  // are the scene's (only the world body's subtree centre, which nothing reads, is not updated).
+  mj_comPos(rm, a->rd);
+  CopyRows<3>(a->rd->subtree_com + 3, a->d->subtree_com, nb, 1 + a->body);
+  CopyRows<10>(a->rd->cinert + 10, a->d->cinert, nb, 1 + a->body);
+  CopyRows<6>(a->rd->cdof, a->d->cdof, rm->nv, a->dof);
   mj_camlight(a->m, a->d);
 }
 
@@ -170,7 +175,9 @@ void World::SetUpRobotKinematics() {
   const auto geom = IdOffset(r, m, mjOBJ_GEOM, 0, r->ngeom, m->ngeom);
   const auto site = IdOffset(r, m, mjOBJ_SITE, 0, r->nsite, m->nsite);
   if (!body || !joint || !geom || !site || m->njnt != r->njnt || m->nmocap != 0) return;
-  robot_offsets_ = {*body, *joint, *geom, *site};
+  const int dof = m->jnt_dofadr[*joint] - r->jnt_dofadr[0];
+  if (r->nv != m->nv || dof != 0) return;
+  robot_offsets_ = {*body, *joint, *geom, *site, dof};
   robot_data_.reset(mj_makeData(r));
   if (!robot_data_) throw InternalError("MuJoCo could not allocate data for the robot model");
   robot_model_ = std::move(robot);
@@ -184,7 +191,7 @@ void World::Forward() {
   if (robot_model_ != nullptr && static_poses_done_) {
     RobotForwardArgs args{model_.get(),        data_.get(),         robot_model_.get(),
                           robot_data_.get(),   robot_offsets_.body, robot_offsets_.joint,
-                          robot_offsets_.geom, robot_offsets_.site};
+                          robot_offsets_.geom, robot_offsets_.site, robot_offsets_.dof};
     internal::GuardedMujocoCall(RunRobotKinematics, &args, "kinematics");
     return;
   }

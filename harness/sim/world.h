@@ -84,7 +84,7 @@ class World {
 
   // Element id offsets from the robot-only model to the scene's (same order, names checked).
   struct RobotOffsets {
-    int body = 0, joint = 0, geom = 0, site = 0;
+    int body = 0, joint = 0, geom = 0, site = 0, dof = 0;
   };
 
   scenes::Scene scene_;

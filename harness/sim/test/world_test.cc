@@ -206,7 +206,8 @@ TEST_F(WorldTest, RobotOnlyKinematicsEqualFullKinematicsBitForBit) {
       same(d->cam_xmat, full->cam_xmat, 9 * m->ncam, "cam_xmat");
       same(d->light_xpos, full->light_xpos, 3 * m->nlight, "light_xpos");
       same(d->light_xdir, full->light_xdir, 3 * m->nlight, "light_xdir");
-      same(d->subtree_com, full->subtree_com, 3 * m->nbody, "subtree_com");
+      // Every body's subtree centre but the world body's (the whole scene's centre of mass).
+      same(d->subtree_com + 3, full->subtree_com + 3, 3 * (m->nbody - 1), "subtree_com");
       same(d->cinert, full->cinert, 10 * m->nbody, "cinert");
       same(d->cdof, full->cdof, 6 * m->nv, "cdof");
     }
