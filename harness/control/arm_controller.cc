@@ -5,7 +5,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <map>
 #include <vector>
 
 #include "core/error.h"
@@ -135,9 +138,36 @@ struct ArmController::Impl {
     return hit;
   }
 
+  // Plan()'s answers by base pose, start and goal (bit patterns): the planner is deterministic
+  // (its seed is fixed) and the obstacles never change, so a repeated question, common when an
+  // agent dry-runs the same folds from several decisions, gets the same answer without the
+  // search. Failed searches, the costliest (they run to the iteration limit), are kept too.
+  using PlanKey = std::array<uint64_t, 15>;
+  std::map<PlanKey, std::optional<std::vector<Joints>>> plan_cache;
+  static constexpr size_t kPlanCacheSize = 4096;
+
+  std::optional<std::vector<Joints>> Plan(const Joints& start, const Joints& goal) {
+    const sim::BasePose base = world.base_pose();
+    PlanKey key;
+    const double base_values[3] = {base.x_m, base.y_m, base.yaw_deg};
+    for (int i = 0; i < 3; ++i) key[i] = std::bit_cast<uint64_t>(base_values[i]);
+    for (int i = 0; i < 6; ++i) {
+      key[3 + i] = std::bit_cast<uint64_t>(start[i]);
+      key[9 + i] = std::bit_cast<uint64_t>(goal[i]);
+    }
+    if (auto it = plan_cache.find(key); it != plan_cache.end()) {
+      world.SetArmJoints(start);
+      return it->second;
+    }
+    std::optional<std::vector<Joints>> path = PlanUncached(start, goal);
+    if (plan_cache.size() >= kPlanCacheSize) plan_cache.clear();
+    plan_cache.emplace(key, path);
+    return path;
+  }
+
   // A collision-free joint path from `start` to `goal`, or nullopt (also when either end collides).
   // Leaves the world at `start`.
-  std::optional<std::vector<Joints>> Plan(const Joints& start, const Joints& goal) {
+  std::optional<std::vector<Joints>> PlanUncached(const Joints& start, const Joints& goal) {
     internal::JointPlanRequest r;
     r.start = start;
     r.goal = goal;

@@ -104,9 +104,9 @@ int Run(int argc, char** argv) {
     for (size_t i = 0; i < out.subgoals.size(); ++i) {
       detail += " " + std::string(tasks::SubgoalStatusName(out.subgoals[i].status)).substr(0, 3);
     }
-    std::printf("%-22s cat %d %-8s calls %2d path %5.2f m %s%s%s\n", task.id.c_str(),
+    std::printf("%-22s cat %d %-8s calls %2d path %5.2f m agent %6.1f s %s%s%s\n", task.id.c_str(),
                 static_cast<int>(task.category), out.success ? "ok" : "FAIL", out.tool_calls,
-                out.traveled_m, detail.c_str(), out.message.empty() ? "" : "  ",
+                out.traveled_m, timing.sum / 1000, detail.c_str(), out.message.empty() ? "" : "  ",
                 out.message.c_str());
   }
   if (runs > 0) {
