@@ -302,10 +302,18 @@ TEST_F(ArmOctreeTest, PlansAroundAnObstacleWhenTheStraightMotionCollides) {
       }
     }
   }
-  // Determinism: the same request plans the same path.
+  // Determinism: the same request plans the same path, in a new controller and in this one (which
+  // remembers the plan), also after other motions in between.
   world_.SetArmConfiguration("scanning");
   ArmController again(world_, ArmObstacles::Octree(tree));
   EXPECT_EQ(again.GoToJoints(goal, "the panned pose").trajectory, r.trajectory);
+  world_.SetArmConfiguration("scanning");
+  ASSERT_TRUE(arm.GoToJoints(Panned(-0.5), "another pose").ok());
+  world_.SetArmConfiguration("scanning");
+  const ArmResult repeated = arm.GoToJoints(goal, "the panned pose");
+  EXPECT_TRUE(repeated.planned);
+  EXPECT_EQ(repeated.trajectory, r.trajectory);
+  EXPECT_EQ(repeated.message, r.message);
 }
 
 TEST_F(ArmOctreeTest, CentringPlansAroundAnObstacle) {
