@@ -78,10 +78,13 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
   }
   world.SetBasePose({task.start.x_m, task.start.y_m, task.start.yaw_deg});
   world.SetArmConfiguration("home");
-  control::ArmController arm(world, control::ArmObstacles::Octree(bench.map.octree));
+  if (!bench.arm) {
+    bench.arm = std::make_shared<control::ArmController>(
+        world, control::ArmObstacles::Octree(bench.map.octree));
+  }
   tools::ScriptedSupervisor supervisor;
   tools::ToolContext context{world, bench.renderer, bench.map, supervisor, options.tools};
-  context.arm = &arm;
+  context.arm = bench.arm.get();
   const tools::ToolRegistry registry = MakeRegistry();
   const std::vector<std::string> served = ServedTools(options);
   tasks::Judge judge(task, world.scene().metadata, options.judge);

@@ -99,9 +99,15 @@ using AgentFactory = std::function<std::unique_ptr<agent::Agent>(const EpisodeVi
 // The scene, world, renderer and map of one worker; reused across episodes (the runner resets the
 // robot). Owned by the caller.
 struct Workbench {
+  Workbench(sim::World& w, sim::Renderer& r, const perception::SemanticMap& m)
+      : world(w), renderer(r), map(m) {}
   sim::World& world;
   sim::Renderer& renderer;
   const perception::SemanticMap& map;
+  // The arm controller over the map's octree, built by the first episode and kept for the next:
+  // parsing the octree is the costliest part of an episode's setup, and the plans it remembers
+  // are the ones a new controller would make.
+  std::shared_ptr<control::ArmController> arm;
 };
 
 // Runs one episode: places the robot at the task's start with the arm home, gives the agent the
