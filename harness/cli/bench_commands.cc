@@ -203,7 +203,8 @@ void BenchArm(int trials, const std::string& map_file) {
       "(%zu bytes, %zu occupied voxels, %s %.0f ms)\n",
       trials, map_file.empty() ? "ground-truth map" : map_file.c_str(), map.octree.binary().size(),
       map.octree.OccupiedVoxelCount(), map_file.empty() ? "built in" : "loaded in", map_ms);
-  std::printf("%-10s %8s %8s %8s %8s\n", "obstacles", "setup", "move", "center", "config");
+  std::printf("%-10s %8s %8s %8s %8s %10s\n", "obstacles", "setup", "move", "center", "config",
+              "remembered");
   for (const bool octree : {true, false}) {
     world.SetArmJoints(start);
     const auto t0 = Clock::now();
@@ -217,9 +218,15 @@ void BenchArm(int trials, const std::string& map_file) {
                                         }) /
                            2;
     control::ArmResult centred;
+    // Each trial searches afresh; a repeated plan would be remembered (timed separately below).
     const double center_ms = TimeMedianMs(trials, [&] {
       world.SetArmJoints(start);
+      arm.ForgetPlans();
       centred = arm.CenterOn(tip, 420, 180);
+    });
+    const double remembered_ms = TimeMedianMs(trials, [&] {
+      world.SetArmJoints(start);
+      arm.CenterOn(tip, 420, 180);
     });
     world.SetArmJoints(start);
     const double config_ms = TimeMedianMs(trials,
@@ -228,8 +235,9 @@ void BenchArm(int trials, const std::string& map_file) {
                                             arm.GoToConfiguration("scanning");
                                           }) /
                              2;
-    std::printf("%-10s %8.2f %8.2f %8.2f %8.2f   centring: %s\n", octree ? "octree" : "true scene",
-                setup_ms, move_ms, center_ms, config_ms, centred.message.c_str());
+    std::printf("%-10s %8.2f %8.2f %8.2f %8.2f %10.2f   centring: %s\n",
+                octree ? "octree" : "true scene", setup_ms, move_ms, center_ms, config_ms,
+                remembered_ms, centred.message.c_str());
   }
   // Joint-space planning on a synthetic octree in the central aisle: a block of voxels halfway
   // along a 1.4 rad shoulder pan from scanning, which the straight motion would hit and a path
@@ -253,14 +261,16 @@ void BenchArm(int trials, const std::string& map_file) {
   control::ArmResult planned;
   const double plan_ms = TimeMedianMs(trials, [&] {
     world.SetArmConfiguration("scanning");
+    planner_arm.ForgetPlans();
     planned = planner_arm.GoToJoints(panned(1.4), "the panned pose");
   });
   std::printf("set_joint_configuration around a block (planned: %s, %zu poses)  %8.2f ms\n",
               planned.planned ? "yes" : "no", planned.trajectory.size(), plan_ms);
   std::printf(
       "setup: ArmController construction (octree parse); move: move_tip_camera, 5 cm (IK + "
-      "collision sweep);\ncenter: center_tip_camera_on_target_point; config: "
-      "set_joint_configuration home <-> scanning.\nGoals: move <= 10 ms, center <= 20 ms.\n");
+      "collision sweep);\ncenter: center_tip_camera_on_target_point (a fresh search each trial); "
+      "config: set_joint_configuration home <-> scanning;\nremembered: the same centring again, "
+      "its plan remembered. Goals: move <= 10 ms, center <= 20 ms.\n");
 }
 
 void RegisterBenchCommands(CLI::App& app) {

@@ -343,6 +343,8 @@ ArmController::~ArmController() = default;
 
 std::string ArmController::CollisionAtCurrentPose() const { return impl_->Collision(); }
 
+void ArmController::ForgetPlans() { impl_->plan_cache.clear(); }
+
 ArmResult ArmController::MoveTip(TipDirection direction, double step_m) {
   Impl& s = *impl_;
   const Eigen::Isometry3d X_WC = s.world.CameraPose(s.tip_camera);

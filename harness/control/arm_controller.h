@@ -96,6 +96,10 @@ class ArmController {
   // Why the current pose collides ("" when it does not).
   std::string CollisionAtCurrentPose() const;
 
+  // Planned paths (and failed searches) are remembered by base pose, start and goal, and a repeat
+  // gets the same answer without searching. This drops them, for benchmarks that time the search.
+  void ForgetPlans();
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
