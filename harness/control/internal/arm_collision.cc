@@ -198,13 +198,13 @@ void ArmCollisionChecker::BuildCoarseOccupancy() {
 
 bool ArmCollisionChecker::MayHitOctree(const fcl::AABBd& box) const {
   if (!coarse_filter_) return true;
-  // Voxel keys the box touches (a margin for boxes that just touch a voxel's face), as cells.
-  const double res = map_tree_->getResolution();
+  // Voxel keys the box touches (a margin for boxes that just touch a voxel's face), as cells;
+  // an arm link is always well inside the octree's key range.
   constexpr double kMargin = 1e-6;
   std::array<int, 3> c0, c1;
   for (int a = 0; a < 3; ++a) {
-    const int k0 = static_cast<int>(std::floor((box.min_[a] - kMargin) / res)) + 32768;
-    const int k1 = static_cast<int>(std::floor((box.max_[a] + kMargin) / res)) + 32768;
+    const int k0 = map_tree_->coordToKey(box.min_[a] - kMargin);
+    const int k1 = map_tree_->coordToKey(box.max_[a] + kMargin);
     c0[a] = std::max(0, (k0 - coarse_min_key_[a]) >> kCoarseShift);
     c1[a] = std::min(coarse_dims_[a] - 1, (k1 - coarse_min_key_[a]) >> kCoarseShift);
     if (c0[a] > c1[a]) return false;
