@@ -347,6 +347,11 @@ TEST_F(StoreTest, KilledWriterLosesOnlyTheStepInFlight) {
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   EXPECT_TRUE(WIFSIGNALED(status));
+  // The child ran on while the parent read: the last report still in the pipe is the number of
+  // steps it saw committed before it died.
+  for (int32_t value = 0; read(pipe_fds[0], &value, sizeof(value)) == sizeof(value);) {
+    committed = value;
+  }
   close(pipe_fds[0]);
 
   Store store = Store::Open(path_);
@@ -354,7 +359,7 @@ TEST_F(StoreTest, KilledWriterLosesOnlyTheStepInFlight) {
   EXPECT_EQ(store.CountUnfinishedEpisodes(), 1);
   const int64_t rows = CountRows("steps");
   EXPECT_GE(rows, committed) << "every step reported committed survives";
-  EXPECT_LE(rows, committed + 2) << "at most the steps in flight beyond the last report";
+  EXPECT_LE(rows, committed + 1) << "at most the step in flight beyond the last report";
   // The episode restarts cleanly.
   const int64_t again = store.BeginEpisode(ExampleEpisode(run_id, "killed", 0));
   EXPECT_EQ(CountRows("steps"), 0);
