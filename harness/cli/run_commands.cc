@@ -191,18 +191,32 @@ void Run(RunArgs a) {
                 60.0 * summary.ran / summary.wall_s, summary.peak_rss_mib);
   }
   std::printf("\n");
+  if (summary.retried > 0) {
+    std::printf(
+        "%d of them had ended in a fault (infra_error or sim_error) and were run again; "
+        "the faulted attempts are kept in faulted_episodes\n",
+        summary.retried);
+  }
   if (summary.unfinished > 0 || summary.failed_workers > 0) {
     std::printf("%d episodes were not finished (%d workers failed); rerun with --resume\n",
                 summary.unfinished, summary.failed_workers);
   }
-  if (a.no_report) return;
   const store::Store db = store::Store::OpenReadOnly(a.spec.db);
-  store::EpisodeFilter filter;
-  filter.run_ids = {summary.run_id};
-  const auto episodes = db.LoadEpisodes(filter);
-  reports::ReportOptions options;
-  const auto tables = reports::BuildReport(episodes, db.LoadEpisodes({}), options);
-  std::printf("\n%s", reports::Render(tables, reports::Format::kMarkdown).c_str());
+  const size_t faulted = db.FaultedEpisodeKeys(summary.run_id).size();
+  if (faulted > 0) {
+    std::printf(
+        "%zu episodes of run %lld ended in infra_error or sim_error (not scored); "
+        "rerun with --resume to run them again\n",
+        faulted, static_cast<long long>(summary.run_id));
+  }
+  if (!a.no_report) {
+    store::EpisodeFilter filter;
+    filter.run_ids = {summary.run_id};
+    const auto episodes = db.LoadEpisodes(filter);
+    reports::ReportOptions options;
+    const auto tables = reports::BuildReport(episodes, db.LoadEpisodes({}), options);
+    std::printf("\n%s", reports::Render(tables, reports::Format::kMarkdown).c_str());
+  }
   if (summary.unfinished > 0 || summary.failed_workers > 0) {
     throw InternalError("some episodes did not finish");
   }
@@ -237,7 +251,9 @@ void RegisterRunCommands(CLI::App& app) {
       ->capture_default_str();
   run->add_option("--db", s.db, "results database")->capture_default_str();
   run->add_flag("--resume", s.resume,
-                "continue this configuration's run, skipping finished episodes");
+                "continue this configuration's run: skip its finished episodes, run again the "
+                "ones a killed process left unfinished or a fault (infra_error, sim_error) "
+                "ended");
   run->add_option("--early-stop", s.runner.early_stop_calls,
                   "tool calls without progress before a subgoal is skipped (0: never)")
       ->capture_default_str();

@@ -190,11 +190,18 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
                            " finished episodes of this configuration; add --resume to continue it "
                            "or give another --db");
     }
-    const std::set<store::EpisodeKey> done(finished.begin(), finished.end());
+    // An episode a harness fault ended (the model server was down, the simulator failed) is not
+    // done: resuming runs it again (BeginEpisode keeps the faulted attempt's record).
+    const std::vector<store::EpisodeKey> faulted = db.FaultedEpisodeKeys(run.run.id);
+    const std::set<store::EpisodeKey> retry(faulted.begin(), faulted.end());
+    std::set<store::EpisodeKey> done(finished.begin(), finished.end());
+    for (const store::EpisodeKey& key : faulted) done.erase(key);
     for (const Planned& p : selected) {
-      if (done.count({suite.tasks[p.task].id, p.repeat})) {
+      const store::EpisodeKey key{suite.tasks[p.task].id, p.repeat};
+      if (done.count(key)) {
         ++summary.already_done;
       } else {
+        if (retry.count(key)) ++summary.retried;
         todo.push_back(p);
       }
     }

@@ -56,6 +56,7 @@ struct RunSummary {
   int selected = 0;      // episodes the spec selects
   int already_done = 0;  // finished before (resume)
   int ran = 0;           // finished by this invocation
+  int retried = 0;       // of those planned now, how many had ended in a fault (resume)
   int unfinished = 0;    // begun but not finished (a worker died)
   int failed_workers = 0;
   double wall_s = 0;
@@ -67,11 +68,12 @@ using AgentFactoryMaker = std::function<AgentFactory()>;
 
 // Runs the selected episodes of the spec into the results database: finds or creates the run
 // (same spec but for the selection of episodes, same run: --resume skips its finished episodes
-// and may extend the selection; without --resume a run that already
-// has finished episodes is an InputError), then runs the remaining episodes in order, or in
-// `jobs` worker processes that each build their own world, renderer and map and claim episodes
-// one at a time. Every step is committed as it happens; an episode a killed process left
-// unfinished restarts from scratch on resume. Episode i of a task has seed Derive(spec.seed,
+// and may extend the selection; without --resume a run that already has finished episodes is an
+// InputError), then runs the remaining episodes in order, or in `jobs` worker processes that
+// each build their own world, renderer and map and claim episodes one at a time. Every step is
+// committed as it happens; on resume, an episode a killed process left unfinished restarts from
+// scratch, and so does one that ended in infra_error or sim_error (its faulted attempt is kept in
+// faulted_episodes). Episode i of a task has seed Derive(spec.seed,
 // task_id/repeat), whatever the number of workers.
 RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory,
                       const ProgressFn& progress);

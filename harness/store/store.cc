@@ -32,6 +32,13 @@ constexpr std::array<std::pair<Termination, const char*>, 8> kTerminationNames =
     {Termination::kSimError, "sim_error"},
 }};
 
+// The (task_id, repeat) rows `s` selects.
+std::vector<EpisodeKey> ReadKeys(Statement& s) {
+  std::vector<EpisodeKey> keys;
+  while (s.Step()) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
+  return keys;
+}
+
 std::string UtcNow() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};
@@ -257,18 +264,28 @@ int64_t Store::BeginEpisode(const EpisodeRecord& r) {
   }
   {
     Statement existing(db,
-                       "SELECT id, finished FROM episodes WHERE run_id = ? AND task_id = ? AND "
-                       "repeat = ?");
+                       "SELECT id, finished, termination FROM episodes WHERE run_id = ? AND "
+                       "task_id = ? AND repeat = ?");
     existing.Bind(1, r.run_id).Bind(2, r.task_id).Bind(3, r.repeat);
     if (existing.Step()) {
       const int64_t old_id = existing.Int(0);
       if (existing.Int(1) != 0) {
-        throw InternalError(db.path() + ": BeginEpisode: episode (run " + std::to_string(r.run_id) +
-                            ", task " + r.task_id + ", repeat " + std::to_string(r.repeat) +
-                            ") is already finished");
+        const std::optional<Termination> ended = ParseTermination(existing.Text(2));
+        if (!ended || IsScored(*ended)) {
+          throw InternalError(db.path() + ": BeginEpisode: episode (run " +
+                              std::to_string(r.run_id) + ", task " + r.task_id + ", repeat " +
+                              std::to_string(r.repeat) + ") is already finished");
+        }
+        // A harness fault ended it: keep what happened, then run it again.
+        Statement keep(db,
+                       "INSERT INTO faulted_episodes (run_id, task_id, repeat, termination, "
+                       "error, tool_calls, wall_s, started_at, finished_at, retried_at) "
+                       "SELECT run_id, task_id, repeat, termination, error, tool_calls, wall_s, "
+                       "started_at, finished_at, ? FROM episodes WHERE id = ?");
+        keep.Bind(1, UtcNow()).Bind(2, old_id).Run();
       }
-      // A killed process left it half-written: its subgoals, steps and captures go with it
-      // (ON DELETE CASCADE).
+      // A killed process left it half-written, or a fault ended it: its subgoals, steps and
+      // captures go with it (ON DELETE CASCADE; its model calls stay, unlinked).
       Statement erase(db, "DELETE FROM episodes WHERE id = ?");
       erase.Bind(1, old_id).Run();
     }
@@ -300,9 +317,39 @@ std::vector<EpisodeKey> Store::FinishedEpisodeKeys(int64_t run_id) const {
               "SELECT task_id, repeat FROM episodes WHERE run_id = ? AND finished = 1 "
               "ORDER BY task_id, repeat");
   s.Bind(1, run_id);
-  std::vector<EpisodeKey> keys;
-  while (s.Step()) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
-  return keys;
+  return ReadKeys(s);
+}
+
+std::vector<EpisodeKey> Store::FaultedEpisodeKeys(int64_t run_id) const {
+  Statement s(impl_->db,
+              "SELECT task_id, repeat FROM episodes WHERE run_id = ? AND finished = 1 AND "
+              "termination IN (?, ?) ORDER BY task_id, repeat");
+  s.Bind(1, run_id)
+      .Bind(2, TerminationName(Termination::kInfraError))
+      .Bind(3, TerminationName(Termination::kSimError));
+  return ReadKeys(s);
+}
+
+std::vector<FaultedAttempt> Store::LoadFaultedAttempts(int64_t run_id) const {
+  Statement s(impl_->db,
+              "SELECT task_id, repeat, termination, coalesce(error, ''), coalesce(tool_calls, 0), "
+              "started_at, coalesce(finished_at, ''), retried_at FROM faulted_episodes "
+              "WHERE run_id = ? ORDER BY id");
+  s.Bind(1, run_id);
+  std::vector<FaultedAttempt> attempts;
+  while (s.Step()) {
+    FaultedAttempt a;
+    a.task_id = s.Text(0);
+    a.repeat = static_cast<int>(s.Int(1));
+    a.termination = ParseTermination(s.Text(2)).value_or(Termination::kSimError);
+    a.error = s.Text(3);
+    a.tool_calls = static_cast<int>(s.Int(4));
+    a.started_at = s.Text(5);
+    a.finished_at = s.Text(6);
+    a.retried_at = s.Text(7);
+    attempts.push_back(std::move(a));
+  }
+  return attempts;
 }
 
 void Store::FinishEpisode(int64_t episode_id, const EpisodeOutcome& o) {

@@ -25,7 +25,7 @@
 namespace horti::store {
 
 // The schema version this build writes (PRAGMA user_version and meta.schema_version).
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 // How an episode ended. Only kInfraError and kSimError are failures of the harness rather than
 // of the agent: metrics exclude them from the scored trials and count them separately.
@@ -114,6 +114,16 @@ struct EpisodeOutcome {
   int64_t total_tokens = 0;
   double wall_s = 0;
   std::string error;  // what went wrong for infra/sim errors; empty otherwise
+};
+
+// An episode's attempt that ended in infra_error or sim_error and was begun again.
+struct FaultedAttempt {
+  std::string task_id;
+  int repeat = 0;
+  Termination termination = Termination::kInfraError;
+  std::string error;
+  int tool_calls = 0;
+  std::string started_at, finished_at, retried_at;  // UTC
 };
 
 struct EpisodeKey {
@@ -247,12 +257,20 @@ class Store {
   // Episodes ------------------------------------------------------------------------------------
   // Starts the episode (run_id, task_id, repeat) and returns its id. An unfinished episode with
   // that key (its process was killed) is deleted first, with its subgoals, steps and captures, in
-  // the same transaction: an episode is never resumed half-way, it restarts from scratch. Throws
-  // InternalError when that key is already finished (skip FinishedEpisodeKeys on resume) or the
-  // run does not exist.
+  // the same transaction: an episode is never resumed half-way, it restarts from scratch. A
+  // finished one that ended in a harness fault (infra_error, sim_error: not scored) is run again
+  // the same way, after its outcome (termination, error, tool calls, times) is copied into
+  // faulted_episodes. Throws InternalError when that key already has a scored outcome (skip
+  // FinishedEpisodeKeys on resume) or the run does not exist.
   int64_t BeginEpisode(const EpisodeRecord& record);
   // The keys of the run's finished episodes, sorted.
   std::vector<EpisodeKey> FinishedEpisodeKeys(int64_t run_id) const;
+  // The keys of the run's finished episodes that ended in a harness fault, sorted (a subset of
+  // FinishedEpisodeKeys).
+  std::vector<EpisodeKey> FaultedEpisodeKeys(int64_t run_id) const;
+  // Attempts of the run's episodes that ended in a harness fault and were begun again (the
+  // faulted_episodes table), oldest first.
+  std::vector<FaultedAttempt> LoadFaultedAttempts(int64_t run_id) const;
   // Records the outcome; throws InternalError for an unknown or already finished episode, or a
   // completion outside [0, 1].
   void FinishEpisode(int64_t episode_id, const EpisodeOutcome& outcome);

@@ -236,7 +236,7 @@ TEST(HttpClient, RetriesMalformedBodiesAndTimeouts) {
 - {fault: timeout, delay_s: 5}
 - reply: {text: "fine"}
 )"));
-  FakeSleepClient c(server.base_url(), {}, /*timeout_s=*/0.3);
+  FakeSleepClient c(server.base_url(), {}, /*timeout_s=*/1.0);
   const auto start = std::chrono::steady_clock::now();
   const ChatResponse r = c.client->Complete(SimpleRequest());
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(4));

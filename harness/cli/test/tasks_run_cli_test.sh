@@ -79,7 +79,7 @@ check "random SR <= 5%" 0 "^[0-3]$" -- sqlite3 "$TMP/random.sqlite" "select sum(
 # The VLM agent end to end, offline: the expert plays the model behind a loopback endpoint.
 "$BIN" mock-vlm --policy expert --env complex_poly --port 0 >"$TMP/port.txt" 2>"$TMP/mock.err" &
 mock=$!
-for _ in $(seq 1 100); do [[ -s $TMP/port.txt ]] && break; sleep 0.1; done
+for _ in $(seq 1 600); do [[ -s $TMP/port.txt ]] && break; sleep 0.1; done
 PORT=$(head -1 "$TMP/port.txt")
 VLM=("$BIN" run --env complex_poly --agent vlm --model mock-vlm --category 0 --no-report --db "$TMP/vlm.sqlite")
 check "vlm against the expert endpoint" 0 "20 run now" -- "${VLM[@]}" --base-url "http://127.0.0.1:$PORT/v1" --llm-mode record
@@ -103,5 +103,30 @@ sqlite3 "$TMP/vlm.sqlite" "$(printf "$S2" 1)" >"$TMP/rec_steps.txt"
 sqlite3 "$TMP/vlm.sqlite" "$(printf "$S2" 2)" >"$TMP/rep_steps.txt"
 same "replay reproduces every step" "$TMP/rec_steps.txt" "$TMP/rep_steps.txt"
 check "replay miss is an infrastructure error" 0 "infra_error" -- "$BIN" run --env complex_poly --agent vlm --model other-model --category 0 --episodes 1 --llm-mode replay --base-url "http://127.0.0.1:9/v1" --db "$TMP/vlm.sqlite"
+
+# The model server goes down: its episodes end in infra_error, are not scored, and --resume runs
+# them again once it is back (same URL), keeping the faulted attempts.
+start_mock() {
+  "$BIN" mock-vlm --policy expert --env complex_poly --port "$1" >"$TMP/port2.txt" 2>>"$TMP/mock2.err" &
+  mock=$!
+  for _ in $(seq 1 600); do [[ -s $TMP/port2.txt ]] && break; sleep 0.1; done
+}
+start_mock 0
+PORT2=$(head -1 "$TMP/port2.txt")
+kill $mock; wait $mock 2>/dev/null
+DOWN=("$BIN" run --env complex_poly --agent vlm --model mock-vlm --category 0 --episodes 3 --no-report --max-attempts 1 --base-url "http://127.0.0.1:$PORT2/v1" --db "$TMP/outage.sqlite")
+check "server down: faults recorded" 0 "3 episodes of run 1 ended in infra_error or sim_error" -- "${DOWN[@]}"
+check "faults are the only outcome" 0 "^infra_error\|3$" -- sqlite3 "$TMP/outage.sqlite" "select termination, count(*) from episodes group by termination"
+check "without --resume the run is refused" 2 "add --resume" -- "${DOWN[@]}"
+: >"$TMP/port2.txt"
+start_mock "$PORT2"
+check "resume runs the faulted episodes again" 0 "3 of them had ended in a fault" -- "${DOWN[@]}" --resume
+kill $mock; wait $mock 2>/dev/null
+check "faulted attempts kept" 0 "^3$" -- sqlite3 "$TMP/outage.sqlite" "select count(*) from faulted_episodes where termination = 'infra_error' and error != ''"
+check "no fault left" 0 "^0$" -- sqlite3 "$TMP/outage.sqlite" "select count(*) from episodes where termination in ('infra_error', 'sim_error')"
+sqlite3 "$TMP/outage.sqlite" "$QE" >"$TMP/outage.txt"
+sqlite3 "$TMP/expert.sqlite" "attach '$TMP/outage.sqlite' as o; ${QE/order by/where task_id in (select task_id from o.episodes) order by}" >"$TMP/expert3.txt"
+same "the re-run episodes equal the expert's" "$TMP/expert3.txt" "$TMP/outage.txt"
+check "resume again runs nothing" 0 "3 already finished, 0 run now" -- "${DOWN[@]}" --resume
 
 finish

@@ -1,5 +1,6 @@
 #include "harness/store/internal/schema.h"
 
+#include <iterator>
 #include <string>
 
 #include "core/error.h"
@@ -127,12 +128,33 @@ int64_t QueryInt(Database& db, const char* sql) {
   return s.Step() ? s.Int(0) : 0;
 }
 
-// Migrations from version v to v + 1, applied in order inside one transaction. Empty while
-// version 1 is the only one; a new version appends its ALTER/CREATE statements here.
-constexpr const char* kMigrations[] = {nullptr};
+// Migrations from version v to v + 1 (kMigrations[v - 1]), applied in order inside one
+// transaction. A new database is created as version 1 and then migrated, so a new file and a
+// migrated one have the same schema.
+constexpr const char* kMigrations[] = {
+    // 1 -> 2: the record of attempts that ended in a harness fault and were run again.
+    R"sql(
+CREATE TABLE faulted_episodes (
+  id          INTEGER PRIMARY KEY,
+  run_id      INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  task_id     TEXT NOT NULL,
+  repeat      INTEGER NOT NULL,
+  termination TEXT NOT NULL,
+  error       TEXT,
+  tool_calls  INTEGER,
+  wall_s      REAL,
+  started_at  TEXT NOT NULL,
+  finished_at TEXT,
+  retried_at  TEXT NOT NULL
+);
+CREATE INDEX faulted_episodes_by_key ON faulted_episodes(run_id, task_id, repeat);
+)sql",
+};
+static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version");
 
 void CreateSchema(Database& db) {
   db.Exec(kSchemaV1);
+  for (const char* step : kMigrations) db.Exec(step);
   Statement meta(db, "INSERT INTO meta (key, value) VALUES (?, ?)");
   meta.Bind(1, "application").Bind(2, kApplication).Run();
   meta.Reset();
@@ -170,15 +192,7 @@ int CheckedVersion(Database& db) {
 }
 
 void Migrate(Database& db, int from_version) {
-  for (int v = from_version; v < kSchemaVersion; ++v) {
-    const char* step = kMigrations[v - 1];
-    if (step == nullptr) {
-      throw InputError(
-          db.path(), "schema version",
-          "no migration from schema " + std::to_string(v) + " to " + std::to_string(v + 1));
-    }
-    db.Exec(step);
-  }
+  for (int v = from_version; v < kSchemaVersion; ++v) db.Exec(kMigrations[v - 1]);
   db.Exec("UPDATE meta SET value = '" + std::to_string(kSchemaVersion) +
           "' WHERE key = 'schema_version'");
   db.Exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));

@@ -276,6 +276,105 @@ TEST_F(StoreTest, UnfinishedEpisodeRestartsFromScratch) {
   EXPECT_THROW(store.MarkSubgoal(third, 4, SubgoalState::kAchieved, 0), InternalError);
 }
 
+TEST_F(StoreTest, FaultedEpisodeRunsAgainAndItsFaultIsKept) {
+  Store store = Store::Open(path_);
+  const int64_t run_id = store.FindOrCreateRun(ExampleRun()).run.id;
+  const int64_t scored = store.BeginEpisode(ExampleEpisode(run_id, "t0", 0));
+  EpisodeOutcome failed;
+  failed.termination = Termination::kStepCap;
+  store.FinishEpisode(scored, failed);
+  const int64_t first = store.BeginEpisode(ExampleEpisode(run_id, "t1", 0));
+  for (int i = 0; i < 4; ++i) store.AppendStep(ExampleStep(first, i));
+  EpisodeOutcome fault;
+  fault.termination = Termination::kInfraError;
+  fault.tool_calls = 4;
+  fault.error = "model server: HTTP 503 after 5 attempts";
+  store.FinishEpisode(first, fault);
+  EXPECT_EQ(store.FinishedEpisodeKeys(run_id).size(), 2u);
+  EXPECT_EQ(store.FaultedEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t1", 0}}));
+  EXPECT_TRUE(store.LoadFaultedAttempts(run_id).empty());
+
+  // A scored outcome is never replaced, whatever it was.
+  EXPECT_THROW(store.BeginEpisode(ExampleEpisode(run_id, "t0", 0)), InternalError);
+  const int64_t second = store.BeginEpisode(ExampleEpisode(run_id, "t1", 0));
+  EXPECT_NE(second, first);
+  EXPECT_TRUE(store.LoadSteps(first).empty()) << "the faulted attempt's steps go with it";
+  EXPECT_TRUE(store.FaultedEpisodeKeys(run_id).empty());
+  EXPECT_EQ(store.FinishedEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t0", 0}}));
+  std::vector<FaultedAttempt> kept = store.LoadFaultedAttempts(run_id);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].task_id, "t1");
+  EXPECT_EQ(kept[0].repeat, 0);
+  EXPECT_EQ(kept[0].termination, Termination::kInfraError);
+  EXPECT_EQ(kept[0].error, fault.error);
+  EXPECT_EQ(kept[0].tool_calls, 4);
+  EXPECT_FALSE(kept[0].started_at.empty());
+  EXPECT_FALSE(kept[0].finished_at.empty());
+  EXPECT_FALSE(kept[0].retried_at.empty());
+
+  // A second fault, then a scored outcome: both faults stay on record, in order.
+  fault.termination = Termination::kSimError;
+  fault.error = "MuJoCo: simulation unstable";
+  store.FinishEpisode(second, fault);
+  const int64_t third = store.BeginEpisode(ExampleEpisode(run_id, "t1", 0));
+  store.AppendStep(ExampleStep(third, 0));
+  store.FinishEpisode(third, {});
+  kept = store.LoadFaultedAttempts(run_id);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[1].termination, Termination::kSimError);
+  EXPECT_EQ(kept[1].error, "MuJoCo: simulation unstable");
+  EXPECT_EQ(store.LoadEpisodes().size(), 2u);
+  EXPECT_EQ(CountRows("steps"), 1);
+  EXPECT_EQ(store.IntegrityCheck(), "ok");
+}
+
+TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
+  int64_t run_id = 0;
+  {
+    Store store = Store::Open(path_);
+    run_id = store.FindOrCreateRun(ExampleRun()).run.id;
+    const int64_t id = store.BeginEpisode(ExampleEpisode(run_id, "t0", 0));
+    store.AppendStep(ExampleStep(id, 0));
+    EpisodeOutcome fault;
+    fault.termination = Termination::kInfraError;
+    fault.error = "timeout";
+    store.FinishEpisode(id, fault);
+  }
+  // Version 2 is version 1 plus faulted_episodes: take it away to get a version 1 file.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "DROP TABLE faulted_episodes; UPDATE meta SET value = '1' WHERE key = "
+                           "'schema_version'; PRAGMA user_version = 1;",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  EXPECT_EQ(Store::OpenReadOnly(path_).LoadEpisodes().size(), 1u) << "read as it is";
+  {
+    Store store = Store::Open(path_);
+    EXPECT_EQ(store.FaultedEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t0", 0}}));
+    store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "t0", 0)), {});
+    EXPECT_EQ(store.LoadFaultedAttempts(run_id).size(), 1u);
+    EXPECT_EQ(store.IntegrityCheck(), "ok");
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT (SELECT user_version FROM pragma_user_version), "
+                               "(SELECT value FROM meta WHERE key = 'schema_version')",
+                               -1, &s, nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(s), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(s, 0), kSchemaVersion);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(sqlite3_column_text(s, 1))),
+            std::to_string(kSchemaVersion));
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+}
+
 TEST_F(StoreTest, TwoProcessesWriteConcurrently) {
   int64_t run_id = 0;
   {
