@@ -51,13 +51,15 @@ struct Turn {
     kDone,        // the agent declares the task finished; `message` says why
     kInfraError,  // the agent could not answer for reasons outside it (model server down, quota):
                   // the episode ends as infra_error and is never scored as the agent's failure
-    kBudgetExhausted,  // the agent stopped cleanly because its token or cost budget is spent
-                       // (`message` names the budget): the episode ends, as a budget stop
+    kBudgetExhausted,   // the agent stopped cleanly because its episode's token budget is spent
+                        // (`message` names the budget): the episode ends, as a budget stop
+    kRunBudgetReached,  // the run's spending cap is reached (`message` says how): the episode
+                        // ends as cost_cap, is not scored, and the run begins no other episode
   };
   Kind kind = Kind::kToolCall;
   ToolCall call;
-  std::string message;  // kNoToolCall: the reply text; kDone: the completion message; kInfraError
-                        // and kBudgetExhausted: why
+  std::string message;  // kNoToolCall: the reply text; kDone: the completion message; kInfraError,
+                        // kBudgetExhausted and kRunBudgetReached: why
   Usage usage;
 };
 

@@ -28,7 +28,7 @@ struct GroupIntervals {
 // sim_error are not trials: they are counted in `excluded` and take part in nothing else.
 struct GroupStats {
   int trials = 0;    // scored episodes, N
-  int excluded = 0;  // infra/sim errors, not scored
+  int excluded = 0;  // infra_error, sim_error, cost_cap: not scored
   int successes = 0;
   double success_rate_pct = 0;  // SR = 100 * (1/N) sum S_i
   // Tool calls over the successful episodes (the paper's column: "averaged across the successful

@@ -157,7 +157,8 @@ void AddStandardNotes(Table& table, const ReportOptions& options) {
   }
   if (table.excluded) {
     table.notes.push_back(
-        "Episodes that ended in infra_error or sim_error are not trials; Excluded counts them.");
+        "Episodes that ended in infra_error, sim_error or cost_cap are not trials; Excluded counts "
+        "them.");
   }
   if (table.intervals) {
     char text[200];

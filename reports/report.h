@@ -43,7 +43,7 @@ struct Table {
       false;               // tool calls over all episodes (the paper's column counts successes)
   bool tokens = false;     // mean total tokens per episode
   bool cost = false;       // mean cost per episode (USD)
-  bool excluded = false;   // episodes excluded as infra/sim errors
+  bool excluded = false;   // episodes excluded (infra_error, sim_error, cost_cap)
   bool intervals = false;  // bootstrap 95% intervals of SR, TCR and SPL
 };
 

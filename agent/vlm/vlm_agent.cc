@@ -180,7 +180,7 @@ Turn VlmAgent::Next() {
   }
   if (hooks_.budget_check) {
     if (std::optional<std::string> stop = hooks_.budget_check(usage_)) {
-      turn.kind = Turn::Kind::kBudgetExhausted;
+      turn.kind = Turn::Kind::kRunBudgetReached;
       turn.message = *stop;
       return turn;
     }

@@ -61,7 +61,7 @@ struct VlmAgentHooks {
   // The record of earlier exchanges; required unless llm_mode is live. Must outlive the agent.
   ModelCallCache* cache = nullptr;
   // Asked before every model call with the episode's usage so far; a returned message stops the
-  // episode with Turn::kBudgetExhausted (the run's --max-cost-usd lives here).
+  // episode with Turn::kRunBudgetReached (the run's --max-cost-usd lives here).
   std::function<std::optional<std::string>(const Usage& episode_usage)> budget_check;
   std::function<void(const ModelCallRecord&)> on_model_call;
   ClientEnvironment environment;  // sleep and clock of the HTTP client (fakes in tests)
@@ -83,8 +83,8 @@ struct VlmAgentHooks {
 // A reply without a tool call returns kNoToolCall (a step) and the pack's nudge_message is sent as
 // a user message before the next request. Notify(m) adds a user message: the pack's skip_message,
 // then m. A model call that fails (fatal status, retries exhausted, replay miss) returns
-// kInfraError, and so does every later Next(). A spent token budget or a budget_check message
-// returns kBudgetExhausted without calling the model.
+// kInfraError, and so does every later Next(). A spent token budget returns kBudgetExhausted and
+// a budget_check message kRunBudgetReached, both without calling the model.
 class VlmAgent final : public Agent {
  public:
   VlmAgent(VlmAgentOptions options, PromptPack pack, std::unique_ptr<ModelClient> client,

@@ -29,6 +29,7 @@ struct RunArgs {
   int64_t vlm_seed = -1;
   int max_tokens = 0;
   double max_cost_usd = 0;
+  std::string prices;  // price table for --max-cost-usd; empty: the built-in one
   std::string human_images = "human_images";
   bool no_report = false;
 };
@@ -62,13 +63,13 @@ std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::strin
 episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   const episode::RunSpec& spec = a.spec;
   if (spec.agent == "expert") {
-    return [] {
+    return [](int64_t) {
       return episode::AgentFactory(
           [](const episode::EpisodeView& view) { return episode::MakeExpertAgent(view); });
     };
   }
   if (spec.agent == "random") {
-    return [] {
+    return [](int64_t) {
       return episode::AgentFactory([](const episode::EpisodeView&) {
         return std::unique_ptr<agent::Agent>(new agent::RandomAgent());
       });
@@ -76,7 +77,7 @@ episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   }
   if (spec.agent == "human") {
     const std::string dir = a.human_images;
-    return [dir] {
+    return [dir](int64_t) {
       return episode::AgentFactory([dir](const episode::EpisodeView&) {
         agent::HumanAgentOptions o;
         o.image_dir = dir;
@@ -89,10 +90,17 @@ episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   const agent::vlm::VlmAgentOptions vlm = a.vlm;
   const std::string db = spec.db;
   const double max_cost = a.max_cost_usd;
-  return [vlm, db, max_cost] {
+  const auto prices = std::make_shared<metrics::PriceTable>(
+      a.prices.empty() ? metrics::DefaultPriceTable() : metrics::LoadPriceTable(a.prices));
+  if (max_cost > 0 && !prices->models.count(vlm.model)) {
+    throw InputError("--max-cost-usd", "",
+                     "the price table (" + (a.prices.empty() ? "built in" : a.prices) +
+                         ") has no price for model '" + vlm.model +
+                         "'; give --prices FILE with its prices");
+  }
+  return [vlm, db, max_cost, prices](int64_t run_id) {
     auto store = std::make_shared<store::Store>(store::Store::Open(db));
     auto cache = std::make_shared<episode::StoreModelCallCache>(*store);
-    auto prices = std::make_shared<metrics::PriceTable>(metrics::DefaultPriceTable());
     return episode::AgentFactory([=](const episode::EpisodeView& view) {
       agent::vlm::VlmAgentOptions o = vlm;
       o.repeat_index = view.repeat;
@@ -115,19 +123,22 @@ episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
         };
       }
       if (max_cost > 0) {
-        hooks.budget_check = [=](const agent::Usage& usage) -> std::optional<std::string> {
-          double spent = 0;
-          for (const auto& e : store->LoadEpisodes({})) {
-            if (e.model == o.model) spent += metrics::EpisodeCostUsd(e, *prices).value_or(0);
-          }
-          store::EpisodeRow current;
-          current.model = o.model;
-          current.prompt_tokens = usage.prompt_tokens;
-          current.completion_tokens = usage.completion_tokens;
-          spent += metrics::EpisodeCostUsd(current, *prices).value_or(0);
+        // The run's spend: its stored episodes and retried attempts. Episodes in flight, this
+        // one and other workers', count with the steps they have stored: every model call so
+        // far is in one (the step it answered is committed before the next call is asked).
+        hooks.budget_check = [=](const agent::Usage&) -> std::optional<std::string> {
+          const auto [prompt, completion] = store->RunTokens(run_id);
+          store::EpisodeRow spend;
+          spend.model = o.model;
+          spend.prompt_tokens = prompt;
+          spend.completion_tokens = completion;
+          const double spent = metrics::EpisodeCostUsd(spend, *prices).value_or(0);
           if (spent < max_cost) return std::nullopt;
-          return "this database's spend on " + o.model + " reached $" + std::to_string(spent) +
-                 " (--max-cost-usd " + std::to_string(max_cost) + ")";
+          char text[256];
+          std::snprintf(text, sizeof(text),
+                        "the run's spend on %s reached $%.4f (--max-cost-usd %g)", o.model.c_str(),
+                        spent, max_cost);
+          return std::string(text);
         };
       }
       return std::unique_ptr<agent::Agent>(agent::vlm::MakeVlmAgent(o, hooks).release());
@@ -193,21 +204,27 @@ void Run(RunArgs a) {
   std::printf("\n");
   if (summary.retried > 0) {
     std::printf(
-        "%d of them had ended in a fault (infra_error or sim_error) and were run again; "
-        "the faulted attempts are kept in faulted_episodes\n",
+        "%d of them had ended without a scored outcome (infra_error, sim_error or "
+        "cost_cap) and were run again; those attempts are kept in retried_attempts\n",
         summary.retried);
+  }
+  if (summary.cost_capped > 0 || summary.not_begun > 0) {
+    std::printf(
+        "the run reached its spending cap (--max-cost-usd %g): %d episodes stopped as "
+        "cost_cap (not scored), %d not begun; --resume with a higher cap runs them\n",
+        a.max_cost_usd, summary.cost_capped, summary.not_begun);
   }
   if (summary.unfinished > 0 || summary.failed_workers > 0) {
     std::printf("%d episodes were not finished (%d workers failed); rerun with --resume\n",
                 summary.unfinished, summary.failed_workers);
   }
   const store::Store db = store::Store::OpenReadOnly(a.spec.db);
-  const size_t faulted = db.FaultedEpisodeKeys(summary.run_id).size();
-  if (faulted > 0) {
+  const size_t unscored = db.UnscoredEpisodeKeys(summary.run_id).size();
+  if (unscored > 0) {
     std::printf(
-        "%zu episodes of run %lld ended in infra_error or sim_error (not scored); "
-        "rerun with --resume to run them again\n",
-        faulted, static_cast<long long>(summary.run_id));
+        "%zu episodes of run %lld ended in infra_error, sim_error or cost_cap (not "
+        "scored); rerun with --resume to run them again\n",
+        unscored, static_cast<long long>(summary.run_id));
   }
   if (!a.no_report) {
     store::EpisodeFilter filter;
@@ -252,8 +269,8 @@ void RegisterRunCommands(CLI::App& app) {
   run->add_option("--db", s.db, "results database")->capture_default_str();
   run->add_flag("--resume", s.resume,
                 "continue this configuration's run: skip its finished episodes, run again the "
-                "ones a killed process left unfinished or a fault (infra_error, sim_error) "
-                "ended");
+                "ones a killed process left unfinished or that ended without a scored outcome "
+                "(infra_error, sim_error, cost_cap)");
   run->add_option("--early-stop", s.runner.early_stop_calls,
                   "tool calls without progress before a subgoal is skipped (0: never)")
       ->capture_default_str();
@@ -291,7 +308,10 @@ void RegisterRunCommands(CLI::App& app) {
                   "tokens per episode (0: no limit)")
       ->capture_default_str();
   run->add_option("--max-cost-usd", a->max_cost_usd,
-                  "stop the run's VLM episodes at this spend (0: none)");
+                  "stop the run when its model spend reaches this many US dollars (0: no cap); "
+                  "the episode in flight ends as cost_cap, not scored");
+  run->add_option("--prices", a->prices,
+                  "price table YAML for --max-cost-usd (default: metrics/prices.yaml, built in)");
   run->add_option("--human-images", a->human_images, "where --agent human writes the images")
       ->capture_default_str();
   run->final_callback([a] { Run(*a); });

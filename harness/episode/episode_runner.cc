@@ -152,6 +152,9 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
     if (turn.kind == agent::Turn::Kind::kBudgetExhausted) {
       return finish(Termination::kBudgetExhausted, turn.message);
     }
+    if (turn.kind == agent::Turn::Kind::kRunBudgetReached) {
+      return finish(Termination::kCostCap, turn.message);
+    }
     if (turn.kind == agent::Turn::Kind::kDone) {
       return finish(Termination::kAgentDeclaredDone, turn.message);
     }

@@ -87,18 +87,24 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
 
 // One worker: its own world, renderer, map and database connection; claims episodes from
 // `next` until none is left. Reports each finished episode through `report`.
+// How workers share out a run's episodes (in shared memory when they are processes).
+struct Claims {
+  std::atomic<int> next{0};       // the next index of `todo` to claim
+  std::atomic<bool> stop{false};  // set when the run's spending cap is reached
+};
+
 void Work(const RunSpec& spec, const tasks::Suite& suite, const std::string& suite_hash,
-          int64_t run_id, const std::vector<Planned>& todo, std::atomic<int>& next,
+          int64_t run_id, const std::vector<Planned>& todo, Claims& claims,
           const AgentFactoryMaker& make_factory,
           const std::function<void(const Planned&, const EpisodeOutcome&)>& report) {
   sim::World world(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env)));
   sim::Renderer renderer(world);
   const perception::SemanticMap map = LoadRunMap(spec, world.scene());
   store::Store db = store::Store::Open(spec.db);
-  const AgentFactory factory = make_factory();
+  const AgentFactory factory = make_factory(run_id);
   Workbench bench{world, renderer, map};
-  while (true) {
-    const int i = next.fetch_add(1);
+  while (!claims.stop.load()) {
+    const int i = claims.next.fetch_add(1);
     if (i >= static_cast<int>(todo.size())) return;
     const tasks::Task& task = suite.tasks[todo[i].task];
     const uint64_t seed = EpisodeSeed(spec.seed, task.id, todo[i].repeat);
@@ -113,6 +119,7 @@ void Work(const RunSpec& spec, const tasks::Suite& suite, const std::string& sui
       outcome.message = e.what();
       sink.OnFinish(outcome);
     }
+    if (outcome.termination == Termination::kCostCap) claims.stop.store(true);
     report(todo[i], outcome);
   }
 }
@@ -192,7 +199,7 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
     }
     // An episode a harness fault ended (the model server was down, the simulator failed) is not
     // done: resuming runs it again (BeginEpisode keeps the faulted attempt's record).
-    const std::vector<store::EpisodeKey> faulted = db.FaultedEpisodeKeys(run.run.id);
+    const std::vector<store::EpisodeKey> faulted = db.UnscoredEpisodeKeys(run.run.id);
     const std::set<store::EpisodeKey> retry(faulted.begin(), faulted.end());
     std::set<store::EpisodeKey> done(finished.begin(), finished.end());
     for (const store::EpisodeKey& key : faulted) done.erase(key);
@@ -210,6 +217,7 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
   int reported = 0;
   auto on_finished = [&](const Planned& p, const EpisodeOutcome& o) {
     ++reported;
+    if (o.termination == Termination::kCostCap) ++summary.cost_capped;
     if (!progress) return;
     RunProgress rp;
     rp.done = reported;
@@ -222,17 +230,19 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
     progress(rp);
   };
   const int jobs = std::min(spec.jobs, std::max(1, total));
+  int claimed = 0;
   if (total > 0 && jobs == 1) {
-    std::atomic<int> next{0};
-    Work(spec, suite, suite_hash, summary.run_id, todo, next, make_factory, on_finished);
+    Claims claims;
+    Work(spec, suite, suite_hash, summary.run_id, todo, claims, make_factory, on_finished);
+    claimed = std::min(claims.next.load(), total);
   } else if (total > 0) {
     // Workers are processes (OMPL's seed and MuJoCo's error hooks are process-wide; each needs its
     // own GL context). They claim episodes through a counter in shared memory and report finished
     // ones on a pipe as "<todo index> <termination> <tool calls>".
-    void* shared = mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE,
-                        MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    void* shared =
+        mmap(nullptr, sizeof(Claims), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
     if (shared == MAP_FAILED) throw InternalError("mmap failed for the work counter");
-    auto* next = new (shared) std::atomic<int>(0);
+    auto* claims = new (shared) Claims();
     int fds[2];
     if (pipe(fds) != 0) throw InternalError("pipe failed");
     std::fflush(nullptr);
@@ -246,7 +256,7 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
         setenv("LP_NUM_THREADS", "1", 1);
         int code = 0;
         try {
-          Work(spec, suite, suite_hash, summary.run_id, todo, *next, make_factory,
+          Work(spec, suite, suite_hash, summary.run_id, todo, *claims, make_factory,
                [&](const Planned& p, const EpisodeOutcome& o) {
                  size_t index = 0;
                  while (todo[index].task != p.task || todo[index].repeat != p.repeat) ++index;
@@ -286,10 +296,12 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
       waitpid(pid, &status, 0);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++summary.failed_workers;
     }
-    munmap(shared, sizeof(std::atomic<int>));
+    claimed = std::min(claims->next.load(), total);
+    munmap(shared, sizeof(Claims));
   }
   summary.ran = reported;
-  summary.unfinished = total - reported;
+  summary.not_begun = total - claimed;
+  summary.unfinished = claimed - reported;
   rusage usage{};
   getrusage(jobs == 1 ? RUSAGE_SELF : RUSAGE_CHILDREN, &usage);
   summary.peak_rss_mib = usage.ru_maxrss / 1024.0;  // Linux reports KiB

@@ -58,13 +58,16 @@ struct RunSummary {
   int ran = 0;           // finished by this invocation
   int retried = 0;       // of those planned now, how many had ended in a fault (resume)
   int unfinished = 0;    // begun but not finished (a worker died)
+  int cost_capped = 0;   // ended as cost_cap: the run's spending cap was reached
+  int not_begun = 0;     // never begun, because the spending cap was reached
   int failed_workers = 0;
   double wall_s = 0;
   double peak_rss_mib = 0;  // the largest resident set of a worker (of this process for --jobs 1)
 };
 
-// Creates an agent factory for one worker (called once per worker process, after the fork).
-using AgentFactoryMaker = std::function<AgentFactory()>;
+// Creates an agent factory for one worker of run `run_id` (called once per worker process, after
+// the fork).
+using AgentFactoryMaker = std::function<AgentFactory(int64_t run_id)>;
 
 // Runs the selected episodes of the spec into the results database: finds or creates the run
 // (same spec but for the selection of episodes, same run: --resume skips its finished episodes
@@ -72,8 +75,9 @@ using AgentFactoryMaker = std::function<AgentFactory()>;
 // InputError), then runs the remaining episodes in order, or in `jobs` worker processes that
 // each build their own world, renderer and map and claim episodes one at a time. Every step is
 // committed as it happens; on resume, an episode a killed process left unfinished restarts from
-// scratch, and so does one that ended in infra_error or sim_error (its faulted attempt is kept in
-// faulted_episodes). Episode i of a task has seed Derive(spec.seed,
+// scratch, and so does one without a scored outcome (infra_error, sim_error, cost_cap; the
+// attempt is kept in retried_attempts). An episode that ends as cost_cap (the run's spending cap)
+// stops the run: no worker begins another. Episode i of a task has seed Derive(spec.seed,
 // task_id/repeat), whatever the number of workers.
 RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory,
                       const ProgressFn& progress);

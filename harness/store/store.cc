@@ -21,7 +21,7 @@ using internal::Database;
 using internal::Statement;
 using internal::Transaction;
 
-constexpr std::array<std::pair<Termination, const char*>, 8> kTerminationNames = {{
+constexpr std::array<std::pair<Termination, const char*>, 9> kTerminationNames = {{
     {Termination::kSuccess, "success"},
     {Termination::kAgentDeclaredDone, "agent_declared_done"},
     {Termination::kStepCap, "step_cap"},
@@ -30,6 +30,7 @@ constexpr std::array<std::pair<Termination, const char*>, 8> kTerminationNames =
     {Termination::kOperatorStopped, "operator_stopped"},
     {Termination::kInfraError, "infra_error"},
     {Termination::kSimError, "sim_error"},
+    {Termination::kCostCap, "cost_cap"},
 }};
 
 // The (task_id, repeat) rows `s` selects.
@@ -123,7 +124,8 @@ std::optional<Termination> ParseTermination(std::string_view name) {
 }
 
 bool IsScored(Termination termination) {
-  return termination != Termination::kInfraError && termination != Termination::kSimError;
+  return termination != Termination::kInfraError && termination != Termination::kSimError &&
+         termination != Termination::kCostCap;
 }
 
 const char* SubgoalStateName(SubgoalState state) {
@@ -276,12 +278,14 @@ int64_t Store::BeginEpisode(const EpisodeRecord& r) {
                               std::to_string(r.run_id) + ", task " + r.task_id + ", repeat " +
                               std::to_string(r.repeat) + ") is already finished");
         }
-        // A harness fault ended it: keep what happened, then run it again.
+        // A fault or the spending cap ended it: keep what happened, then run it again.
         Statement keep(db,
-                       "INSERT INTO faulted_episodes (run_id, task_id, repeat, termination, "
-                       "error, tool_calls, wall_s, started_at, finished_at, retried_at) "
-                       "SELECT run_id, task_id, repeat, termination, error, tool_calls, wall_s, "
-                       "started_at, finished_at, ? FROM episodes WHERE id = ?");
+                       "INSERT INTO retried_attempts (run_id, task_id, repeat, termination, "
+                       "error, tool_calls, prompt_tokens, completion_tokens, wall_s, started_at, "
+                       "finished_at, retried_at) "
+                       "SELECT run_id, task_id, repeat, termination, error, tool_calls, "
+                       "prompt_tokens, completion_tokens, wall_s, started_at, finished_at, ? "
+                       "FROM episodes WHERE id = ?");
         keep.Bind(1, UtcNow()).Bind(2, old_id).Run();
       }
       // A killed process left it half-written, or a fault ended it: its subgoals, steps and
@@ -320,25 +324,26 @@ std::vector<EpisodeKey> Store::FinishedEpisodeKeys(int64_t run_id) const {
   return ReadKeys(s);
 }
 
-std::vector<EpisodeKey> Store::FaultedEpisodeKeys(int64_t run_id) const {
+std::vector<EpisodeKey> Store::UnscoredEpisodeKeys(int64_t run_id) const {
   Statement s(impl_->db,
               "SELECT task_id, repeat FROM episodes WHERE run_id = ? AND finished = 1 AND "
-              "termination IN (?, ?) ORDER BY task_id, repeat");
+              "termination IN (?, ?, ?) ORDER BY task_id, repeat");
   s.Bind(1, run_id)
       .Bind(2, TerminationName(Termination::kInfraError))
-      .Bind(3, TerminationName(Termination::kSimError));
+      .Bind(3, TerminationName(Termination::kSimError))
+      .Bind(4, TerminationName(Termination::kCostCap));
   return ReadKeys(s);
 }
 
-std::vector<FaultedAttempt> Store::LoadFaultedAttempts(int64_t run_id) const {
+std::vector<RetriedAttempt> Store::LoadRetriedAttempts(int64_t run_id) const {
   Statement s(impl_->db,
               "SELECT task_id, repeat, termination, coalesce(error, ''), coalesce(tool_calls, 0), "
-              "started_at, coalesce(finished_at, ''), retried_at FROM faulted_episodes "
-              "WHERE run_id = ? ORDER BY id");
+              "started_at, coalesce(finished_at, ''), retried_at, coalesce(prompt_tokens, 0), "
+              "coalesce(completion_tokens, 0) FROM retried_attempts WHERE run_id = ? ORDER BY id");
   s.Bind(1, run_id);
-  std::vector<FaultedAttempt> attempts;
+  std::vector<RetriedAttempt> attempts;
   while (s.Step()) {
-    FaultedAttempt a;
+    RetriedAttempt a;
     a.task_id = s.Text(0);
     a.repeat = static_cast<int>(s.Int(1));
     a.termination = ParseTermination(s.Text(2)).value_or(Termination::kSimError);
@@ -347,9 +352,26 @@ std::vector<FaultedAttempt> Store::LoadFaultedAttempts(int64_t run_id) const {
     a.started_at = s.Text(5);
     a.finished_at = s.Text(6);
     a.retried_at = s.Text(7);
+    a.prompt_tokens = s.Int(8);
+    a.completion_tokens = s.Int(9);
     attempts.push_back(std::move(a));
   }
   return attempts;
+}
+
+std::pair<int64_t, int64_t> Store::RunTokens(int64_t run_id) const {
+  // A finished episode's totals; for one still in flight (or killed), its steps' tokens.
+  Statement s(impl_->db,
+              "SELECT coalesce(sum(p), 0), coalesce(sum(c), 0) FROM ("
+              "SELECT prompt_tokens AS p, completion_tokens AS c FROM episodes "
+              "WHERE run_id = ?1 AND finished = 1 "
+              "UNION ALL SELECT s.prompt_tokens, s.completion_tokens FROM steps s "
+              "JOIN episodes e ON e.id = s.episode_id WHERE e.run_id = ?1 AND e.finished = 0 "
+              "UNION ALL SELECT prompt_tokens, completion_tokens FROM retried_attempts "
+              "WHERE run_id = ?1)");
+  s.Bind(1, run_id);
+  HORTI_CHECK(s.Step(), "an aggregate query returns a row");
+  return {s.Int(0), s.Int(1)};
 }
 
 void Store::FinishEpisode(int64_t episode_id, const EpisodeOutcome& o) {

@@ -20,6 +20,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace horti::store {
@@ -27,8 +28,9 @@ namespace horti::store {
 // The schema version this build writes (PRAGMA user_version and meta.schema_version).
 inline constexpr int kSchemaVersion = 2;
 
-// How an episode ended. Only kInfraError and kSimError are failures of the harness rather than
-// of the agent: metrics exclude them from the scored trials and count them separately.
+// How an episode ended. kInfraError and kSimError are failures of the harness rather than of
+// the agent, and kCostCap is the user's spending cap: metrics exclude those three from the scored
+// trials and count them separately, and `run --resume` runs them again.
 enum class Termination {
   kSuccess,            // every subgoal achieved
   kAgentDeclaredDone,  // the agent said it was done with subgoals left
@@ -38,13 +40,15 @@ enum class Termination {
   kOperatorStopped,    // a person (supervisor or operator) ended the episode early
   kInfraError,         // the model server or another service failed
   kSimError,           // the simulator failed
+  kCostCap,            // the run's spending cap (--max-cost-usd) was reached during the episode
 };
 // "success", "agent_declared_done", "step_cap", "all_skipped", "budget_exhausted",
-// "operator_stopped", "infra_error", "sim_error": the names stored in episodes.termination.
+// "operator_stopped", "infra_error", "sim_error", "cost_cap": the names stored in
+// episodes.termination.
 const char* TerminationName(Termination termination);
 // Inverse of TerminationName; std::nullopt for an unknown name.
 std::optional<Termination> ParseTermination(std::string_view name);
-// False for kInfraError and kSimError.
+// False for kInfraError, kSimError and kCostCap.
 bool IsScored(Termination termination);
 
 // What defines a run, plus its provenance. Episodes of the same run share all of it.
@@ -116,14 +120,16 @@ struct EpisodeOutcome {
   std::string error;  // what went wrong for infra/sim errors; empty otherwise
 };
 
-// An episode's attempt that ended in infra_error or sim_error and was begun again.
-struct FaultedAttempt {
+// An episode's attempt that ended without a scored outcome (infra_error, sim_error, cost_cap)
+// and was begun again.
+struct RetriedAttempt {
   std::string task_id;
   int repeat = 0;
   Termination termination = Termination::kInfraError;
   std::string error;
   int tool_calls = 0;
-  std::string started_at, finished_at, retried_at;  // UTC
+  int64_t prompt_tokens = 0, completion_tokens = 0;  // what the attempt spent
+  std::string started_at, finished_at, retried_at;   // UTC
 };
 
 struct EpisodeKey {
@@ -258,19 +264,22 @@ class Store {
   // Starts the episode (run_id, task_id, repeat) and returns its id. An unfinished episode with
   // that key (its process was killed) is deleted first, with its subgoals, steps and captures, in
   // the same transaction: an episode is never resumed half-way, it restarts from scratch. A
-  // finished one that ended in a harness fault (infra_error, sim_error: not scored) is run again
-  // the same way, after its outcome (termination, error, tool calls, times) is copied into
-  // faulted_episodes. Throws InternalError when that key already has a scored outcome (skip
+  // finished one without a scored outcome (infra_error, sim_error, cost_cap) is run again the same
+  // way, after its outcome (termination, error, tool calls, tokens, times) is copied into
+  // retried_attempts. Throws InternalError when that key already has a scored outcome (skip
   // FinishedEpisodeKeys on resume) or the run does not exist.
   int64_t BeginEpisode(const EpisodeRecord& record);
   // The keys of the run's finished episodes, sorted.
   std::vector<EpisodeKey> FinishedEpisodeKeys(int64_t run_id) const;
-  // The keys of the run's finished episodes that ended in a harness fault, sorted (a subset of
-  // FinishedEpisodeKeys).
-  std::vector<EpisodeKey> FaultedEpisodeKeys(int64_t run_id) const;
-  // Attempts of the run's episodes that ended in a harness fault and were begun again (the
-  // faulted_episodes table), oldest first.
-  std::vector<FaultedAttempt> LoadFaultedAttempts(int64_t run_id) const;
+  // The keys of the run's finished episodes without a scored outcome (!IsScored), sorted (a
+  // subset of FinishedEpisodeKeys).
+  std::vector<EpisodeKey> UnscoredEpisodeKeys(int64_t run_id) const;
+  // Attempts of the run's episodes that ended without a scored outcome and were begun again (the
+  // retried_attempts table), oldest first.
+  std::vector<RetriedAttempt> LoadRetriedAttempts(int64_t run_id) const;
+  // Tokens the run has spent: its episodes (finished or not; the steps of an unfinished one) and
+  // its retried attempts. {prompt, completion}.
+  std::pair<int64_t, int64_t> RunTokens(int64_t run_id) const;
   // Records the outcome; throws InternalError for an unknown or already finished episode, or a
   // completion outside [0, 1].
   void FinishEpisode(int64_t episode_id, const EpisodeOutcome& outcome);

@@ -83,7 +83,7 @@ TEST(ReportsTest, TablesPerEnvPlusAllEnvs) {
   for (const std::string& note : complex.notes) {
     unreferenced = unreferenced ||
                    note.find("Zero-Shot VLM, Single Plant - Single Target: 1") != std::string::npos;
-    excluded = excluded || note.find("infra_error or sim_error") != std::string::npos;
+    excluded = excluded || note.find("infra_error, sim_error or cost_cap") != std::string::npos;
   }
   EXPECT_TRUE(unreferenced);
   EXPECT_TRUE(excluded);

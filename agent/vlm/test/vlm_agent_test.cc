@@ -293,7 +293,7 @@ TEST(VlmAgent, StopsCleanlyOnTokenBudgetAndCostHook) {
   auto capped = MakeVlmAgent(Options(server.base_url()), hooks);
   const std::vector<Turn> capped_turns = RunEpisode(*capped);
   ASSERT_EQ(capped_turns.size(), 2u);
-  EXPECT_EQ(capped_turns[1].kind, Turn::Kind::kBudgetExhausted);
+  EXPECT_EQ(capped_turns[1].kind, Turn::Kind::kRunBudgetReached);
   EXPECT_EQ(capped_turns[1].message, "max cost of 0.01 USD reached");
   EXPECT_EQ(seen, (std::vector<int64_t>{0, 100}));
 }

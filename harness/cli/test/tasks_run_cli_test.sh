@@ -115,18 +115,38 @@ start_mock 0
 PORT2=$(head -1 "$TMP/port2.txt")
 kill $mock; wait $mock 2>/dev/null
 DOWN=("$BIN" run --env complex_poly --agent vlm --model mock-vlm --category 0 --episodes 3 --no-report --max-attempts 1 --base-url "http://127.0.0.1:$PORT2/v1" --db "$TMP/outage.sqlite")
-check "server down: faults recorded" 0 "3 episodes of run 1 ended in infra_error or sim_error" -- "${DOWN[@]}"
+check "server down: faults recorded" 0 "3 episodes of run 1 ended in infra_error, sim_error or cost_cap" -- "${DOWN[@]}"
 check "faults are the only outcome" 0 "^infra_error\|3$" -- sqlite3 "$TMP/outage.sqlite" "select termination, count(*) from episodes group by termination"
 check "without --resume the run is refused" 2 "add --resume" -- "${DOWN[@]}"
 : >"$TMP/port2.txt"
 start_mock "$PORT2"
-check "resume runs the faulted episodes again" 0 "3 of them had ended in a fault" -- "${DOWN[@]}" --resume
+check "resume runs the faulted episodes again" 0 "3 of them had ended without a scored outcome" -- "${DOWN[@]}" --resume
 kill $mock; wait $mock 2>/dev/null
-check "faulted attempts kept" 0 "^3$" -- sqlite3 "$TMP/outage.sqlite" "select count(*) from faulted_episodes where termination = 'infra_error' and error != ''"
+check "faulted attempts kept" 0 "^3$" -- sqlite3 "$TMP/outage.sqlite" "select count(*) from retried_attempts where termination = 'infra_error' and error != ''"
 check "no fault left" 0 "^0$" -- sqlite3 "$TMP/outage.sqlite" "select count(*) from episodes where termination in ('infra_error', 'sim_error')"
 sqlite3 "$TMP/outage.sqlite" "$QE" >"$TMP/outage.txt"
 sqlite3 "$TMP/expert.sqlite" "attach '$TMP/outage.sqlite' as o; ${QE/order by/where task_id in (select task_id from o.episodes) order by}" >"$TMP/expert3.txt"
 same "the re-run episodes equal the expert's" "$TMP/expert3.txt" "$TMP/outage.txt"
 check "resume again runs nothing" 0 "3 already finished, 0 run now" -- "${DOWN[@]}" --resume
+
+# The spending cap: at $0.01 a call (the mock reports 1000 prompt tokens a call), a $0.15 cap stops
+# the run in its second or third episode; the cut episode is not scored, and --resume with a higher
+# cap finishes the run with the same episodes as the expert's.
+printf 'version: 1\nmodels:\n  mock-vlm: {input_per_mtok: 10, output_per_mtok: 0}\n' >"$TMP/prices.yaml"
+check "a cap needs a price" 2 "--max-cost-usd: the price table \(built in\) has no price for model 'mock-vlm'" -- "${DOWN[@]/outage.sqlite/nocap.sqlite}" --max-cost-usd 1
+absent "no db without a price" "$TMP/nocap.sqlite"
+: >"$TMP/port2.txt"
+start_mock 0
+PORT3=$(head -1 "$TMP/port2.txt")
+CAP=("$BIN" run --env complex_poly --agent vlm --model mock-vlm --category 0 --episodes 5 --no-report --base-url "http://127.0.0.1:$PORT3/v1" --prices "$TMP/prices.yaml" --db "$TMP/cap.sqlite")
+check "the cap stops the run" 0 "reached its spending cap \(--max-cost-usd 0.15\): 1 episodes stopped as cost_cap \(not scored\), [1-3] not begun" -- "${CAP[@]}" --max-cost-usd 0.15
+check "one episode cut, none after it" 0 "^1\|[1-3]$" -- sqlite3 "$TMP/cap.sqlite" "select sum(termination = 'cost_cap'), count(*) from episodes"
+check "the spend stayed at the cap" 0 "^1[4-6]$" -- sqlite3 "$TMP/cap.sqlite" "select (select sum(prompt_tokens) from episodes) / 1000"
+check "resume with a higher cap" 0 "1 of them had ended without a scored outcome" -- "${CAP[@]}" --max-cost-usd 10 --resume
+kill $mock; wait $mock 2>/dev/null
+sqlite3 "$TMP/cap.sqlite" "$QE" >"$TMP/cap.txt"
+sqlite3 "$TMP/expert.sqlite" "attach '$TMP/cap.sqlite' as o; ${QE/order by/where task_id in (select task_id from o.episodes) order by}" >"$TMP/expert5.txt"
+check "five episodes" 0 "^5$" -- sqlite3 "$TMP/cap.sqlite" "select count(*) from episodes where termination != 'cost_cap'"
+same "the capped run, resumed, equals the expert's" "$TMP/expert5.txt" "$TMP/cap.txt"
 
 finish

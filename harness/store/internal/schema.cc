@@ -132,22 +132,24 @@ int64_t QueryInt(Database& db, const char* sql) {
 // transaction. A new database is created as version 1 and then migrated, so a new file and a
 // migrated one have the same schema.
 constexpr const char* kMigrations[] = {
-    // 1 -> 2: the record of attempts that ended in a harness fault and were run again.
+    // 1 -> 2: the record of attempts that ended without a scored outcome and were run again.
     R"sql(
-CREATE TABLE faulted_episodes (
-  id          INTEGER PRIMARY KEY,
-  run_id      INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
-  task_id     TEXT NOT NULL,
-  repeat      INTEGER NOT NULL,
-  termination TEXT NOT NULL,
-  error       TEXT,
-  tool_calls  INTEGER,
-  wall_s      REAL,
-  started_at  TEXT NOT NULL,
-  finished_at TEXT,
-  retried_at  TEXT NOT NULL
+CREATE TABLE retried_attempts (
+  id                INTEGER PRIMARY KEY,
+  run_id            INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  task_id           TEXT NOT NULL,
+  repeat            INTEGER NOT NULL,
+  termination       TEXT NOT NULL,
+  error             TEXT,
+  tool_calls        INTEGER,
+  prompt_tokens     INTEGER,
+  completion_tokens INTEGER,
+  wall_s            REAL,
+  started_at        TEXT NOT NULL,
+  finished_at       TEXT,
+  retried_at        TEXT NOT NULL
 );
-CREATE INDEX faulted_episodes_by_key ON faulted_episodes(run_id, task_id, repeat);
+CREATE INDEX retried_attempts_by_key ON retried_attempts(run_id, task_id, repeat);
 )sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version");

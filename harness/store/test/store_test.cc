@@ -291,17 +291,17 @@ TEST_F(StoreTest, FaultedEpisodeRunsAgainAndItsFaultIsKept) {
   fault.error = "model server: HTTP 503 after 5 attempts";
   store.FinishEpisode(first, fault);
   EXPECT_EQ(store.FinishedEpisodeKeys(run_id).size(), 2u);
-  EXPECT_EQ(store.FaultedEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t1", 0}}));
-  EXPECT_TRUE(store.LoadFaultedAttempts(run_id).empty());
+  EXPECT_EQ(store.UnscoredEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t1", 0}}));
+  EXPECT_TRUE(store.LoadRetriedAttempts(run_id).empty());
 
   // A scored outcome is never replaced, whatever it was.
   EXPECT_THROW(store.BeginEpisode(ExampleEpisode(run_id, "t0", 0)), InternalError);
   const int64_t second = store.BeginEpisode(ExampleEpisode(run_id, "t1", 0));
   EXPECT_NE(second, first);
   EXPECT_TRUE(store.LoadSteps(first).empty()) << "the faulted attempt's steps go with it";
-  EXPECT_TRUE(store.FaultedEpisodeKeys(run_id).empty());
+  EXPECT_TRUE(store.UnscoredEpisodeKeys(run_id).empty());
   EXPECT_EQ(store.FinishedEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t0", 0}}));
-  std::vector<FaultedAttempt> kept = store.LoadFaultedAttempts(run_id);
+  std::vector<RetriedAttempt> kept = store.LoadRetriedAttempts(run_id);
   ASSERT_EQ(kept.size(), 1u);
   EXPECT_EQ(kept[0].task_id, "t1");
   EXPECT_EQ(kept[0].repeat, 0);
@@ -319,13 +319,45 @@ TEST_F(StoreTest, FaultedEpisodeRunsAgainAndItsFaultIsKept) {
   const int64_t third = store.BeginEpisode(ExampleEpisode(run_id, "t1", 0));
   store.AppendStep(ExampleStep(third, 0));
   store.FinishEpisode(third, {});
-  kept = store.LoadFaultedAttempts(run_id);
+  kept = store.LoadRetriedAttempts(run_id);
   ASSERT_EQ(kept.size(), 2u);
   EXPECT_EQ(kept[1].termination, Termination::kSimError);
   EXPECT_EQ(kept[1].error, "MuJoCo: simulation unstable");
   EXPECT_EQ(store.LoadEpisodes().size(), 2u);
   EXPECT_EQ(CountRows("steps"), 1);
   EXPECT_EQ(store.IntegrityCheck(), "ok");
+}
+
+TEST_F(StoreTest, RunTokensCountEveryAttempt) {
+  Store store = Store::Open(path_);
+  const int64_t run_id = store.FindOrCreateRun(ExampleRun()).run.id;
+  RunRecord other_run = ExampleRun();
+  other_run.seed = 8;
+  const int64_t other = store.FindOrCreateRun(other_run).run.id;
+  EXPECT_EQ(store.RunTokens(run_id), (std::pair<int64_t, int64_t>{0, 0}));
+  EpisodeOutcome spent;
+  spent.prompt_tokens = 3000;
+  spent.completion_tokens = 120;
+  store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "done", 0)), spent);
+  store.FinishEpisode(store.BeginEpisode(ExampleEpisode(other, "done", 0)), spent);
+  // Cut by the cap, then run again: the cut attempt's spend still counts.
+  EpisodeOutcome capped = spent;
+  capped.termination = Termination::kCostCap;
+  capped.prompt_tokens = 500;
+  capped.completion_tokens = 20;
+  store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "capped", 0)), capped);
+  EXPECT_EQ(store.UnscoredEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"capped", 0}}));
+  const int64_t again = store.BeginEpisode(ExampleEpisode(run_id, "capped", 0));
+  // In flight: its stored steps count (1000 + 1001 prompt, 50 + 50 completion).
+  store.AppendStep(ExampleStep(again, 0));
+  store.AppendStep(ExampleStep(again, 1));
+  EXPECT_EQ(store.RunTokens(run_id),
+            (std::pair<int64_t, int64_t>{3000 + 500 + 2001, 120 + 20 + 100}));
+  EXPECT_EQ(store.RunTokens(other), (std::pair<int64_t, int64_t>{3000, 120}));
+  ASSERT_EQ(store.LoadRetriedAttempts(run_id).size(), 1u);
+  EXPECT_EQ(store.LoadRetriedAttempts(run_id)[0].termination, Termination::kCostCap);
+  EXPECT_EQ(store.LoadRetriedAttempts(run_id)[0].prompt_tokens, 500);
+  EXPECT_EQ(store.LoadRetriedAttempts(run_id)[0].completion_tokens, 20);
 }
 
 TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
@@ -340,12 +372,12 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
     fault.error = "timeout";
     store.FinishEpisode(id, fault);
   }
-  // Version 2 is version 1 plus faulted_episodes: take it away to get a version 1 file.
+  // Version 2 is version 1 plus retried_attempts: take it away to get a version 1 file.
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
-                           "DROP TABLE faulted_episodes; UPDATE meta SET value = '1' WHERE key = "
+                           "DROP TABLE retried_attempts; UPDATE meta SET value = '1' WHERE key = "
                            "'schema_version'; PRAGMA user_version = 1;",
                            nullptr, nullptr, nullptr),
               SQLITE_OK);
@@ -354,9 +386,9 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
   EXPECT_EQ(Store::OpenReadOnly(path_).LoadEpisodes().size(), 1u) << "read as it is";
   {
     Store store = Store::Open(path_);
-    EXPECT_EQ(store.FaultedEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t0", 0}}));
+    EXPECT_EQ(store.UnscoredEpisodeKeys(run_id), (std::vector<EpisodeKey>{{"t0", 0}}));
     store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "t0", 0)), {});
-    EXPECT_EQ(store.LoadFaultedAttempts(run_id).size(), 1u);
+    EXPECT_EQ(store.LoadRetriedAttempts(run_id).size(), 1u);
     EXPECT_EQ(store.IntegrityCheck(), "ok");
   }
   sqlite3* db = nullptr;
@@ -567,13 +599,15 @@ TEST(TerminationTest, NamesRoundTrip) {
   for (Termination t :
        {Termination::kSuccess, Termination::kAgentDeclaredDone, Termination::kStepCap,
         Termination::kAllSkipped, Termination::kBudgetExhausted, Termination::kOperatorStopped,
-        Termination::kInfraError, Termination::kSimError}) {
+        Termination::kInfraError, Termination::kSimError, Termination::kCostCap}) {
     EXPECT_EQ(ParseTermination(TerminationName(t)), t);
   }
   EXPECT_FALSE(ParseTermination("crashed").has_value());
   EXPECT_FALSE(IsScored(Termination::kInfraError));
   EXPECT_FALSE(IsScored(Termination::kSimError));
+  EXPECT_FALSE(IsScored(Termination::kCostCap));
   EXPECT_TRUE(IsScored(Termination::kStepCap));
+  EXPECT_TRUE(IsScored(Termination::kBudgetExhausted));
 }
 
 }  // namespace
