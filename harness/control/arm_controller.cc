@@ -146,7 +146,22 @@ struct ArmController::Impl {
   std::map<PlanKey, std::optional<std::vector<Joints>>> plan_cache;
   static constexpr size_t kPlanCacheSize = 4096;
 
+  // A collision-free joint path from `start` to `goal`, or nullopt. When the search from `start`
+  // fails, the search from `goal` to `start` is tried and its path reversed: the two searches
+  // differ (the planner's random samples are drawn in another order), and an arm that came in by a
+  // planned path finds the way back this way, since that path is remembered. Leaves the world at
+  // `start`.
   std::optional<std::vector<Joints>> Plan(const Joints& start, const Joints& goal) {
+    std::optional<std::vector<Joints>> path = PlanOneWay(start, goal);
+    if (!path) {
+      path = PlanOneWay(goal, start);
+      if (path) std::reverse(path->begin(), path->end());
+      world.SetArmJoints(start);
+    }
+    return path;
+  }
+
+  std::optional<std::vector<Joints>> PlanOneWay(const Joints& start, const Joints& goal) {
     const sim::BasePose base = world.base_pose();
     PlanKey key;
     const double base_values[3] = {base.x_m, base.y_m, base.yaw_deg};

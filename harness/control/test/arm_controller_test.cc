@@ -316,6 +316,39 @@ TEST_F(ArmOctreeTest, PlansAroundAnObstacleWhenTheStraightMotionCollides) {
   EXPECT_EQ(repeated.message, r.message);
 }
 
+TEST(ArmPlanningTest, SearchesFromTheGoalWhenTheSearchFromTheStartFails) {
+  // A close-up pose among the foliage of a mono tomato plant (where an expert episode left the
+  // arm): the straight way home collides and RRT-Connect from here does not find a way within its
+  // budget, while the search from home does.
+  const scenes::Scene mono = scenes::BuildScene(scenes::LoadBuiltinScene("mono"));
+  const perception::SemanticMap map = perception::BuildGroundTruthMap(mono);
+  sim::World world(mono);
+  world.SetBasePose({2.1789999999999998, -2.6099999999999999, 119.99999999999999});
+  const Joints close_up = {-0.73197875437403648, 1.6528759630808758, 2.1773665135087388,
+                           -2.2594465793160765,  -0.731979300265855, 4.4036861213125889e-07};
+  const Joints home = scenes::FindArmConfiguration("home", "test").joints;
+  world.SetArmJoints(close_up);
+  ArmOptions straight;
+  straight.plan_around_obstacles = false;
+  ArmController line(world, ArmObstacles::Octree(map.octree), straight);
+  ASSERT_EQ(line.CollisionAtCurrentPose(), "") << "the close-up pose itself is free";
+  EXPECT_FALSE(line.GoToConfiguration("home").ok()) << "the straight way home must collide";
+  world.SetArmJoints(close_up);
+  ArmController arm(world, ArmObstacles::Octree(map.octree));
+  const ArmResult r = arm.GoToConfiguration("home");
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.planned);
+  EXPECT_EQ(world.arm_joints(), home);
+  ASSERT_FALSE(r.trajectory.empty());
+  for (const Joints& q : r.trajectory) {
+    world.SetArmJoints(q);
+    ASSERT_EQ(arm.CollisionAtCurrentPose(), "");
+  }
+  // And back: the path found the other way round serves both directions.
+  world.SetArmJoints(home);
+  EXPECT_TRUE(arm.GoToJoints(close_up, "the close-up").ok());
+}
+
 TEST_F(ArmOctreeTest, CentringPlansAroundAnObstacle) {
   // Facing the north wall from 1 m; centring on a point to the right moves the camera sideways
   // through a block of voxels that the image does not show.
