@@ -85,13 +85,15 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
   return r;
 }
 
-// One worker: its own world, renderer, map and database connection; claims episodes from
-// `next` until none is left. Reports each finished episode through `report`.
 // How workers share out a run's episodes (in shared memory when they are processes).
 struct Claims {
   std::atomic<int> next{0};       // the next index of `todo` to claim
   std::atomic<bool> stop{false};  // set when the run's spending cap is reached
 };
+
+// One worker: its own world, renderer, map and database connection; claims episodes from
+// `claims` until none is left or the run is stopped. Reports each finished episode through
+// `report`.
 
 void Work(const RunSpec& spec, const tasks::Suite& suite, const std::string& suite_hash,
           int64_t run_id, const std::vector<Planned>& todo, Claims& claims,
@@ -197,12 +199,13 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
                            " finished episodes of this configuration; add --resume to continue it "
                            "or give another --db");
     }
-    // An episode a harness fault ended (the model server was down, the simulator failed) is not
-    // done: resuming runs it again (BeginEpisode keeps the faulted attempt's record).
-    const std::vector<store::EpisodeKey> faulted = db.UnscoredEpisodeKeys(run.run.id);
-    const std::set<store::EpisodeKey> retry(faulted.begin(), faulted.end());
+    // An episode without a scored outcome (the model server was down, the simulator failed, the
+    // spending cap cut it) is not done: resuming runs it again (BeginEpisode keeps the record of
+    // the attempt).
+    const std::vector<store::EpisodeKey> unscored = db.UnscoredEpisodeKeys(run.run.id);
+    const std::set<store::EpisodeKey> retry(unscored.begin(), unscored.end());
     std::set<store::EpisodeKey> done(finished.begin(), finished.end());
-    for (const store::EpisodeKey& key : faulted) done.erase(key);
+    for (const store::EpisodeKey& key : unscored) done.erase(key);
     for (const Planned& p : selected) {
       const store::EpisodeKey key{suite.tasks[p.task].id, p.repeat};
       if (done.count(key)) {
@@ -230,11 +233,11 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
     progress(rp);
   };
   const int jobs = std::min(spec.jobs, std::max(1, total));
-  int claimed = 0;
+  int claimed = total;  // what was claimed when the spending cap stopped the run
   if (total > 0 && jobs == 1) {
     Claims claims;
     Work(spec, suite, suite_hash, summary.run_id, todo, claims, make_factory, on_finished);
-    claimed = std::min(claims.next.load(), total);
+    if (claims.stop.load()) claimed = std::min(claims.next.load(), total);
   } else if (total > 0) {
     // Workers are processes (OMPL's seed and MuJoCo's error hooks are process-wide; each needs its
     // own GL context). They claim episodes through a counter in shared memory and report finished
@@ -296,7 +299,7 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
       waitpid(pid, &status, 0);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++summary.failed_workers;
     }
-    claimed = std::min(claims->next.load(), total);
+    if (claims->stop.load()) claimed = std::min(claims->next.load(), total);
     munmap(shared, sizeof(Claims));
   }
   summary.ran = reported;

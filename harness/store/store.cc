@@ -287,9 +287,22 @@ int64_t Store::BeginEpisode(const EpisodeRecord& r) {
                        "prompt_tokens, completion_tokens, wall_s, started_at, finished_at, ? "
                        "FROM episodes WHERE id = ?");
         keep.Bind(1, UtcNow()).Bind(2, old_id).Run();
+      } else {
+        // A killed process left it half-written: keep how far it got and what it spent (from its
+        // steps), then start it again.
+        Statement keep(db,
+                       "INSERT INTO retried_attempts (run_id, task_id, repeat, termination, "
+                       "error, tool_calls, prompt_tokens, completion_tokens, wall_s, started_at, "
+                       "finished_at, retried_at) "
+                       "SELECT e.run_id, e.task_id, e.repeat, 'unfinished', "
+                       "'the process ended during the episode', count(s.idx), "
+                       "coalesce(sum(s.prompt_tokens), 0), coalesce(sum(s.completion_tokens), 0), "
+                       "NULL, e.started_at, NULL, ? FROM episodes e "
+                       "LEFT JOIN steps s ON s.episode_id = e.id WHERE e.id = ?");
+        keep.Bind(1, UtcNow()).Bind(2, old_id).Run();
       }
-      // A killed process left it half-written, or a fault ended it: its subgoals, steps and
-      // captures go with it (ON DELETE CASCADE; its model calls stay, unlinked).
+      // Its subgoals, steps and captures go with it (ON DELETE CASCADE; its model calls stay,
+      // unlinked).
       Statement erase(db, "DELETE FROM episodes WHERE id = ?");
       erase.Bind(1, old_id).Run();
     }
@@ -326,13 +339,15 @@ std::vector<EpisodeKey> Store::FinishedEpisodeKeys(int64_t run_id) const {
 
 std::vector<EpisodeKey> Store::UnscoredEpisodeKeys(int64_t run_id) const {
   Statement s(impl_->db,
-              "SELECT task_id, repeat FROM episodes WHERE run_id = ? AND finished = 1 AND "
-              "termination IN (?, ?, ?) ORDER BY task_id, repeat");
-  s.Bind(1, run_id)
-      .Bind(2, TerminationName(Termination::kInfraError))
-      .Bind(3, TerminationName(Termination::kSimError))
-      .Bind(4, TerminationName(Termination::kCostCap));
-  return ReadKeys(s);
+              "SELECT task_id, repeat, termination FROM episodes WHERE run_id = ? AND finished = 1 "
+              "ORDER BY task_id, repeat");
+  s.Bind(1, run_id);
+  std::vector<EpisodeKey> keys;
+  while (s.Step()) {
+    const std::optional<Termination> ended = ParseTermination(s.Text(2));
+    if (ended && !IsScored(*ended)) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
+  }
+  return keys;
 }
 
 std::vector<RetriedAttempt> Store::LoadRetriedAttempts(int64_t run_id) const {
@@ -346,7 +361,7 @@ std::vector<RetriedAttempt> Store::LoadRetriedAttempts(int64_t run_id) const {
     RetriedAttempt a;
     a.task_id = s.Text(0);
     a.repeat = static_cast<int>(s.Int(1));
-    a.termination = ParseTermination(s.Text(2)).value_or(Termination::kSimError);
+    a.termination = ParseTermination(s.Text(2));  // nullopt: "unfinished"
     a.error = s.Text(3);
     a.tool_calls = static_cast<int>(s.Int(4));
     a.started_at = s.Text(5);

@@ -120,12 +120,13 @@ struct EpisodeOutcome {
   std::string error;  // what went wrong for infra/sim errors; empty otherwise
 };
 
-// An episode's attempt that ended without a scored outcome (infra_error, sim_error, cost_cap)
-// and was begun again.
+// An episode's attempt that was begun again: it ended without a scored outcome (infra_error,
+// sim_error, cost_cap) or never ended (its process was killed: termination nullopt, stored as
+// "unfinished", with the tool calls and tokens of its stored steps).
 struct RetriedAttempt {
   std::string task_id;
   int repeat = 0;
-  Termination termination = Termination::kInfraError;
+  std::optional<Termination> termination;
   std::string error;
   int tool_calls = 0;
   int64_t prompt_tokens = 0, completion_tokens = 0;  // what the attempt spent
@@ -265,9 +266,9 @@ class Store {
   // that key (its process was killed) is deleted first, with its subgoals, steps and captures, in
   // the same transaction: an episode is never resumed half-way, it restarts from scratch. A
   // finished one without a scored outcome (infra_error, sim_error, cost_cap) is run again the same
-  // way, after its outcome (termination, error, tool calls, tokens, times) is copied into
-  // retried_attempts. Throws InternalError when that key already has a scored outcome (skip
-  // FinishedEpisodeKeys on resume) or the run does not exist.
+  // way. Either way the old attempt's outcome (termination or "unfinished", error, tool calls,
+  // tokens, times) is first copied into retried_attempts. Throws InternalError when that key
+  // already has a scored outcome (skip FinishedEpisodeKeys on resume) or the run does not exist.
   int64_t BeginEpisode(const EpisodeRecord& record);
   // The keys of the run's finished episodes, sorted.
   std::vector<EpisodeKey> FinishedEpisodeKeys(int64_t run_id) const;
@@ -278,7 +279,7 @@ class Store {
   // retried_attempts table), oldest first.
   std::vector<RetriedAttempt> LoadRetriedAttempts(int64_t run_id) const;
   // Tokens the run has spent: its episodes (finished or not; the steps of an unfinished one) and
-  // its retried attempts. {prompt, completion}.
+  // its retried attempts (killed ones included). {prompt, completion}.
   std::pair<int64_t, int64_t> RunTokens(int64_t run_id) const;
   // Records the outcome; throws InternalError for an unknown or already finished episode, or a
   // completion outside [0, 1].

@@ -262,6 +262,15 @@ TEST_F(StoreTest, UnfinishedEpisodeRestartsFromScratch) {
   EXPECT_EQ(CountRows("steps"), 0);
   EXPECT_EQ(CountRows("captures"), 0);
   EXPECT_EQ(CountRows("blobs"), 1) << "blobs are shared and stay";
+  // How far the killed attempt got is kept.
+  const std::vector<RetriedAttempt> killed = store.LoadRetriedAttempts(run_id);
+  ASSERT_EQ(killed.size(), 1u);
+  EXPECT_EQ(killed[0].task_id, "t1");
+  EXPECT_FALSE(killed[0].termination.has_value());
+  EXPECT_EQ(killed[0].tool_calls, 3);
+  EXPECT_EQ(killed[0].prompt_tokens, 1000 + 1001 + 1002);
+  EXPECT_EQ(killed[0].completion_tokens, 150);
+  EXPECT_TRUE(killed[0].finished_at.empty());
   store.AppendStep(ExampleStep(second, 0));
   store.FinishEpisode(second, {});
   EXPECT_EQ(store.FinishedEpisodeKeys(run_id).size(), 2u);
