@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "core/authors_worlds.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/text_format.h"
@@ -99,13 +100,6 @@ std::string Scalar(const YAML::Node& entry, const char* key, const std::string& 
 }
 
 }  // namespace
-
-std::string EnvOfAuthorsWorld(const std::string& world) {
-  if (world == "greenhouse10") return "complex_poly";
-  if (world == "greenhouse11") return "mono";
-  if (world == "greenhouse12") return "simple_poly";
-  return "";
-}
 
 std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json,
                                        const std::filesystem::path& summaries_yaml) {

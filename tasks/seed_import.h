@@ -8,10 +8,6 @@
 
 namespace horti::tasks {
 
-// The env horti-bench lays out after one of the authors' greenhouses ("greenhouse10" ->
-// "complex_poly"); empty for an unknown name.
-std::string EnvOfAuthorsWorld(const std::string& world);
-
 // Turns the authors' released prompts (unique_tasks_prompts.json: world -> category_N -> tasks)
 // and episode summaries (human_tasks_summary.yaml: one entry per episode, with the start pose)
 // into one suite per env, keeping their task ids, prompts and categories. Tasks that appear only

@@ -9,6 +9,7 @@
 #include <set>
 #include <tuple>
 
+#include "core/authors_worlds.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/sha256.h"
@@ -111,7 +112,7 @@ std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string&
     r.CheckKeys();
     AuthorsEpisode e;
     const std::string world = r.Text("environment_name");
-    const std::string env = EnvForAuthorsWorld(world);
+    const std::string env = EnvOfAuthorsWorld(world);
     if (env.empty()) {
       r.Fail("environment_name",
              "unknown world '" + world + "' (expected greenhouse10, greenhouse11 or greenhouse12)");
@@ -171,13 +172,6 @@ std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string&
 }
 
 }  // namespace
-
-std::string EnvForAuthorsWorld(const std::string& world) {
-  if (world == "greenhouse10") return "complex_poly";
-  if (world == "greenhouse11") return "mono";
-  if (world == "greenhouse12") return "simple_poly";
-  return "";
-}
 
 std::string ModeForAuthorsAgentMode(const std::string& agent_mode) {
   if (agent_mode == "navigation_manipulation_mode_v1") return "v1";

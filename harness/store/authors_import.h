@@ -11,10 +11,6 @@
 
 namespace horti::store {
 
-// Our env name for an authors' world name: greenhouse10 -> complex_poly, greenhouse11 -> mono,
-// greenhouse12 -> simple_poly; empty for any other name.
-std::string EnvForAuthorsWorld(const std::string& world);
-
 // Our mode name for an authors' agent_mode: navigation_manipulation_mode_v2 -> "polar",
 // navigation_manipulation_mode_v3 -> "robot_centric", navigation_manipulation_mode_v1 -> "v1"
 // (not among the released tools.json modes; used with the ground-truth map only, see the README);
