@@ -17,7 +17,7 @@ for round in $(seq 1 "$ROUNDS"); do
   for jobs in 1 2; do
     db="$TMP/round${round}_jobs$jobs.sqlite"
     echo "== round $round, --jobs $jobs"
-    line=$("$BIN" run --env "$ENV" --jobs "$jobs" --no-report --db "$db" 2>/dev/null | tail -1)
+    line=$("$BIN" run --env "$ENV" --jobs "$jobs" --no-report --db "$db" 2>/dev/null | grep ' run now in ')
     echo "$line"
     sqlite3 "$db" "
       with s as (select latency_ms, row_number() over (order by latency_ms) as r,

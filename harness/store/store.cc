@@ -33,13 +33,6 @@ constexpr std::array<std::pair<Termination, const char*>, 9> kTerminationNames =
     {Termination::kCostCap, "cost_cap"},
 }};
 
-// The (task_id, repeat) rows `s` selects.
-std::vector<EpisodeKey> ReadKeys(Statement& s) {
-  std::vector<EpisodeKey> keys;
-  while (s.Step()) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
-  return keys;
-}
-
 std::string UtcNow() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};
@@ -334,7 +327,9 @@ std::vector<EpisodeKey> Store::FinishedEpisodeKeys(int64_t run_id) const {
               "SELECT task_id, repeat FROM episodes WHERE run_id = ? AND finished = 1 "
               "ORDER BY task_id, repeat");
   s.Bind(1, run_id);
-  return ReadKeys(s);
+  std::vector<EpisodeKey> keys;
+  while (s.Step()) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
+  return keys;
 }
 
 std::vector<EpisodeKey> Store::UnscoredEpisodeKeys(int64_t run_id) const {
