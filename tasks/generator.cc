@@ -18,10 +18,6 @@ namespace {
 
 // --- targets ------------------------------------------------------------------------------------
 
-std::string Key(const std::string& part, const std::string& attribute) {
-  return attribute.empty() ? part : part + "/" + attribute;
-}
-
 struct Demand {
   std::string part, attribute;
 };
@@ -227,32 +223,21 @@ std::string PlantReference(const std::vector<NavigationSubgoal>& navs, int k, Rn
 // --- feasibility --------------------------------------------------------------------------------
 
 bool Fits(const Task& task, int nav, const PlantTargets& inv) {
-  std::map<std::string, int> need;
+  std::vector<const InspectionSubgoal*> inspections;
   for (const auto& insp : task.inspection) {
-    if (insp.navigation == nav) ++need[Key(insp.part, insp.attribute)];
+    if (insp.navigation == nav) inspections.push_back(&insp);
   }
-  for (const auto& [key, n] : need) {
-    const size_t slash = key.find('/');
-    const std::string part = key.substr(0, slash);
-    const std::string attribute = slash == std::string::npos ? "" : key.substr(slash + 1);
-    if (inv.Count(part, attribute) < n) return false;
-  }
-  return true;
+  return Offers(&inv, DemandOf(inspections));
 }
 
 bool Assign(const Task& task, const scenes::SceneMetadata& scene,
             const std::vector<PlantTargets>& inventory, size_t nav, std::vector<int>& chosen) {
   if (nav == task.navigation.size()) return true;
   for (int plant_id : AcceptedPlants(task.navigation[nav], scene)) {
-    if (std::find(chosen.begin(), chosen.end(), plant_id) != chosen.end()) continue;
-    if (task.navigation[nav].selector.different_row) {
-      const int row = FindPlant(scene, plant_id)->row_id;
-      bool clash = false;
-      for (size_t k = 0; k < chosen.size(); ++k) {
-        clash |=
-            task.navigation[k].selector.different_row && FindPlant(scene, chosen[k])->row_id == row;
-      }
-      if (clash) continue;
+    // `chosen` holds the plants of the subgoals before `nav`, as the judge's bindings would.
+    if (!PlantFree(chosen, plant_id, static_cast<int>(nav)) ||
+        !RowFree(task, scene, chosen, plant_id, static_cast<int>(nav))) {
+      continue;
     }
     auto inv = std::find_if(inventory.begin(), inventory.end(),
                             [&](const PlantTargets& p) { return p.plant_id == plant_id; });
@@ -453,68 +438,6 @@ void GeneratorOptions::Validate() const {
   if (selector_probability < 0 || selector_probability > 1) {
     throw InputError("selector_probability", "", "must be in [0, 1]");
   }
-}
-
-int PlantTargets::Count(const std::string& part, const std::string& attribute) const {
-  const std::string key = Key(part, attribute);
-  for (const auto& [k, n] : counts) {
-    if (k == key) return n;
-  }
-  return 0;
-}
-
-std::vector<PlantTargets> TargetInventory(const scenes::SceneMetadata& scene) {
-  struct Object {
-    std::string part, color, ripeness;
-    int cluster = -1;
-  };
-  std::map<int, std::map<int, Object>> objects;  // plant -> object -> what it is
-  for (const auto& g : scene.geoms) {
-    if (g.plant_id < 0) continue;
-    Object& o = objects[g.plant_id][g.object_id];
-    // The fruit geom names an object that also has a calyx.
-    if (o.part.empty() || g.part == scenes::Part::kFruit) {
-      o.part = scenes::PartName(g.part);
-      o.color = g.color;
-      o.ripeness = g.ripeness;
-      o.cluster = g.cluster_id;
-    }
-  }
-  std::vector<PlantTargets> out;
-  for (const auto& [plant, objs] : objects) {
-    std::map<std::string, int> counts;
-    std::set<int> fruit_clusters, heads;
-    for (const auto& [id, o] : objs) {
-      if (o.part == "fruit") {
-        ++counts["fruit"];
-        for (const auto& a : AttributeNames()) {
-          if (AttributeMatches(a, o.color, o.ripeness)) ++counts["fruit/" + a];
-        }
-        if (o.cluster >= 0) fruit_clusters.insert(o.cluster);
-      } else if (o.part == "leaf" || o.part == "stem") {
-        ++counts[o.part];
-      } else if (o.part == "lettuce_head") {
-        heads.insert(o.cluster);
-      }
-    }
-    if (!fruit_clusters.empty()) counts["fruit_cluster"] = static_cast<int>(fruit_clusters.size());
-    // A cluster counts for an attribute when one of its fruits has it.
-    for (const auto& a : AttributeNames()) {
-      std::set<int> matching;
-      for (const auto& [id, o] : objs) {
-        if (o.part == "fruit" && o.cluster >= 0 && AttributeMatches(a, o.color, o.ripeness)) {
-          matching.insert(o.cluster);
-        }
-      }
-      if (!matching.empty()) counts["fruit_cluster/" + a] = static_cast<int>(matching.size());
-    }
-    if (!heads.empty()) counts["lettuce_head"] = static_cast<int>(heads.size());
-    PlantTargets p;
-    p.plant_id = plant;
-    p.counts.assign(counts.begin(), counts.end());
-    out.push_back(std::move(p));
-  }
-  return out;
 }
 
 std::vector<int> FeasibleAssignment(const Task& task, const scenes::SceneMetadata& scene) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "scenes/scene.h"
+#include "tasks/judge_rules.h"  // PlantTargets, TargetInventory
 #include "tasks/suite.h"
 
 namespace horti::tasks {
@@ -17,15 +18,6 @@ struct GeneratorOptions {
   // Throws InputError (source "--counts"/"--seed") for negative counts or more than 500 tasks.
   void Validate() const;
 };
-
-// What one plant offers the tasks: distinct targets per (part, attribute).
-struct PlantTargets {
-  int plant_id = -1;
-  // key "part" or "part/attribute" -> number of distinct targets ("fruit/ripe" -> 4).
-  std::vector<std::pair<std::string, int>> counts;
-  int Count(const std::string& part, const std::string& attribute) const;
-};
-std::vector<PlantTargets> TargetInventory(const scenes::SceneMetadata& scene);
 
 // Can the task be done at all: are there distinct plants, one per navigation subgoal, that its
 // selectors accept (rows distinct where asked) and that carry enough distinct targets of every

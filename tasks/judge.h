@@ -5,40 +5,10 @@
 #include <vector>
 
 #include "scenes/scene.h"
+#include "tasks/judge_rules.h"
 #include "tasks/task.h"
 
 namespace horti::tasks {
-
-// Thresholds of the automatic judge. Defaults follow the paper's notion of "a close-up photo of
-// the target": the target fills a visible share of the image near its centre.
-struct JudgeOptions {
-  double reach_radius_m = 1.0;       // base centre to plant stem, in the floor plane
-  double front_half_angle_deg = 45;  // the plant must lie within this angle of the heading
-  double min_area_fraction = 0.03;   // target pixels / image pixels
-  double central_fraction = 0.6;     // the target's centroid must lie in the middle 60% (w and h)
-  // Throws InputError naming `source` and the field for a value out of range.
-  void Validate(const std::string& source) const;
-};
-
-// One object seen in a tip-camera capture, from the segmentation (ground truth).
-struct CaptureObject {
-  int object_id = -1;
-  int plant_id = -1;
-  std::string part;  // scenes::PartName
-  std::string color, ripeness;
-  int cluster_id = -1;
-  int pixels = 0;
-  double centroid_dx_px = 0, centroid_dy_px = 0;  // mask centroid minus image centre
-};
-
-struct CaptureTruth {
-  int width = 0, height = 0;
-  std::vector<CaptureObject> objects;
-};
-
-struct BasePose {
-  double x_m = 0, y_m = 0, yaw_deg = 0;
-};
 
 struct SubgoalState {
   enum class Status { kPending, kAchieved, kSkipped };
@@ -90,6 +60,9 @@ class Judge {
   // Fraction of subgoals achieved (the paper's task completion, 0..1).
   double Completion() const;
 
+  // Per navigation subgoal, the plant bound to it (-1: none): by reaching it, or by an achieved
+  // inspection of a skipped one.
+  const std::vector<int>& bound_plants() const { return nav_plant_; }
   // Plants a navigation subgoal accepts (crop and selector; ignores bindings), by plant id.
   std::vector<int> AcceptedPlants(int navigation) const;
   // Why a capture does or does not achieve inspection `inspection` on plant `plant_id`: "" when
@@ -98,18 +71,10 @@ class Judge {
   std::string Assess(const CaptureTruth& capture, int inspection, int plant_id) const;
 
  private:
-  struct Target {
-    std::string key;
-    int pixels = 0;
-    double dx = 0, dy = 0;
-    std::string color, ripeness;
-  };
-  std::vector<Target> TargetsOf(const CaptureTruth& capture, const std::string& part,
-                                int plant_id) const;
   bool TryBindNavigation(int step, const BasePose& base, std::vector<int>& achieved);
   bool TryInspection(int step, const CaptureTruth& capture, std::vector<int>& achieved);
-  bool PlantFree(int plant_id, int except_navigation) const;
-  bool RowFree(int plant_id, int navigation) const;
+  // Plants inspection `idx` (an index into order_) may be photographed on now.
+  std::vector<int> InspectablePlants(int idx) const;
   int OrderIndexOf(SubgoalRef::Kind kind, int index) const;
 
   Task task_;

@@ -11,7 +11,7 @@
 #include "agent/random_agent.h"
 #include "agent/vlm/vlm_agent.h"
 #include "core/error.h"
-#include "harness/episode/expert_agent.h"
+#include "harness/episode/expert_factory.h"
 #include "harness/episode/model_call_store.h"
 #include "harness/episode/run.h"
 #include "metrics/prices.h"
@@ -63,10 +63,7 @@ std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::strin
 episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   const episode::RunSpec& spec = a.spec;
   if (spec.agent == "expert") {
-    return [](int64_t) {
-      return episode::AgentFactory(
-          [](const episode::EpisodeView& view) { return episode::MakeExpertAgent(view); });
-    };
+    return [](int64_t) { return episode::MakeExpertFactory(); };
   }
   if (spec.agent == "random") {
     return [](int64_t) {

@@ -360,6 +360,8 @@ std::string ArmController::CollisionAtCurrentPose() const { return impl_->Collis
 
 void ArmController::ForgetPlans() { impl_->plan_cache.clear(); }
 
+size_t ArmController::remembered_plans() const { return impl_->plan_cache.size(); }
+
 ArmResult ArmController::MoveTip(TipDirection direction, double step_m) {
   Impl& s = *impl_;
   const Eigen::Isometry3d X_WC = s.world.CameraPose(s.tip_camera);

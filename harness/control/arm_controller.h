@@ -99,6 +99,8 @@ class ArmController {
   // Planned paths (and failed searches) are remembered by base pose, start and goal, and a repeat
   // gets the same answer without searching. This drops them, for benchmarks that time the search.
   void ForgetPlans();
+  // How many planned paths and failed searches are remembered.
+  size_t remembered_plans() const;
 
  private:
   struct Impl;

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "harness/episode/expert_agent.h"
+#include "harness/episode/expert_factory.h"
 #include "harness/episode/run.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
@@ -118,7 +118,7 @@ class Session {
       RunEpisode(
           task_, bench,
           [&](const EpisodeView& view) {
-            return std::make_unique<Feeder>(*this, MakeExpertAgent(view));
+            return std::make_unique<Feeder>(*this, expert::MakeExpertAgent(ExpertViewOf(view)));
           },
           options, nullptr);
     } catch (const std::exception& e) {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "harness/episode/expert_agent.h"
+#include "harness/episode/expert_factory.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "tasks/suite.h"
@@ -73,6 +73,7 @@ int Run(int argc, char** argv) {
   int runs = 0, successes = 0;
   double calls = 0, path = 0, agent_ms = 0, max_agent_ms = 0;
   int agent_turns = 0;
+  const episode::AgentFactory expert = episode::MakeExpertFactory();
   for (const tasks::Task& task : suite.tasks) {
     if (!task_id.empty() && task.id != task_id) continue;
     StepPrinter printer(full);
@@ -89,10 +90,7 @@ int Run(int argc, char** argv) {
       void OnFinish(const episode::EpisodeOutcome&) override {}
     } timing;
     if (steps) timing.inner = &printer;
-    const auto out = episode::RunEpisode(
-        task, bench,
-        [](const episode::EpisodeView& view) { return episode::MakeExpertAgent(view); }, options,
-        &timing);
+    const auto out = episode::RunEpisode(task, bench, expert, options, &timing);
     ++runs;
     successes += out.success;
     calls += out.tool_calls;

@@ -226,6 +226,32 @@ std::array<double, 6> World::arm_joints() const {
   return q;
 }
 
+RobotState World::robot_state() const {
+  RobotState s;
+  for (int i = 0; i < 3; ++i) s.base[i] = data_->qpos[base_qpos_[i]];
+  for (int i = 0; i < 6; ++i) s.arm[i] = data_->qpos[arm_qpos_[i]];
+  return s;
+}
+
+void World::SetRobotState(const RobotState& state) {
+  for (int i = 0; i < 3; ++i) data_->qpos[base_qpos_[i]] = state.base[i];
+  for (int i = 0; i < 6; ++i) data_->qpos[arm_qpos_[i]] = state.arm[i];
+  Forward();
+}
+
+World World::MakeScratch() const {
+  World scratch(scene_);
+  scratch.CopyStateFrom(*this);
+  return scratch;
+}
+
+void World::CopyStateFrom(const World& other) {
+  HORTI_CHECK(
+      other.scene_.metadata.scene == scene_.metadata.scene && other.geom_count() == geom_count(),
+      "CopyStateFrom: a world of another scene");
+  SetRobotState(other.robot_state());
+}
+
 void World::SetArmConfiguration(const std::string& name) {
   SetArmJoints(scenes::FindArmConfiguration(name, "--arm").joints);
 }

@@ -19,6 +19,13 @@ struct BasePose {
   double x_m = 0, y_m = 0, yaw_deg = 0;
 };
 
+// The robot's exact joint positions (base x, y in m and yaw in rad; the arm's six in rad), to put
+// a robot back bit for bit (a pose in degrees and back would not be).
+struct RobotState {
+  std::array<double, 3> base{};
+  std::array<double, 6> arm{};
+};
+
 // The simulated greenhouse: a compiled MuJoCo model of a Scene plus its mutable state (robot base
 // pose and arm joints). The robot moves kinematically: setters write joint positions and recompute
 // kinematics; there is no dynamics stepping. Not thread-safe; one World per thread.
@@ -45,6 +52,17 @@ class World {
   std::array<double, 6> arm_joints() const;
   // Sets a named configuration ("home", "scanning"); throws InputError for an unknown name.
   void SetArmConfiguration(const std::string& name);
+
+  RobotState robot_state() const;
+  // Sets the robot's joints exactly (no clamping) and recomputes kinematics.
+  void SetRobotState(const RobotState& state);
+
+  // A scratch copy for planning and trial moves: its state equals this world's now, and nothing
+  // done to it changes this world (its warnings are its own).
+  World MakeScratch() const;
+  // Sets this world's state to `other`'s (a world of the same scene, e.g. the source of a scratch
+  // copy), so that every pose computed from it equals what `other` computes.
+  void CopyStateFrom(const World& other);
 
   // Semantics of a MuJoCo geom id (every geom has some). Precondition: 0 <= geom_id < geom_count().
   const scenes::GeomInfo& GeomSemantics(int geom_id) const;

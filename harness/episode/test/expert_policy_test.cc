@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "harness/episode/expert_agent.h"
+#include "harness/episode/expert_factory.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "tasks/suite.h"
@@ -46,9 +46,7 @@ std::vector<Call> DirectCalls(const tasks::Task& task) {
   sim::Renderer renderer(world);
   const perception::SemanticMap map = perception::BuildGroundTruthMap(scene);
   Workbench bench{world, renderer, map};
-  RunEpisode(
-      task, bench, [](const EpisodeView& view) { return MakeExpertAgent(view); }, RunnerOptions{},
-      &sink);
+  RunEpisode(task, bench, MakeExpertFactory(), RunnerOptions{}, &sink);
   return sink.calls;
 }
 

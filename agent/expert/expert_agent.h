@@ -1,15 +1,24 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "agent/agent.h"
-#include "harness/episode/episode_runner.h"
 #include "harness/perception/occupancy_grid.h"
+#include "harness/tools/tool_registry.h"
 #include "tasks/judge.h"
+#include "tasks/task.h"
 
-namespace horti::episode {
+namespace horti::control {
+class ArmController;
+}
+namespace horti::sim {
+class World;
+}
+
+namespace horti::expert {
 
 // Settings of the scripted expert. Distances are from the base centre to a plant's stem, in the
 // floor plane.
@@ -28,10 +37,44 @@ struct ExpertOptions {
   double max_standoff_m = 0.35;
   // Photos of one target that fail the judge before the expert picks another target.
   int captures_per_target = 2;
+  // Runs in every dry run at another base pose, with the scratch robot moved there. For tests: it
+  // may throw, to show that a failed trial leaves the episode's world as it was.
+  std::function<void()> on_trial;
   // The judge's thresholds, which the expert's plans rely on: give it the runner's.
   tasks::JudgeOptions judge;
   // Throws InputError naming the first bad field and its value.
   void Validate() const;
+};
+
+// What the expert reads during an episode: the task, the judge's state (privileged: the expert is
+// the reference operator) and the tool context (the world's ground truth, the map, the last tip
+// frame and the captures). All owned by the episode runner.
+struct ExpertView {
+  const tasks::Task& task;
+  const tasks::Judge& judge;
+  const tools::ToolContext& tools;
+};
+
+// The expert's planning copy of one worker's world: a scratch world (sharing the compiled model
+// with the episode's) and an arm controller on it over the map's octree. Kept across episodes,
+// like the episode's own arm controller, because parsing the octree is the costliest part of
+// setting one up; rebuilt when the world or map it copies changes. Not thread-safe.
+class ExpertWorkspace {
+ public:
+  ExpertWorkspace();
+  ~ExpertWorkspace();
+  ExpertWorkspace(const ExpertWorkspace&) = delete;
+  ExpertWorkspace& operator=(const ExpertWorkspace&) = delete;
+
+  // The scratch world, its state set to `view`'s world now, and its arm controller.
+  sim::World& SyncedWorld(const ExpertView& view);
+  control::ArmController& Arm();
+  // Sets the scratch world's state back to the episode's world.
+  void Resync();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // One stop of the expert's route: the base pose from which it photographs one plant.
@@ -59,7 +102,7 @@ struct ExpertRoute {
 // nearest such plant) binds the stop's plant to the stop's subgoal. With `exhaustive` false the
 // search prunes with bounds (same result, faster). Serves as many subgoals as possible when not
 // all can be served. Deterministic.
-ExpertRoute PlanExpertRoute(const EpisodeView& view, const perception::OccupancyGrid& planning_grid,
+ExpertRoute PlanExpertRoute(const ExpertView& view, const perception::OccupancyGrid& planning_grid,
                             const ExpertOptions& options = {}, bool exhaustive = false);
 
 // The privileged reference operator (the paper's human baseline, and the reference path for SPL):
@@ -72,12 +115,16 @@ ExpertRoute PlanExpertRoute(const EpisodeView& view, const perception::Occupancy
 // whose depth point has the target's image-plane offset), steps forward or backward to the
 // close-up distance and captures again; a capture the judge rejects is corrected once, then
 // another target is tried. It follows skip notices (the judge's state tells it what is left) and
-// declares done when nothing is left. Every arm sequence it sends is first dry-run on its own arm
-// controller (same octree, same planning budget as the tool) and the tip camera's view ray-cast,
-// and so is the route's next stop before it drives there (a stop without a predicted photo of its
-// plant's first inspection, or a plant whose further inspections have none, is replaced by the
-// next best); stops are poses where the base can turn a full circle, so it can always leave them.
-// Deterministic. `view` must outlive the agent.
-std::unique_ptr<agent::Agent> MakeExpertAgent(const EpisodeView& view, ExpertOptions options = {});
+// declares done when nothing is left. Every arm sequence it sends is first dry-run on a scratch
+// copy of the world with its own arm controller (same octree, same planning budget as the tool) and
+// the tip camera's view ray-cast, and so is the route's next stop before it drives there (a stop
+// without a predicted photo of its plant's first inspection, or a plant whose further inspections
+// have none, is replaced by the next best); stops are poses where the base can turn a full circle,
+// so it can always leave them. Planning and trial moves run on the workspace's scratch world only:
+// the episode's world, arm controller and warnings see only the calls the agent makes.
+// Deterministic. `view` must outlive the agent. `workspace` may be shared by the agents of
+// consecutive episodes of one worker (nullptr: the agent makes its own).
+std::unique_ptr<agent::Agent> MakeExpertAgent(const ExpertView& view, ExpertOptions options = {},
+                                              std::shared_ptr<ExpertWorkspace> workspace = nullptr);
 
-}  // namespace horti::episode
+}  // namespace horti::expert

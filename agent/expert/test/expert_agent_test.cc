@@ -1,14 +1,16 @@
-#include "harness/episode/expert_agent.h"
+#include "agent/expert/expert_agent.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "harness/control/planning_grid.h"
+#include "harness/episode/expert_factory.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/scene.h"
@@ -32,6 +34,8 @@ struct Env {
   perception::SemanticMap map;
   tasks::Suite suite;
   Workbench bench;
+  // The suite's episodes share one expert workspace, as a run's worker does.
+  AgentFactory expert = MakeExpertFactory();
 };
 
 Env& EnvNamed(const std::string& name) {
@@ -40,10 +44,6 @@ Env& EnvNamed(const std::string& name) {
   auto& e = (*envs)[name];
   if (!e) e = std::make_unique<Env>(name);
   return *e;
-}
-
-AgentFactory Expert() {
-  return [](const EpisodeView& view) { return MakeExpertAgent(view); };
 }
 
 // Records every step, to compare runs.
@@ -63,13 +63,99 @@ TEST(ExpertAgentTest, SameTaskTwiceGivesTheSameSteps) {
   for (const int index : {0, 45}) {
     const tasks::Task& task = env.suite.tasks.at(index);
     Recorder a, b;
-    const EpisodeOutcome first = RunEpisode(task, env.bench, Expert(), {}, &a);
-    const EpisodeOutcome second = RunEpisode(task, env.bench, Expert(), {}, &b);
+    const EpisodeOutcome first = RunEpisode(task, env.bench, env.expert, {}, &a);
+    const EpisodeOutcome second = RunEpisode(task, env.bench, env.expert, {}, &b);
     EXPECT_EQ(a.steps, b.steps) << task.id;
     EXPECT_EQ(first.traveled_m, second.traveled_m) << task.id;
     EXPECT_EQ(first.success, second.success) << task.id;
     EXPECT_FALSE(a.steps.empty()) << task.id;
   }
+}
+
+// Wraps the expert and checks, around every decision (Next, whether it returns or throws), that
+// the episode's robot and its arm controller's remembered plans are exactly as before: every
+// trial runs on the expert's scratch world.
+class Watched : public agent::Agent {
+ public:
+  Watched(const EpisodeView& view, std::unique_ptr<agent::Agent> inner,
+          std::vector<std::string>* changes)
+      : view_(view), inner_(std::move(inner)), changes_(changes) {}
+  void Begin(const agent::EpisodeStart& start) override { inner_->Begin(start); }
+  agent::Turn Next() override {
+    const sim::RobotState before = view_.tools.world.robot_state();
+    const size_t plans = view_.tools.arm->remembered_plans();
+    struct Check {
+      const Watched& w;
+      const sim::RobotState& before;
+      size_t plans;
+      ~Check() {
+        const sim::RobotState after = w.view_.tools.world.robot_state();
+        if (after.base != before.base || after.arm != before.arm) {
+          w.changes_->push_back("robot moved");
+        }
+        if (w.view_.tools.arm->remembered_plans() != plans) w.changes_->push_back("plan cache");
+      }
+    } check{*this, before, plans};
+    ++decisions;
+    return inner_->Next();
+  }
+  void Observe(const agent::ToolCall& c, const agent::Observation& o) override {
+    inner_->Observe(c, o);
+  }
+  void Notify(const std::string& m) override { inner_->Notify(m); }
+  int decisions = 0;
+
+ private:
+  EpisodeView view_;  // by value: the runner passes a temporary
+  std::unique_ptr<agent::Agent> inner_;
+  std::vector<std::string>* changes_;
+};
+
+TEST(ExpertAgentTest, DecisionsLeaveTheEpisodesWorldAndPlansAlone) {
+  Env& env = EnvNamed("complex_poly");
+  auto workspace = std::make_shared<expert::ExpertWorkspace>();
+  std::vector<std::string> changes;
+  int decisions = 0;
+  AgentFactory watched = [&](const EpisodeView& view) {
+    auto agent = std::make_unique<Watched>(
+        view, expert::MakeExpertAgent(ExpertViewOf(view), {}, workspace), &changes);
+    return std::unique_ptr<agent::Agent>(std::move(agent));
+  };
+  Recorder plain, checked;
+  for (const int index : {3, 30, 50}) {
+    const tasks::Task& task = env.suite.tasks.at(index);
+    env.bench.arm->ForgetPlans();
+    RunEpisode(task, env.bench, env.expert, {}, &plain);
+    env.bench.arm->ForgetPlans();
+    const EpisodeOutcome out = RunEpisode(task, env.bench, watched, {}, &checked);
+    decisions += out.steps;
+  }
+  EXPECT_GT(decisions, 20);
+  EXPECT_TRUE(changes.empty()) << changes.size()
+                               << " decisions changed the episode, first: " << changes.front();
+  EXPECT_EQ(plain.steps, checked.steps) << "the watched expert acts as the plain one";
+  // The trials did plan on the scratch controller (so the cache check above could fail).
+  EXPECT_GT(workspace->Arm().remembered_plans(), 0u);
+}
+
+TEST(ExpertAgentTest, AFailedTrialLeavesTheEpisodesWorldAsItWas) {
+  Env& env = EnvNamed("complex_poly");
+  const tasks::Task& task = env.suite.tasks.at(3);
+  expert::ExpertOptions options;
+  int trials = 0;
+  options.on_trial = [&trials] {
+    if (++trials == 3) throw std::runtime_error("trial failed");
+  };
+  std::vector<std::string> changes;
+  AgentFactory failing = [&](const EpisodeView& view) {
+    return std::unique_ptr<agent::Agent>(
+        new Watched(view, expert::MakeExpertAgent(ExpertViewOf(view), options), &changes));
+  };
+  const EpisodeOutcome out = RunEpisode(task, env.bench, failing, {}, nullptr);
+  ASSERT_EQ(trials, 3) << "the task's plan has fewer than three dry runs at another pose";
+  EXPECT_EQ(out.termination, Termination::kInfraError);
+  EXPECT_NE(out.message.find("trial failed"), std::string::npos) << out.message;
+  EXPECT_TRUE(changes.empty()) << changes.front();
 }
 
 TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
@@ -83,14 +169,14 @@ TEST(ExpertAgentTest, RouteSearchWithBoundsEqualsExhaustiveSearch) {
     tasks::Judge judge(task, env.scene.metadata);
     tools::ScriptedSupervisor supervisor;
     tools::ToolContext context{env.world, env.renderer, env.map, supervisor};
-    const EpisodeView view{task, 0, context, judge};
-    const ExpertRoute fast = PlanExpertRoute(view, grid, {}, false);
-    const ExpertRoute full = PlanExpertRoute(view, grid, {}, true);
+    const expert::ExpertView view{task, judge, context};
+    const expert::ExpertRoute fast = expert::PlanExpertRoute(view, grid, {}, false);
+    const expert::ExpertRoute full = expert::PlanExpertRoute(view, grid, {}, true);
     ASSERT_EQ(fast.unserved, 0) << task.id;
     ASSERT_EQ(fast.stops.size(), task.navigation.size()) << task.id;
     EXPECT_NEAR(fast.grid_path_m, full.grid_path_m, 1e-6) << task.id;
     std::vector<int> plants;
-    for (const ExpertStop& s : fast.stops) {
+    for (const expert::ExpertStop& s : fast.stops) {
       const auto accepted = judge.AcceptedPlants(s.navigation);
       EXPECT_NE(std::find(accepted.begin(), accepted.end(), s.plant_id), accepted.end())
           << task.id << ": stop at plant " << s.plant_id;
@@ -122,7 +208,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
   std::string failures;
   for (const tasks::Task& task : env.suite.tasks) {
     Recorder rec;
-    const EpisodeOutcome out = RunEpisode(task, env.bench, Expert(), {}, &rec);
+    const EpisodeOutcome out = RunEpisode(task, env.bench, env.expert, {}, &rec);
     successes += out.success;
     auto& c = calls_by_category[static_cast<int>(task.category)];
     ++c.first;

@@ -1,0 +1,250 @@
+#include "tasks/judge_rules.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/error.h"
+#include "core/text_format.h"
+#include "tasks/plant_selection.h"
+
+namespace horti::tasks {
+
+void JudgeOptions::Validate(const std::string& source) const {
+  auto check = [&](bool ok, const char* field, double value, const char* range) {
+    if (!ok) {
+      throw InputError(source, field,
+                       std::string("must be ") + range + ", got " + FormatNumber(value));
+    }
+  };
+  check(reach_radius_m > 0 && reach_radius_m <= 5, "reach_radius_m", reach_radius_m, "in (0, 5]");
+  check(front_half_angle_deg > 0 && front_half_angle_deg <= 180, "front_half_angle_deg",
+        front_half_angle_deg, "in (0, 180]");
+  check(min_area_fraction >= 0 && min_area_fraction < 1, "min_area_fraction", min_area_fraction,
+        "in [0, 1)");
+  check(central_fraction > 0 && central_fraction <= 1, "central_fraction", central_fraction,
+        "in (0, 1]");
+}
+
+double WrapDeg(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  if (a < 0) a += 360.0;
+  return a - 180.0;
+}
+
+bool PlantFree(const std::vector<int>& bound, int plant_id, int except_navigation) {
+  for (int n = 0; n < static_cast<int>(bound.size()); ++n) {
+    if (n != except_navigation && bound[n] == plant_id) return false;
+  }
+  return true;
+}
+
+bool RowFree(const Task& task, const scenes::SceneMetadata& scene, const std::vector<int>& bound,
+             int plant_id, int navigation) {
+  if (!task.navigation[navigation].selector.different_row) return true;
+  const int row = FindPlant(scene, plant_id)->row_id;
+  for (int n = 0; n < static_cast<int>(bound.size()); ++n) {
+    if (n == navigation || bound[n] < 0 || !task.navigation[n].selector.different_row) continue;
+    if (FindPlant(scene, bound[n])->row_id == row) return false;
+  }
+  return true;
+}
+
+std::optional<double> BindingDistance(const scenes::PlantInfo& plant, const BasePose& base,
+                                      const JudgeOptions& options) {
+  const double dx = plant.position_W.x() - base.x_m, dy = plant.position_W.y() - base.y_m;
+  const double d = std::hypot(dx, dy);
+  if (d > options.reach_radius_m) return std::nullopt;
+  const double bearing = std::atan2(dy, dx) * 180.0 / M_PI;
+  if (std::abs(WrapDeg(bearing - base.yaw_deg)) > options.front_half_angle_deg) {
+    return std::nullopt;
+  }
+  return d;
+}
+
+std::optional<Binding> BindingAt(const Task& task, const scenes::SceneMetadata& scene,
+                                 const std::vector<std::vector<int>>& accepted,
+                                 const std::vector<int>& bound, const std::vector<char>& pending,
+                                 const BasePose& base, const JudgeOptions& options) {
+  for (int n = 0; n < static_cast<int>(pending.size()); ++n) {
+    if (!pending[n]) continue;
+    int best = -1;
+    double best_d = 1e9;
+    for (int plant_id : accepted[n]) {
+      if (!PlantFree(bound, plant_id, n) || !RowFree(task, scene, bound, plant_id, n)) continue;
+      const std::optional<double> d = BindingDistance(*FindPlant(scene, plant_id), base, options);
+      if (d && *d < best_d) {
+        best_d = *d;
+        best = plant_id;
+      }
+    }
+    if (best >= 0) return Binding{n, best};
+  }
+  return std::nullopt;
+}
+
+bool IsUnionPart(const std::string& part) {
+  return part == "fruit_cluster" || part == "lettuce_head";
+}
+
+bool IsUnionMember(const std::string& part, const std::string& member_part) {
+  if (part == "fruit_cluster") return member_part == "fruit";
+  if (part == "lettuce_head") return member_part == "lettuce_head" || member_part == "leaf";
+  return false;
+}
+
+bool UnionNeedsCore(const std::string& part) { return part == "lettuce_head"; }
+
+std::string ObjectTargetKey(int object_id) { return "object " + std::to_string(object_id); }
+std::string ClusterTargetKey(int cluster_id) { return "cluster " + std::to_string(cluster_id); }
+
+std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std::string& part,
+                                          int plant_id) {
+  std::vector<CaptureTarget> out;
+  if (IsUnionPart(part)) {
+    struct Acc {
+      int pixels = 0, largest = 0;
+      double sx = 0, sy = 0;
+      bool has_core = false;
+      std::string color, ripeness;
+    };
+    std::map<int, Acc> clusters;
+    for (const auto& o : capture.objects) {
+      if (o.plant_id != plant_id || o.cluster_id < 0 || !IsUnionMember(part, o.part)) continue;
+      Acc& a = clusters[o.cluster_id];
+      a.pixels += o.pixels;
+      a.sx += o.centroid_dx_px * o.pixels;
+      a.sy += o.centroid_dy_px * o.pixels;
+      if (o.part == part) a.has_core = true;
+      if (o.part == "fruit" && o.pixels > a.largest) {
+        // A cluster takes the colour and ripeness of its most visible fruit.
+        a.largest = o.pixels;
+        a.color = o.color;
+        a.ripeness = o.ripeness;
+      }
+    }
+    for (const auto& [id, a] : clusters) {
+      if (UnionNeedsCore(part) && !a.has_core) continue;
+      out.push_back(
+          {ClusterTargetKey(id), a.pixels, a.sx / a.pixels, a.sy / a.pixels, a.color, a.ripeness});
+    }
+  } else {
+    for (const auto& o : capture.objects) {
+      if (o.plant_id != plant_id || o.part != part) continue;
+      out.push_back({ObjectTargetKey(o.object_id), o.pixels, o.centroid_dx_px, o.centroid_dy_px,
+                     o.color, o.ripeness});
+    }
+  }
+  std::stable_sort(out.begin(), out.end(), [](const CaptureTarget& a, const CaptureTarget& b) {
+    return a.pixels > b.pixels;
+  });
+  return out;
+}
+
+bool LargeEnough(double image_share, const JudgeOptions& options) {
+  return image_share >= options.min_area_fraction;
+}
+
+bool CentralEnough(double dx_px, double dy_px, int width, int height, const JudgeOptions& options) {
+  const double half_w = 0.5 * options.central_fraction * width;
+  const double half_h = 0.5 * options.central_fraction * height;
+  return std::abs(dx_px) <= half_w && std::abs(dy_px) <= half_h;
+}
+
+TargetFault AssessTarget(const CaptureTarget& target, const std::string& attribute, int width,
+                         int height, const JudgeOptions& options) {
+  if (!AttributeMatches(attribute, target.color, target.ripeness)) return TargetFault::kAttribute;
+  const double image_px = static_cast<double>(width) * height;
+  if (!LargeEnough(target.pixels / image_px, options)) return TargetFault::kTooSmall;
+  if (!CentralEnough(target.dx, target.dy, width, height, options)) {
+    return TargetFault::kOffCentre;
+  }
+  return TargetFault::kNone;
+}
+
+std::string TargetKindKey(const std::string& part, const std::string& attribute) {
+  return attribute.empty() ? part : part + "/" + attribute;
+}
+
+int PlantTargets::Count(const std::string& part, const std::string& attribute) const {
+  const std::string key = TargetKindKey(part, attribute);
+  for (const auto& [k, n] : counts) {
+    if (k == key) return n;
+  }
+  return 0;
+}
+
+std::vector<PlantTargets> TargetInventory(const scenes::SceneMetadata& scene) {
+  struct Object {
+    std::string part, color, ripeness;
+    int cluster = -1;
+  };
+  std::map<int, std::map<int, Object>> objects;  // plant -> object -> what it is
+  for (const auto& g : scene.geoms) {
+    if (g.plant_id < 0) continue;
+    Object& o = objects[g.plant_id][g.object_id];
+    // The fruit geom names an object that also has a calyx.
+    if (o.part.empty() || g.part == scenes::Part::kFruit) {
+      o.part = scenes::PartName(g.part);
+      o.color = g.color;
+      o.ripeness = g.ripeness;
+      o.cluster = g.cluster_id;
+    }
+  }
+  std::vector<PlantTargets> out;
+  for (const auto& [plant, objs] : objects) {
+    std::map<std::string, int> counts;
+    std::set<int> fruit_clusters, heads;
+    for (const auto& [id, o] : objs) {
+      if (o.part == "fruit") {
+        ++counts["fruit"];
+        for (const auto& a : AttributeNames()) {
+          if (AttributeMatches(a, o.color, o.ripeness)) ++counts[TargetKindKey("fruit", a)];
+        }
+        if (o.cluster >= 0) fruit_clusters.insert(o.cluster);
+      } else if (o.part == "leaf" || o.part == "stem") {
+        ++counts[o.part];
+      } else if (o.part == "lettuce_head") {
+        heads.insert(o.cluster);
+      }
+    }
+    if (!fruit_clusters.empty()) counts["fruit_cluster"] = static_cast<int>(fruit_clusters.size());
+    for (const auto& a : AttributeNames()) {
+      std::set<int> matching;
+      for (const auto& [id, o] : objs) {
+        if (o.part == "fruit" && o.cluster >= 0 && AttributeMatches(a, o.color, o.ripeness)) {
+          matching.insert(o.cluster);
+        }
+      }
+      if (!matching.empty()) {
+        counts[TargetKindKey("fruit_cluster", a)] = static_cast<int>(matching.size());
+      }
+    }
+    if (!heads.empty()) counts["lettuce_head"] = static_cast<int>(heads.size());
+    PlantTargets p;
+    p.plant_id = plant;
+    p.counts.assign(counts.begin(), counts.end());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+TargetDemand DemandOf(const std::vector<const InspectionSubgoal*>& inspections) {
+  TargetDemand demand;
+  for (const InspectionSubgoal* insp : inspections) {
+    ++demand[TargetKindKey(insp->part, insp->attribute)];
+  }
+  return demand;
+}
+
+bool Offers(const PlantTargets* plant, const TargetDemand& demand) {
+  for (const auto& [key, count] : demand) {
+    const size_t slash = key.find('/');
+    const std::string part = key.substr(0, slash);
+    const std::string attribute = slash == std::string::npos ? "" : key.substr(slash + 1);
+    if (plant == nullptr || plant->Count(part, attribute) < count) return false;
+  }
+  return true;
+}
+
+}  // namespace horti::tasks

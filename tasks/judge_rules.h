@@ -1,0 +1,137 @@
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "scenes/scene.h"
+#include "tasks/task.h"
+
+// The judge's rules as pure functions: which plant a base pose binds to a navigation subgoal,
+// which photograph targets a capture shows and whether one satisfies an inspection, and which
+// targets a plant offers. The online judge (tasks/judge.h), the task generator and the scripted
+// expert all call these, so that the rule each of them relies on is written once.
+namespace horti::tasks {
+
+// Thresholds of the automatic judge. Defaults follow the paper's notion of "a close-up photo of
+// the target": the target fills a visible share of the image near its centre.
+struct JudgeOptions {
+  double reach_radius_m = 1.0;       // base centre to plant stem, in the floor plane
+  double front_half_angle_deg = 45;  // the plant must lie within this angle of the heading
+  double min_area_fraction = 0.03;   // target pixels / image pixels
+  double central_fraction = 0.6;     // the target's centroid must lie in the middle 60% (w and h)
+  // Throws InputError naming `source` and the field for a value out of range.
+  void Validate(const std::string& source) const;
+};
+
+struct BasePose {
+  double x_m = 0, y_m = 0, yaw_deg = 0;
+};
+
+// One object seen in a tip-camera capture, from the segmentation (ground truth).
+struct CaptureObject {
+  int object_id = -1;
+  int plant_id = -1;
+  std::string part;  // scenes::PartName
+  std::string color, ripeness;
+  int cluster_id = -1;
+  int pixels = 0;
+  double centroid_dx_px = 0, centroid_dy_px = 0;  // mask centroid minus image centre
+};
+
+struct CaptureTruth {
+  int width = 0, height = 0;
+  std::vector<CaptureObject> objects;
+};
+
+// An angle in degrees wrapped to [-180, 180).
+double WrapDeg(double angle_deg);
+
+// --- navigation: binding a plant ------------------------------------------------------------
+
+// `bound[n]` is the plant bound to navigation subgoal n, -1 for none. A plant binds to at most
+// one navigation subgoal.
+bool PlantFree(const std::vector<int>& bound, int plant_id, int except_navigation);
+// Whether binding `plant_id` to subgoal `navigation` keeps "in different rows" true: when that
+// subgoal asks for a different row, no other subgoal asking the same may hold a plant of its row.
+// `bound` may be shorter than the task's subgoals (the ones not listed hold nothing).
+bool RowFree(const Task& task, const scenes::SceneMetadata& scene, const std::vector<int>& bound,
+             int plant_id, int navigation);
+
+// The distance (m, floor plane) from the base to the plant's stem when the stem is within the
+// judge's reach and front cone, else nullopt.
+std::optional<double> BindingDistance(const scenes::PlantInfo& plant, const BasePose& base,
+                                      const JudgeOptions& options);
+
+struct Binding {
+  int navigation = -1;
+  int plant_id = -1;
+};
+// The judge's binding rule at a base pose: the first navigation subgoal in order with
+// `pending[n]` set that has a candidate (a plant of `accepted[n]` that is free by PlantFree and
+// RowFree, within reach and in front); the nearest candidate binds. nullopt when none does.
+std::optional<Binding> BindingAt(const Task& task, const scenes::SceneMetadata& scene,
+                                 const std::vector<std::vector<int>>& accepted,
+                                 const std::vector<int>& bound, const std::vector<char>& pending,
+                                 const BasePose& base, const JudgeOptions& options);
+
+// --- inspection: photograph targets -----------------------------------------------------------
+
+// Whether an inspection of `part` photographs a union of objects (a fruit cluster: its fruits; a
+// lettuce head: its core and leaves) rather than a single object.
+bool IsUnionPart(const std::string& part);
+// Whether an object of part `member_part` counts towards a union target of `part`.
+bool IsUnionMember(const std::string& part, const std::string& member_part);
+// Whether a union of `part` is a target only when its core is among its members (a lettuce head).
+bool UnionNeedsCore(const std::string& part);
+// The judge's names of targets: "object 412", "cluster 17".
+std::string ObjectTargetKey(int object_id);
+std::string ClusterTargetKey(int cluster_id);
+
+// One photograph target of a capture: an object, or the union of a cluster's members.
+struct CaptureTarget {
+  std::string key;
+  int pixels = 0;
+  double dx = 0, dy = 0;        // centroid minus image centre (px)
+  std::string color, ripeness;  // a cluster's are those of its most visible fruit
+};
+// The targets of `part` on plant `plant_id` that `capture` shows, most pixels first (stable).
+std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std::string& part,
+                                          int plant_id);
+
+enum class TargetFault { kNone, kAttribute, kTooSmall, kOffCentre };
+// Whether a target of a `width` x `height` capture satisfies an inspection asking for
+// `attribute` (ignoring whether it was used before): the attribute, then the share of the image,
+// then the centroid's place.
+TargetFault AssessTarget(const CaptureTarget& target, const std::string& attribute, int width,
+                         int height, const JudgeOptions& options);
+// Whether a share of the image and a centroid offset (px) pass the judge's size and centre rules.
+bool LargeEnough(double image_share, const JudgeOptions& options);
+bool CentralEnough(double dx_px, double dy_px, int width, int height, const JudgeOptions& options);
+
+// --- what plants offer and inspections ask ----------------------------------------------------
+
+// "part" or "part/attribute": how targets are counted per kind.
+std::string TargetKindKey(const std::string& part, const std::string& attribute);
+
+// What one plant offers the tasks: distinct targets per (part, attribute).
+struct PlantTargets {
+  int plant_id = -1;
+  // key "part" or "part/attribute" -> number of distinct targets ("fruit/ripe" -> 4).
+  std::vector<std::pair<std::string, int>> counts;
+  int Count(const std::string& part, const std::string& attribute) const;
+};
+// Every plant's targets, by plant id. A fruit counts for each attribute it matches; a cluster
+// counts for an attribute when one of its fruits has it.
+std::vector<PlantTargets> TargetInventory(const scenes::SceneMetadata& scene);
+
+// What a set of inspections asks of one plant: TargetKindKey -> number of distinct targets.
+using TargetDemand = std::map<std::string, int>;
+// What `inspections` ask, together.
+TargetDemand DemandOf(const std::vector<const InspectionSubgoal*>& inspections);
+// Whether a plant (nullptr: one without targets) offers enough distinct targets for `demand`.
+bool Offers(const PlantTargets* plant, const TargetDemand& demand);
+
+}  // namespace horti::tasks

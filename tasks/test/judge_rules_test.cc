@@ -1,0 +1,172 @@
+#include "tasks/judge_rules.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace horti::tasks {
+namespace {
+
+// A small scene: plants 1 and 2 in row 0, plant 3 in row 1, all tomatoes; a few fruit geoms.
+scenes::SceneMetadata SmallScene() {
+  scenes::SceneMetadata m;
+  m.scene = "small";
+  for (int id = 1; id <= 3; ++id) {
+    scenes::PlantInfo p;
+    p.id = id;
+    p.crop = "tomato";
+    p.row_id = id == 3 ? 1 : 0;
+    p.position_W = Eigen::Vector3d(id, id == 3 ? 2.0 : 0.0, 0);
+    m.plants.push_back(p);
+  }
+  auto fruit = [&](int plant, int object, int cluster, const std::string& color,
+                   const std::string& ripeness) {
+    scenes::GeomInfo g;
+    g.plant_id = plant;
+    g.object_id = object;
+    g.cluster_id = cluster;
+    g.part = scenes::Part::kFruit;
+    g.color = color;
+    g.ripeness = ripeness;
+    m.geoms.push_back(g);
+  };
+  fruit(1, 10, 100, "red", "ripe");
+  fruit(1, 11, 100, "green", "unripe");
+  fruit(1, 12, 101, "green", "unripe");
+  fruit(2, 20, 200, "red", "ripe");
+  return m;
+}
+
+Task TwoPlantsInDifferentRows() {
+  Task t;
+  t.id = "t";
+  t.navigation = {{"tomato", {"", "", true}}, {"tomato", {"", "", true}}};
+  t.inspection = {{0, "fruit", "ripe"}, {1, "fruit", ""}};
+  return t;
+}
+
+TEST(JudgeRulesTest, WrapDegMapsEveryAngleIntoOneTurn) {
+  EXPECT_DOUBLE_EQ(WrapDeg(190), -170);
+  EXPECT_DOUBLE_EQ(WrapDeg(-190), 170);
+  EXPECT_DOUBLE_EQ(WrapDeg(180), -180);
+  EXPECT_DOUBLE_EQ(WrapDeg(725), 5);
+}
+
+TEST(JudgeRulesTest, APlantBindsToOneSubgoalAndRowsStayDistinctWhereAsked) {
+  const scenes::SceneMetadata m = SmallScene();
+  const Task task = TwoPlantsInDifferentRows();
+  const std::vector<int> bound = {1, -1};
+  EXPECT_FALSE(PlantFree(bound, 1, 1));
+  EXPECT_TRUE(PlantFree(bound, 1, 0));  // its own subgoal
+  EXPECT_TRUE(PlantFree(bound, 2, 1));
+  EXPECT_FALSE(RowFree(task, m, bound, 2, 1)) << "plant 2 shares plant 1's row";
+  EXPECT_TRUE(RowFree(task, m, bound, 3, 1));
+  Task any_row = task;
+  any_row.navigation[1].selector.different_row = false;
+  EXPECT_TRUE(RowFree(any_row, m, bound, 2, 1));
+  // A shorter `bound` (the generator's partial assignment) holds nothing for the rest.
+  EXPECT_TRUE(RowFree(task, m, {}, 2, 1));
+}
+
+TEST(JudgeRulesTest, BindingNeedsReachAndTheFrontCone) {
+  scenes::PlantInfo p;
+  p.position_W = Eigen::Vector3d(1, 0, 0);
+  const JudgeOptions o;
+  EXPECT_NEAR(BindingDistance(p, {0.2, 0, 0}, o).value(), 0.8, 1e-12);
+  EXPECT_FALSE(BindingDistance(p, {-0.1, 0, 0}, o)) << "1.1 m: out of reach";
+  EXPECT_FALSE(BindingDistance(p, {0.2, 0, 180}, o)) << "behind the robot";
+  EXPECT_TRUE(BindingDistance(p, {0.2, 0, 44}, o));
+  EXPECT_FALSE(BindingDistance(p, {0.2, 0, 46}, o));
+}
+
+TEST(JudgeRulesTest, BindingTakesTheFirstPendingSubgoalAndTheNearestFreePlant) {
+  const scenes::SceneMetadata m = SmallScene();
+  Task task = TwoPlantsInDifferentRows();
+  task.navigation[0].selector.different_row = false;
+  task.navigation[1].selector.different_row = false;
+  const std::vector<std::vector<int>> accepted = {{1, 2, 3}, {1, 2, 3}};
+  // Between plants 1 (x = 1) and 2 (x = 2), nearer 2, facing east.
+  const BasePose base{1.6, 0, 0};
+  auto b = BindingAt(task, m, accepted, {-1, -1}, {1, 1}, base, {});
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->navigation, 0);
+  EXPECT_EQ(b->plant_id, 2);
+  // Subgoal 0 holds plant 2, the only plant in front: nothing binds subgoal 1 there.
+  b = BindingAt(task, m, accepted, {2, -1}, {0, 1}, base, {});
+  EXPECT_FALSE(b);
+  // Facing west, plant 1 is in front.
+  b = BindingAt(task, m, accepted, {2, -1}, {0, 1}, {1.6, 0, 180}, {});
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->navigation, 1);
+  EXPECT_EQ(b->plant_id, 1);
+}
+
+TEST(JudgeRulesTest, ClusterTargetsAreUnionsWithTheColourOfTheirMostVisibleFruit) {
+  CaptureTruth c{640, 480, {}};
+  c.objects.push_back({10, 1, "fruit", "red", "ripe", 100, 4000, 10, 0});
+  c.objects.push_back({11, 1, "fruit", "green", "unripe", 100, 6000, -20, 0});
+  c.objects.push_back({12, 1, "leaf", "", "", 100, 9000, 0, 0});
+  c.objects.push_back({20, 2, "fruit", "red", "ripe", 200, 9000, 0, 0});
+  const std::vector<CaptureTarget> clusters = CaptureTargets(c, "fruit_cluster", 1);
+  ASSERT_EQ(clusters.size(), 1u);
+  EXPECT_EQ(clusters[0].key, "cluster 100");
+  EXPECT_EQ(clusters[0].pixels, 10000) << "the two fruits, not the leaf";
+  EXPECT_DOUBLE_EQ(clusters[0].dx, (10 * 4000 - 20 * 6000) / 10000.0);
+  EXPECT_EQ(clusters[0].color, "green");
+  const std::vector<CaptureTarget> fruit = CaptureTargets(c, "fruit", 1);
+  ASSERT_EQ(fruit.size(), 2u);
+  EXPECT_EQ(fruit[0].key, "object 11") << "most pixels first";
+  EXPECT_TRUE(CaptureTargets(c, "lettuce_head", 1).empty());
+  EXPECT_TRUE(IsUnionMember("lettuce_head", "leaf"));
+  EXPECT_FALSE(IsUnionMember("fruit_cluster", "leaf"));
+  EXPECT_TRUE(UnionNeedsCore("lettuce_head"));
+}
+
+TEST(JudgeRulesTest, ATargetPassesOnAttributeThenSizeThenCentre) {
+  const JudgeOptions o;  // 3% of the image, centroid within the middle 60%
+  CaptureTarget t{"object 1", 10000, 0, 0, "red", "ripe"};
+  EXPECT_EQ(AssessTarget(t, "ripe", 640, 480, o), TargetFault::kNone);
+  EXPECT_EQ(AssessTarget(t, "unripe", 640, 480, o), TargetFault::kAttribute);
+  t.pixels = 9000;  // 2.9%
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kTooSmall);
+  t.pixels = 10000;
+  t.dx = 193;  // beyond 0.3 * 640 = 192
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kOffCentre);
+  t.dx = 192;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+}
+
+TEST(JudgeRulesTest, InventoryCountsDistinctTargetsAndDemandsAreMetOnlyInFull) {
+  const std::vector<PlantTargets> inventory = TargetInventory(SmallScene());
+  ASSERT_EQ(inventory.size(), 2u);
+  const PlantTargets& p1 = inventory[0];
+  EXPECT_EQ(p1.plant_id, 1);
+  EXPECT_EQ(p1.Count("fruit", ""), 3);
+  EXPECT_EQ(p1.Count("fruit", "ripe"), 1);
+  EXPECT_EQ(p1.Count("fruit_cluster", ""), 2);
+  EXPECT_EQ(p1.Count("fruit_cluster", "green"), 2) << "a cluster counts when one fruit has it";
+  EXPECT_EQ(p1.Count("leaf", ""), 0);
+  const InspectionSubgoal ripe{0, "fruit", "ripe"}, any{0, "fruit", ""};
+  EXPECT_TRUE(Offers(&p1, DemandOf({&ripe, &any})));
+  EXPECT_FALSE(Offers(&p1, DemandOf({&ripe, &ripe})));
+  EXPECT_FALSE(Offers(nullptr, DemandOf({&any})));
+  EXPECT_TRUE(Offers(nullptr, DemandOf({})));
+}
+
+TEST(JudgeRulesTest, OptionsOutOfRangeNameTheField) {
+  JudgeOptions o;
+  o.central_fraction = 1.5;
+  try {
+    o.Validate("judge.yaml");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("central_fraction"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1.5"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace horti::tasks
