@@ -205,6 +205,16 @@ std::vector<std::string> Tokenize(const std::string& prompt) {
   return out;
 }
 
+// The attribute a target keeps of those named: a colour says more than ripeness ("a ripe yellow
+// tomato" is a yellow one).
+std::string AttributeOf(const std::vector<std::string>& attributes) {
+  std::string attribute;
+  for (const auto& a : attributes) {
+    if (attribute.empty() || (attribute == "ripe" || attribute == "unripe")) attribute = a;
+  }
+  return attribute;
+}
+
 // --- items
 // ----------------------------------------------------------------------------------------
 
@@ -239,6 +249,12 @@ struct Ref {
   std::string crop;
 };
 
+// One target to photograph (a TargetItem's count expanded) and the plant slot it is bound to.
+struct Single {
+  size_t item;    // index into the targets
+  int slot = -1;  // -1: not bound yet
+};
+
 class Parser {
  public:
   explicit Parser(std::vector<std::string> tokens) : t_(std::move(tokens)) {}
@@ -252,14 +268,66 @@ class Parser {
   void Fail(const std::string& why) {
     if (problem_.empty()) problem_ = why;
   }
+  // Determiners, numbers and modifiers before a noun ("the two ripe", "another", "the
+  // northernmost").
+  struct Modifiers {
+    std::optional<int> count;
+    bool definite = false, another = false;
+    std::vector<std::string> attributes;
+    std::string superlative;
+  };
+  // The noun of a phrase: a crop, a part or both ("tomato leaf"), or a crop's plant ("tomato
+  // plant", "cluster of lettuce plants").
+  struct Head {
+    bool crop_word = false;  // the first noun is a crop word ("tomato", not "cluster of tomatoes")
+    std::string crop;
+    std::string part;  // a PartOf() value, "" for none
+    bool plural = false;
+    bool plant_noun = false;
+  };
+
+  // The scan: reads the tokens left to right into plants, targets and references.
   void Scan();
   bool TryEach(size_t& i);
   bool TryRef(size_t& i);
   bool TrySelector(size_t& i);
   bool TryNounPhrase(size_t& i);
+  Modifiers ReadModifiers(size_t& j) const;
+  void ReadPhotoNoun(const Modifiers& m, size_t j);
+  // "a green and a ripe tomato": records the first target when a crop follows; returns where the
+  // scan goes on.
+  size_t ReadModifiersWithoutNoun(const Modifiers& m, size_t j);
+  // Reads the noun at `j` and what completes it, moving `j` past them; a "cluster of ..." may add
+  // attributes.
+  Head ReadHead(size_t& j, std::vector<std::string>& attributes) const;
+  void ReadClusterOf(Head& h, size_t& j, std::vector<std::string>& attributes) const;
+  // Whether the phrase starting at token `i` names a plant to go to rather than a target.
+  bool NamesPlant(const Head& h, const Modifiers& m, size_t i) const;
+  void AddPlant(const Head& h, const Modifiers& m);
+  void AddWholePlantTarget(const Head& h, const Modifiers& m);
+  void AddPartTarget(const Head& h, const Modifiers& m);
   void BindPending(const Ref& ref);
   void AddTarget(TargetItem item);
+
+  // After the scan: counts, plant slots and the binding of every target to a slot. Each step that
+  // can fail returns why.
+  void ShareOpenPhotoCounts();
+  void ImplyPlantsFromTargets();
+  std::optional<std::string> Annotate(ParsedPrompt& out);
+  std::optional<std::string> NamingProblem() const;
+  void LayOutSlots();
+  std::optional<std::string> CropWithoutPlant() const;
+  std::optional<std::string> BindTargets();
+  std::optional<std::string> BindReferences();
+  void BindGroups();
+  void BindEach(const EachItem& e);
+  void DistributeInOrder();
+  std::optional<std::string> BindSoleCandidates();
+  std::optional<std::string> AddInspections(ParsedPrompt& out);
   std::optional<int> ResolveRef(const Ref& ref, std::vector<bool>& referred) const;
+  bool Compatible(size_t item, int slot) const;  // the target item's crop fits the slot's plant
+  std::vector<size_t> Unbound() const;           // indices into singles_ without a slot
+  std::vector<int> SlotsWithoutTargets() const;
 
   std::vector<std::string> t_;
   std::string problem_;
@@ -274,6 +342,10 @@ class Parser {
   std::optional<int> photo_count_;
   std::vector<Ref> refs_;  // every reference, to map to plants after the scan
   std::vector<int> target_ref_;
+  // Plant slots (each plant item's count expanded, in the prompt's order) and single targets.
+  std::vector<NavigationSubgoal> navigation_;
+  std::vector<std::string> slot_crop_;
+  std::vector<Single> singles_;
 };
 
 void Parser::AddTarget(TargetItem item) {
@@ -386,26 +458,21 @@ bool Parser::TrySelector(size_t& i) {
   return true;
 }
 
-bool Parser::TryNounPhrase(size_t& i) {
-  size_t j = i;
-  std::optional<int> count;
-  bool definite = false, another = false;
-  std::vector<std::string> attributes;
-  std::string superlative;
-  // Determiners, numbers and modifiers.
+Parser::Modifiers Parser::ReadModifiers(size_t& j) const {
+  Modifiers m;
   for (;; ++j) {
     const std::string& w = At(j);
     if (w.empty()) break;
     if (w == "the") {
-      definite = true;
+      m.definite = true;
       continue;
     }
     if (auto n = NumberOf(w)) {
       // "another one for leaves", "another of leaves".
       if (w == "another") {
-        another = true;
+        m.another = true;
         if (At(j + 1) == "one" || At(j + 1) == "for" || At(j + 1) == "of") {
-          count = 1;
+          m.count = 1;
           while (At(j + 1) == "one" || At(j + 1) == "for" || At(j + 1) == "of") ++j;
           continue;
         }
@@ -415,158 +482,181 @@ bool Parser::TryNounPhrase(size_t& i) {
         ++j;
         continue;
       }
-      if (!count || *count == 1) count = *n;
+      if (!m.count || *m.count == 1) m.count = *n;
       continue;
     }
     if (IsAttribute(w)) {
-      attributes.push_back(w);
+      m.attributes.push_back(w);
       continue;
     }
     if (auto dir = DirectionOf(w);
         dir && *dir != "middle" && w.size() > 6 && w.substr(w.size() - 4) == "most") {
-      superlative = *dir;
+      m.superlative = *dir;
       continue;
     }
     if (IsFiller(w)) continue;
     break;
   }
-  const std::string& head = At(j);
-  // "two of them": heads on the plant just named ("the lettuce plants ... two of them").
-  if (count && At(j) == "of" && At(j + 1) == "them") {
-    TargetItem t;
-    t.part = "plant";
-    t.crop = plants_.empty() ? "" : plants_.back().crop;
-    t.count = *count;
-    AddTarget(t);
-    i = j + 2;
-    return true;
-  }
-  if (IsPhotoNoun(head)) {
-    photo_region_ = true;
-    if (count && (At(j - 1) != "a" || *count != 1)) photo_count_ = count;
-    if (count && *count == 1) photo_count_ = 1;
-    i = j + 1;
-    // "photos of ...": a following plural without a number takes the photo count.
-    if (At(i) == "of") ++i;
-    return true;
-  }
-  auto crop = CropOf(head);
-  auto part = PartOf(head);
-  if (!crop && !part) {
-    if (j == i) return false;
-    // Modifiers without a noun: "a green and a ripe tomato" -> the noun comes later.
-    if (!attributes.empty() && At(j) == "and") {
-      size_t k = j + 1;
-      while (NumberOf(At(k)) || IsFiller(At(k)) || IsAttribute(At(k))) ++k;
-      if (auto c = CropOf(At(k))) {
-        TargetItem t;
-        t.part = c->crop == "lettuce" ? "lettuce_head" : "fruit";
-        t.crop = c->crop;
-        t.attribute = attributes.front();
-        t.count = count.value_or(1);
-        AddTarget(t);
-        i = j + 1;
-        return true;
-      }
-    }
-    i = j;  // modifiers without a noun: nothing to record
-    return true;
-  }
-  j += 1;
+  return m;
+}
+
+void Parser::ReadPhotoNoun(const Modifiers& m, size_t j) {
+  photo_region_ = true;
+  if (m.count && (At(j - 1) != "a" || *m.count != 1)) photo_count_ = m.count;
+  if (m.count && *m.count == 1) photo_count_ = 1;
+}
+
+size_t Parser::ReadModifiersWithoutNoun(const Modifiers& m, size_t j) {
+  if (m.attributes.empty() || At(j) != "and") return j;
+  size_t k = j + 1;
+  while (NumberOf(At(k)) || IsFiller(At(k)) || IsAttribute(At(k))) ++k;
+  auto c = CropOf(At(k));
+  if (!c) return j;
+  TargetItem t;
+  t.part = c->crop == "lettuce" ? "lettuce_head" : "fruit";
+  t.crop = c->crop;
+  t.attribute = m.attributes.front();
+  t.count = m.count.value_or(1);
+  AddTarget(t);
+  return j + 1;
+}
+
+Parser::Head Parser::ReadHead(size_t& j, std::vector<std::string>& attributes) const {
+  const auto crop = CropOf(At(j));
+  const auto part = PartOf(At(j));
+  Head h;
+  h.crop_word = crop.has_value();
+  h.crop = crop ? crop->crop : "";
+  h.plural = crop ? crop->plural : part->second;
+  h.part = part ? part->first : "";
+  ++j;
   // Compound heads: "tomato plant", "tomato leaf", "tomato cluster", "lettuce clusters".
-  std::string crop_name = crop ? crop->crop : "";
-  bool plural = crop ? crop->plural : part->second;
-  std::string part_name = part ? part->first : "";
-  bool plant_noun = false;
   if (crop && IsPlantNoun(At(j))) {
-    plant_noun = true;
-    plural = At(j) == "plants";
+    h.plant_noun = true;
+    h.plural = At(j) == "plants";
     ++j;
   } else if (crop) {
     if (auto p2 = PartOf(At(j))) {
-      part_name = p2->first;
-      plural = p2->second;
+      h.part = p2->first;
+      h.plural = p2->second;
       ++j;
     }
   }
+  if (h.part == "cluster" && !crop && At(j) == "of") ReadClusterOf(h, j, attributes);
+  return h;
+}
+
+void Parser::ReadClusterOf(Head& h, size_t& j, std::vector<std::string>& attributes) const {
   // "cluster of strawberries", "clusters of lettuce plants", "cluster of leaves".
-  if (part_name == "cluster" && !crop && At(j) == "of") {
-    size_t k = j + 1;
-    while (IsFiller(At(k)) || IsAttribute(At(k))) {
-      if (IsAttribute(At(k))) attributes.push_back(At(k));
-      ++k;
+  size_t k = j + 1;
+  while (IsFiller(At(k)) || IsAttribute(At(k))) {
+    if (IsAttribute(At(k))) attributes.push_back(At(k));
+    ++k;
+  }
+  if (auto c = CropOf(At(k))) {
+    h.crop = c->crop;
+    j = k + 1;
+    if (IsPlantNoun(At(j))) {
+      h.plant_noun = true;
+      ++j;
     }
-    if (auto c = CropOf(At(k))) {
-      crop_name = c->crop;
-      j = k + 1;
-      if (IsPlantNoun(At(j))) {
-        plant_noun = true;
-        ++j;
-      }
-    } else if (auto p2 = PartOf(At(k)); p2 && p2->first == "leaf") {
-      part_name = "leaf";
-      j = k + 1;
-    }
+  } else if (auto p2 = PartOf(At(k)); p2 && p2->first == "leaf") {
+    h.part = "leaf";
+    j = k + 1;
   }
-  if (At(j) == "junction" || At(j) == "junctions") {
-    i = j + 1;  // "a stem at a leaf junction": the leaf only says where
-    return true;
-  }
-  std::string attribute;
-  for (const auto& a : attributes) {
-    // A colour says more than ripeness ("a ripe yellow tomato" is a yellow one).
-    if (attribute.empty() || (attribute == "ripe" || attribute == "unripe")) attribute = a;
-  }
-  const int n = count.value_or(1);
-  const bool lettuce_group = crop_name == "lettuce" && (part_name == "cluster" || plant_noun);
-  const bool after_photo_of = At(i - 1) == "of" && i >= 2 && IsPhotoNoun(At(i - 2));
+}
+
+bool Parser::NamesPlant(const Head& h, const Modifiers& m, size_t i) const {
+  const bool lettuce_group = h.crop == "lettuce" && (h.part == "cluster" || h.plant_noun);
   // A bare crop names a plant in the navigation part of a prompt ("move to an eggplant, a tomato
   // plant, ..."), unless it carries an attribute or continues a list of targets.
   const bool in_target_list =
       !targets_.empty() && (At(i - 1) == "," || At(i - 1) == "and") && last_was_target_;
   const bool bare_crop_plant =
-      crop && part_name.empty() && !photo_region_ && attributes.empty() && !in_target_list;
-  if (plant_noun || bare_crop_plant || (lettuce_group && !photo_region_)) {
-    if (after_photo_of) {
-      // "a photo of a lettuce plant", "views of different lettuce plants".
-      TargetItem t;
-      t.part = "plant";
-      t.crop = crop_name;
-      t.count = count ? n : (plural ? photo_count_.value_or(1) : 1);
-      AddTarget(t);
-      i = j;
-      return true;
-    }
-    PlantItem p;
-    p.crop = crop_name;
-    p.count = (definite && plural && !count) ? 1 : n;
-    p.selector.plant = superlative;
-    if (another) p.count = 1;
-    plants_.push_back(p);
-    last_was_target_ = false;
-    i = j;
-    return true;
-  }
+      h.crop_word && h.part.empty() && !photo_region_ && m.attributes.empty() && !in_target_list;
+  return h.plant_noun || bare_crop_plant || (lettuce_group && !photo_region_);
+}
+
+void Parser::AddPlant(const Head& h, const Modifiers& m) {
+  PlantItem p;
+  p.crop = h.crop;
+  p.count = (m.definite && h.plural && !m.count) ? 1 : m.count.value_or(1);
+  p.selector.plant = m.superlative;
+  if (m.another) p.count = 1;
+  plants_.push_back(p);
+  last_was_target_ = false;
+}
+
+void Parser::AddWholePlantTarget(const Head& h, const Modifiers& m) {
   TargetItem t;
-  t.crop = crop_name;
-  t.attribute = attribute;
-  if (part_name.empty()) {
-    t.part = crop_name == "lettuce" ? "lettuce_head" : "fruit";
-  } else if (part_name == "cluster") {
-    t.part = crop_name == "lettuce" ? "lettuce_head" : "fruit_cluster";
+  t.part = "plant";
+  t.crop = h.crop;
+  t.count = m.count ? *m.count : (h.plural ? photo_count_.value_or(1) : 1);
+  AddTarget(t);
+}
+
+void Parser::AddPartTarget(const Head& h, const Modifiers& m) {
+  TargetItem t;
+  t.crop = h.crop;
+  t.attribute = AttributeOf(m.attributes);
+  if (h.part.empty()) {
+    t.part = h.crop == "lettuce" ? "lettuce_head" : "fruit";
+  } else if (h.part == "cluster") {
+    t.part = h.crop == "lettuce" ? "lettuce_head" : "fruit_cluster";
   } else {
-    t.part = part_name;
+    t.part = h.part;
   }
   if (t.part == "lettuce_head") t.crop = "lettuce";
   if (t.part == "flower") {
     Fail("flowers are not a part the judge scores");
   }
-  if (count) {
-    t.count = n;
-  } else if (plural) {
+  if (m.count) {
+    t.count = *m.count;
+  } else if (h.plural) {
     t.count_open = true;
   }
   AddTarget(t);
+}
+
+bool Parser::TryNounPhrase(size_t& i) {
+  size_t j = i;
+  Modifiers m = ReadModifiers(j);
+  // "two of them": heads on the plant just named ("the lettuce plants ... two of them").
+  if (m.count && At(j) == "of" && At(j + 1) == "them") {
+    TargetItem t;
+    t.part = "plant";
+    t.crop = plants_.empty() ? "" : plants_.back().crop;
+    t.count = *m.count;
+    AddTarget(t);
+    i = j + 2;
+    return true;
+  }
+  if (IsPhotoNoun(At(j))) {
+    ReadPhotoNoun(m, j);
+    i = j + 1;
+    // "photos of ...": a following plural without a number takes the photo count.
+    if (At(i) == "of") ++i;
+    return true;
+  }
+  if (!CropOf(At(j)) && !PartOf(At(j))) {
+    if (j == i) return false;
+    // Modifiers without a noun: "a green and a ripe tomato" -> the noun comes later.
+    i = ReadModifiersWithoutNoun(m, j);
+    return true;
+  }
+  const Head h = ReadHead(j, m.attributes);
+  if (At(j) == "junction" || At(j) == "junctions") {
+    i = j + 1;  // "a stem at a leaf junction": the leaf only says where
+    return true;
+  }
+  const bool after_photo_of = At(i - 1) == "of" && i >= 2 && IsPhotoNoun(At(i - 2));
+  if (!NamesPlant(h, m, i)) {
+    AddPartTarget(h, m);
+  } else if (after_photo_of) {
+    AddWholePlantTarget(h, m);  // "a photo of a lettuce plant", "views of different lettuce plants"
+  } else {
+    AddPlant(h, m);
+  }
   i = j;
   return true;
 }
@@ -622,11 +712,7 @@ std::optional<int> Parser::ResolveRef(const Ref& ref, std::vector<bool>& referre
   return slots.empty() ? std::nullopt : std::optional<int>(slots.front());
 }
 
-ParsedPrompt Parser::Run() {
-  ParsedPrompt out;
-  Scan();
-  // Plural targets without a number share what is left of the photo count ("three pictures: two
-  // strawberry clusters and leaves").
+void Parser::ShareOpenPhotoCounts() {
   for (auto& t : targets_) {
     if (!t.count_open) continue;
     t.count = 1;
@@ -642,215 +728,247 @@ ParsedPrompt Parser::Run() {
     }
     if (open == 1 && *t.photo_count > named) t.count = *t.photo_count - named;
   }
-  // Plants: named, or implied by the targets ("focus the camera on a strawberry").
+}
+
+void Parser::ImplyPlantsFromTargets() {
+  for (const auto& t : targets_) {
+    if (t.crop.empty()) continue;
+    const bool known = std::any_of(plants_.begin(), plants_.end(),
+                                   [&](const PlantItem& p) { return p.crop == t.crop; });
+    if (!known) plants_.push_back({t.crop, 1, {}});
+  }
+}
+
+std::optional<std::string> Parser::NamingProblem() const {
+  if (!problem_.empty()) return problem_;
   if (plants_.empty()) {
-    for (const auto& t : targets_) {
-      if (t.crop.empty()) continue;
-      const bool known = std::any_of(plants_.begin(), plants_.end(),
-                                     [&](const PlantItem& p) { return p.crop == t.crop; });
-      if (!known) plants_.push_back({t.crop, 1, {}});
-    }
+    return targets_.empty() ? "names neither a plant nor a target"
+                            : "names no plant and no target implies one";
   }
-  if (!problem_.empty()) {
-    out.problem = problem_;
-    return out;
-  }
-  if (plants_.empty()) {
-    out.problem = targets_.empty() ? "names neither a plant nor a target"
-                                   : "names no plant and no target implies one";
-    return out;
-  }
-  if (targets_.empty()) {
-    out.problem = "names no target to photograph";
-    return out;
-  }
-  std::vector<NavigationSubgoal> navs;
-  std::vector<std::string> slot_crop;
+  if (targets_.empty()) return "names no target to photograph";
+  return std::nullopt;
+}
+
+void Parser::LayOutSlots() {
   for (const auto& p : plants_) {
     for (int k = 0; k < p.count; ++k) {
-      navs.push_back({p.crop, p.selector});
-      slot_crop.push_back(p.crop);
+      navigation_.push_back({p.crop, p.selector});
+      slot_crop_.push_back(p.crop);
     }
   }
-  const int n_slots = static_cast<int>(navs.size());
-  if (n_slots > 3) {
-    out.problem = "names " + std::to_string(n_slots) + " plants (at most 3 are supported)";
-    return out;
-  }
-  // Expand target items into single targets, remembering their item.
-  struct Single {
-    size_t item;
-    int slot = -1;
-  };
-  std::vector<Single> singles;
-  for (size_t k = 0; k < targets_.size(); ++k) {
-    for (int c = 0; c < targets_[k].count; ++c) singles.push_back({k});
-  }
-  auto compatible = [&](size_t item, int slot) {
-    const TargetItem& t = targets_[item];
-    return t.crop.empty() || t.crop == slot_crop[slot];
-  };
+}
+
+std::optional<std::string> Parser::CropWithoutPlant() const {
   for (const auto& t : targets_) {
     if (!t.crop.empty() &&
-        std::find(slot_crop.begin(), slot_crop.end(), t.crop) == slot_crop.end()) {
-      out.problem = "asks for a " + t.crop + " target but names no " + t.crop + " plant";
-      return out;
+        std::find(slot_crop_.begin(), slot_crop_.end(), t.crop) == slot_crop_.end()) {
+      return "asks for a " + t.crop + " target but names no " + t.crop + " plant";
     }
   }
-  // 1. Explicit references.
-  std::vector<bool> referred(n_slots, false);
+  return std::nullopt;
+}
+
+bool Parser::Compatible(size_t item, int slot) const {
+  const TargetItem& t = targets_[item];
+  return t.crop.empty() || t.crop == slot_crop_[slot];
+}
+
+std::vector<size_t> Parser::Unbound() const {
+  std::vector<size_t> idx;
+  for (size_t k = 0; k < singles_.size(); ++k) {
+    if (singles_[k].slot < 0) idx.push_back(k);
+  }
+  return idx;
+}
+
+std::vector<int> Parser::SlotsWithoutTargets() const {
+  std::vector<int> free;
+  for (int s = 0; s < static_cast<int>(slot_crop_.size()); ++s) {
+    const bool used =
+        std::any_of(singles_.begin(), singles_.end(), [&](const Single& x) { return x.slot == s; });
+    if (!used) free.push_back(s);
+  }
+  return free;
+}
+
+std::optional<std::string> Parser::BindReferences() {
+  std::vector<bool> referred(slot_crop_.size(), false);
   std::map<int, int> ref_slot;
-  for (auto& s : singles) {
+  for (auto& s : singles_) {
     const int r = target_ref_[s.item];
     if (r < 0) continue;
     if (!ref_slot.count(r)) {
       auto slot = ResolveRef(refs_[r], referred);
-      if (!slot) {
-        out.problem = "refers to a plant that was not named";
-        return out;
-      }
+      if (!slot) return "refers to a plant that was not named";
       ref_slot[r] = *slot;
     }
     s.slot = ref_slot[r];
   }
-  auto unbound = [&]() {
-    std::vector<size_t> idx;
-    for (size_t k = 0; k < singles.size(); ++k) {
-      if (singles[k].slot < 0) idx.push_back(k);
-    }
-    return idx;
-  };
-  auto slots_without_targets = [&]() {
-    std::vector<int> free;
+  return std::nullopt;
+}
+
+void Parser::BindGroups() {
+  const int n_slots = static_cast<int>(slot_crop_.size());
+  std::vector<int> groups;
+  for (size_t k : Unbound()) {
+    const int g = targets_[singles_[k].item].group;
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  if (groups.size() < 2 || static_cast<int>(groups.size()) != n_slots ||
+      static_cast<int>(SlotsWithoutTargets().size()) != n_slots) {
+    return;
+  }
+  for (size_t k : Unbound()) {
+    const int g = targets_[singles_[k].item].group;
+    singles_[k].slot =
+        static_cast<int>(std::find(groups.begin(), groups.end(), g) - groups.begin());
+  }
+}
+
+void Parser::BindEach(const EachItem& e) {
+  const int n_slots = static_cast<int>(slot_crop_.size());
+  std::vector<size_t> scope;
+  for (size_t k : Unbound()) {
+    if (targets_[singles_[k].item].sentence == e.sentence) scope.push_back(k);
+  }
+  if (scope.empty()) return;
+  const bool one_each = e.photo_count.value_or(0) == 1 ||
+                        (!e.photo_count && static_cast<int>(scope.size()) == n_slots &&
+                         n_slots > 1 && scope.size() > 1);
+  if (one_each && static_cast<int>(scope.size()) == n_slots) return;  // distributed later
+  std::vector<Single> added;
+  for (size_t k : scope) {
+    bool first = true;
     for (int s = 0; s < n_slots; ++s) {
-      const bool used =
-          std::any_of(singles.begin(), singles.end(), [&](const Single& x) { return x.slot == s; });
-      if (!used) free.push_back(s);
-    }
-    return free;
-  };
-  // 2. Groups separated by semicolons, one per plant.
-  {
-    std::vector<int> groups;
-    for (size_t k : unbound()) {
-      const int g = targets_[singles[k].item].group;
-      if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
-    }
-    if (groups.size() >= 2 && static_cast<int>(groups.size()) == n_slots &&
-        static_cast<int>(slots_without_targets().size()) == n_slots) {
-      for (size_t k : unbound()) {
-        const int g = targets_[singles[k].item].group;
-        singles[k].slot =
-            static_cast<int>(std::find(groups.begin(), groups.end(), g) - groups.begin());
+      if (!Compatible(singles_[k].item, s)) continue;
+      if (first) {
+        singles_[k].slot = s;
+        first = false;
+      } else {
+        added.push_back({singles_[k].item, s});
       }
     }
   }
-  // 3. "from each": the targets of that sentence go to every plant, unless one photo per plant
-  // is asked and there are as many targets as plants.
-  for (const EachItem& e : each_) {
-    std::vector<size_t> scope;
-    for (size_t k : unbound()) {
-      if (targets_[singles[k].item].sentence == e.sentence) scope.push_back(k);
+  singles_.insert(singles_.end(), added.begin(), added.end());
+}
+
+void Parser::DistributeInOrder() {
+  const std::vector<size_t> rest = Unbound();
+  for (size_t r = 0; r < rest.size(); ++r) {
+    Single& single = singles_[rest[r]];
+    const std::vector<int> free = SlotsWithoutTargets();
+    std::map<std::string, int> demand;  // later targets bound to a crop
+    for (size_t q = r + 1; q < rest.size(); ++q) {
+      const std::string& c = targets_[singles_[rest[q]].item].crop;
+      if (!c.empty()) ++demand[c];
     }
-    if (scope.empty()) continue;
-    const bool one_each = e.photo_count.value_or(0) == 1 ||
-                          (!e.photo_count && static_cast<int>(scope.size()) == n_slots &&
-                           n_slots > 1 && scope.size() > 1);
-    if (one_each && static_cast<int>(scope.size()) == n_slots) continue;  // distributed below
-    std::vector<Single> added;
-    for (size_t k : scope) {
-      bool first = true;
-      for (int s = 0; s < n_slots; ++s) {
-        if (!compatible(singles[k].item, s)) continue;
-        if (first) {
-          singles[k].slot = s;
-          first = false;
-        } else {
-          added.push_back({singles[k].item, s});
-        }
+    for (int s : free) {
+      if (!Compatible(single.item, s)) continue;
+      if (targets_[single.item].crop.empty()) {
+        int supply = 0;
+        for (int f : free) supply += slot_crop_[f] == slot_crop_[s] ? 1 : 0;
+        if (demand.count(slot_crop_[s]) && supply <= demand[slot_crop_[s]]) continue;
       }
-    }
-    singles.insert(singles.end(), added.begin(), added.end());
-  }
-  // 4. Distribute what is left, in the prompt's order, one target per plant without a target: a
-  // target that implies a crop takes the first such plant of that crop; the others take the first
-  // plant whose crop no later crop-bound target still needs.
-  {
-    const std::vector<size_t> rest = unbound();
-    for (size_t r = 0; r < rest.size(); ++r) {
-      const size_t k = rest[r];
-      const std::vector<int> free = slots_without_targets();
-      std::map<std::string, int> demand;  // later targets bound to a crop
-      for (size_t q = r + 1; q < rest.size(); ++q) {
-        const std::string& c = targets_[singles[rest[q]].item].crop;
-        if (!c.empty()) ++demand[c];
-      }
-      for (int s : free) {
-        if (!compatible(singles[k].item, s)) continue;
-        if (targets_[singles[k].item].crop.empty()) {
-          int supply = 0;
-          for (int f : free) supply += slot_crop[f] == slot_crop[s] ? 1 : 0;
-          if (demand.count(slot_crop[s]) && supply <= demand[slot_crop[s]]) continue;
-        }
-        singles[k].slot = s;
-        break;
-      }
+      single.slot = s;
+      break;
     }
   }
-  for (size_t k : unbound()) {
-    const TargetItem& t = targets_[singles[k].item];
+}
+
+std::optional<std::string> Parser::BindSoleCandidates() {
+  for (size_t k : Unbound()) {
+    const TargetItem& t = targets_[singles_[k].item];
     int candidate = -1, candidates = 0;
-    for (int s = 0; s < n_slots; ++s) {
-      if (compatible(singles[k].item, s)) {
+    for (int s = 0; s < static_cast<int>(slot_crop_.size()); ++s) {
+      if (Compatible(singles_[k].item, s)) {
         candidate = s;
         ++candidates;
       }
     }
-    if (candidates == 1) {
-      singles[k].slot = candidate;
-    } else {
-      out.problem = "cannot tell which plant the " + t.part +
-                    (t.attribute.empty() ? "" : " (" + t.attribute + ")") + " belongs to";
-      return out;
+    if (candidates != 1) {
+      return "cannot tell which plant the " + t.part +
+             (t.attribute.empty() ? "" : " (" + t.attribute + ")") + " belongs to";
     }
+    singles_[k].slot = candidate;
   }
-  // Checks: every plant gets a target; every target fits its plant.
-  if (!slots_without_targets().empty()) {
-    out.problem = "plant " + std::to_string(slots_without_targets().front() + 1) +
-                  " has no target to photograph";
-    return out;
+  return std::nullopt;
+}
+
+std::optional<std::string> Parser::BindTargets() {
+  for (size_t k = 0; k < targets_.size(); ++k) {
+    for (int c = 0; c < targets_[k].count; ++c) singles_.push_back({k});
   }
-  std::stable_sort(singles.begin(), singles.end(),
+  if (auto why = CropWithoutPlant()) return why;
+  // 1. Explicit references.
+  if (auto why = BindReferences()) return why;
+  // 2. Groups separated by semicolons, one per plant.
+  BindGroups();
+  // 3. "from each": the targets of that sentence go to every plant, unless one photo per plant
+  // is asked and there are as many targets as plants.
+  for (const EachItem& e : each_) BindEach(e);
+  // 4. Distribute what is left, in the prompt's order, one target per plant without a target: a
+  // target that implies a crop takes the first such plant of that crop; the others take the first
+  // plant whose crop no later crop-bound target still needs.
+  DistributeInOrder();
+  // 5. What is still unbound fits only one plant, or the prompt leaves it open.
+  if (auto why = BindSoleCandidates()) return why;
+  if (const std::vector<int> free = SlotsWithoutTargets(); !free.empty()) {
+    return "plant " + std::to_string(free.front() + 1) + " has no target to photograph";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Parser::AddInspections(ParsedPrompt& out) {
+  std::stable_sort(singles_.begin(), singles_.end(),
                    [](const Single& a, const Single& b) { return a.slot < b.slot; });
-  for (const Single& s : singles) {
+  for (const Single& s : singles_) {
     const TargetItem& t = targets_[s.item];
-    if (!compatible(s.item, s.slot)) {
-      out.problem = "a " + t.crop + " target is assigned to a " + slot_crop[s.slot] + " plant";
-      return out;
+    const std::string& crop = slot_crop_[s.slot];
+    if (!Compatible(s.item, s.slot)) {
+      return "a " + t.crop + " target is assigned to a " + crop + " plant";
     }
     InspectionSubgoal insp;
     insp.navigation = s.slot;
     insp.attribute = t.attribute;
     insp.part = t.part;
     if (t.part == "plant") {
-      if (slot_crop[s.slot] != "lettuce") {
-        out.problem = "a photo of a whole " + slot_crop[s.slot] + " plant names no part";
-        return out;
-      }
+      if (crop != "lettuce") return "a photo of a whole " + crop + " plant names no part";
       insp.part = "lettuce_head";
     }
-    if (insp.part == "lettuce_head" && slot_crop[s.slot] != "lettuce") {
-      out.problem = "a lettuce head is asked on a " + slot_crop[s.slot] + " plant";
-      return out;
+    if (insp.part == "lettuce_head" && crop != "lettuce") {
+      return "a lettuce head is asked on a " + crop + " plant";
     }
     out.inspection.push_back(insp);
   }
-  out.navigation = navs;
+  return std::nullopt;
+}
+
+std::optional<std::string> Parser::Annotate(ParsedPrompt& out) {
+  if (auto why = NamingProblem()) return why;
+  LayOutSlots();
+  if (slot_crop_.size() > 3) {
+    return "names " + std::to_string(slot_crop_.size()) + " plants (at most 3 are supported)";
+  }
+  if (auto why = BindTargets()) return why;
+  if (auto why = AddInspections(out)) return why;
+  out.navigation = navigation_;
   out.annotated = true;
   Task probe;
   probe.navigation = out.navigation;
   probe.inspection = out.inspection;
   out.category = CategoryOf(probe);
+  return std::nullopt;
+}
+
+ParsedPrompt Parser::Run() {
+  Scan();
+  // Plural targets without a number share what is left of the photo count ("three pictures: two
+  // strawberry clusters and leaves").
+  ShareOpenPhotoCounts();
+  // Plants: named, or implied by the targets ("focus the camera on a strawberry").
+  if (plants_.empty()) ImplyPlantsFromTargets();
+  ParsedPrompt out;
+  if (auto why = Annotate(out)) out.problem = *why;
   return out;
 }
 
