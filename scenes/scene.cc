@@ -255,22 +255,11 @@ bool RectCircleOverlap(const Rect& r, const Eigen::Vector2d& c, double radius) {
 // Stem zone: the part of a plant that a robot base can never occupy.
 constexpr double kStemZoneRadius = 0.15;
 
-}  // namespace
-
-Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
-  const RobotSpec& robot = options.robot;
-  const bool fast = options.visual == VisualProfile::kFast;
-  Scene scene;
-  scene.spec = spec;
-  scene.robot = robot;
-  SceneMetadata& meta = scene.metadata;
-  meta.scene = spec.name;
-  meta.seed = spec.seed;
-
-  // Bounds from the walls' boxes.
-  double max_thickness = 0;
+// Outer faces of the walls' boxes; zero when there are no walls.
+Bounds WallBounds(const std::vector<WallSpec>& walls) {
+  Bounds b;
   bool first = true;
-  for (const WallSpec& w : spec.walls) {
+  for (const WallSpec& w : walls) {
     const double yaw = w.yaw_deg * kDeg;
     const double hx = w.length_m / 2, hy = w.thickness_m / 2;
     for (int sx = -1; sx <= 1; sx += 2) {
@@ -278,28 +267,33 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
         const double x = w.x_m + std::cos(yaw) * sx * hx - std::sin(yaw) * sy * hy;
         const double y = w.y_m + std::sin(yaw) * sx * hx + std::cos(yaw) * sy * hy;
         if (first) {
-          meta.bounds = {x, x, y, y};
+          b = {x, x, y, y};
           first = false;
         }
-        meta.bounds.min_x = std::min(meta.bounds.min_x, x);
-        meta.bounds.max_x = std::max(meta.bounds.max_x, x);
-        meta.bounds.min_y = std::min(meta.bounds.min_y, y);
-        meta.bounds.max_y = std::max(meta.bounds.max_y, y);
+        b.min_x = std::min(b.min_x, x);
+        b.max_x = std::max(b.max_x, x);
+        b.min_y = std::min(b.min_y, y);
+        b.max_y = std::max(b.max_y, y);
       }
     }
-    max_thickness = std::max(max_thickness, w.thickness_m);
   }
-  meta.interior = {meta.bounds.min_x + max_thickness, meta.bounds.max_x - max_thickness,
-                   meta.bounds.min_y + max_thickness, meta.bounds.max_y - max_thickness};
-  const Bounds& b = meta.bounds;
-  const double span_x = b.max_x - b.min_x, span_y = b.max_y - b.min_y;
-  const Eigen::Vector3d center((b.min_x + b.max_x) / 2, (b.min_y + b.max_y) / 2, 0);
+  return b;
+}
 
-  MjcfBuilder mjcf;
+// The free floor: the bounds less the thickest wall on every side.
+Bounds Interior(const Bounds& b, const std::vector<WallSpec>& walls) {
+  double max_thickness = 0;
+  for (const WallSpec& w : walls) max_thickness = std::max(max_thickness, w.thickness_m);
+  return {b.min_x + max_thickness, b.max_x - max_thickness, b.min_y + max_thickness,
+          b.max_y - max_thickness};
+}
+
+// Everything of the MJCF before the assets: model name, compiler and options, statistic, visual
+// settings and defaults.
+std::string MjcfPreamble(const std::string& name, const Eigen::Vector3d& center, bool fast) {
   std::ostringstream header;
-  std::ostringstream& o = mjcf.out();  // worldbody content; assets are known only at the end
   const double extent = 10.0;  // fixed so znear/zfar (relative to extent) are known: 1 cm .. 50 m
-  header << "<mujoco model=\"" << spec.name << "\">\n";
+  header << "<mujoco model=\"" << name << "\">\n";
   header << kCompilerAndOptions;
   header << "  <statistic extent=\"" << N(extent) << "\" center=\""
          << Vec(center + Eigen::Vector3d(0, 0, 1)) << "\"/>\n";
@@ -317,50 +311,51 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
   header << "    <map znear=\"0.001\" zfar=\"5\"/>\n";
   header << "  </visual>\n";
   header << kDefaults;
-  o << "  <worldbody>\n";
-  o << "    <light name=\"sun\" directional=\"true\" castshadow=\"" << (fast ? "false" : "true")
-    << "\" pos=\"" << Vec(center + Eigen::Vector3d(0, 0, 10))
-    << "\" dir=\"-0.4 0.25 -0.88\" diffuse=\"0.62 0.62 0.6\" specular=\"0.15 0.15 0.15\" "
-       "ambient=\"0.1 0.1 0.1\"/>\n";
+  return header.str();
+}
 
-  int next_object = 0;
-  int next_cluster = 0;
-  auto add_structure = [&](const std::string& name, const GeomSpec& g, Part part) {
-    GeomInfo info;
-    info.name = name;
-    info.object_id = next_object++;
-    info.part = part;
-    info.position_W = g.pos;
-    mjcf.Geom(info, g, 4);
-    meta.geoms.push_back(info);
-  };
+// Writes a scene's worldbody and the metadata of every geom in it, in MJCF order: object and
+// cluster ids are numbered as the geoms are written.
+class WorldbodyWriter {
+ public:
+  explicit WorldbodyWriter(SceneMetadata& meta) : meta_(meta) { mjcf_.out() << "  <worldbody>\n"; }
 
-  {
+  void Sun(const Eigen::Vector3d& center, bool fast) {
+    mjcf_.out() << "    <light name=\"sun\" directional=\"true\" castshadow=\""
+                << (fast ? "false" : "true") << "\" pos=\""
+                << Vec(center + Eigen::Vector3d(0, 0, 10))
+                << "\" dir=\"-0.4 0.25 -0.88\" diffuse=\"0.62 0.62 0.6\" specular=\"0.15 0.15 "
+                   "0.15\" ambient=\"0.1 0.1 0.1\"/>\n";
+  }
+
+  void Floor(const Eigen::Vector3d& center, double span_x, double span_y) {
     GeomSpec floor;
     floor.shape = Shape::kPlane;
     floor.size = {span_x / 2 + 1, span_y / 2 + 1, 0.1};
     floor.pos = center;
     floor.material = "floor";
-    add_structure("floor", floor, Part::kFloor);
+    Structure("floor", floor, Part::kFloor);
   }
-  for (const WallSpec& w : spec.walls) {
-    add_structure("wall/" + w.name,
-                  BoxGeom({w.length_m / 2, w.thickness_m / 2, w.height_m / 2},
-                          {w.x_m, w.y_m, w.height_m / 2}, w.yaw_deg * kDeg, "wall"),
-                  Part::kWall);
+
+  void Wall(const WallSpec& w) {
+    Structure("wall/" + w.name,
+              BoxGeom({w.length_m / 2, w.thickness_m / 2, w.height_m / 2},
+                      {w.x_m, w.y_m, w.height_m / 2}, w.yaw_deg * kDeg, "wall"),
+              Part::kWall);
   }
-  for (const TableSpec& t : spec.tables) {
+
+  void Table(const TableSpec& t) {
     const double yaw = t.yaw_deg * kDeg;
     const Eigen::Vector3d origin(t.x_m, t.y_m, 0);
     const double top_z = t.top_height_m - t.top_thickness_m / 2;
-    add_structure("table/" + t.name + "/top",
-                  BoxGeom({t.length_m / 2, t.width_m / 2, t.top_thickness_m / 2},
-                          {t.x_m, t.y_m, top_z}, yaw, "table"),
-                  Part::kTable);
-    add_structure("table/" + t.name + "/soil",
-                  BoxGeom({t.length_m / 2 - 0.03, t.width_m / 2 - 0.03, 0.004},
-                          {t.x_m, t.y_m, t.top_height_m + 0.002}, yaw, "soil"),
-                  Part::kTable);
+    Structure("table/" + t.name + "/top",
+              BoxGeom({t.length_m / 2, t.width_m / 2, t.top_thickness_m / 2}, {t.x_m, t.y_m, top_z},
+                      yaw, "table"),
+              Part::kTable);
+    Structure("table/" + t.name + "/soil",
+              BoxGeom({t.length_m / 2 - 0.03, t.width_m / 2 - 0.03, 0.004},
+                      {t.x_m, t.y_m, t.top_height_m + 0.002}, yaw, "soil"),
+              Part::kTable);
     const double leg_h = t.top_height_m - t.top_thickness_m;
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector3d local((i < 2 ? 1 : -1) * (t.length_m / 2 - 0.06),
@@ -370,67 +365,28 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
       leg.size = {0.025, leg_h / 2, 0};
       leg.pos = ToWorld(local, origin, yaw);
       leg.material = "table";
-      add_structure("table/" + t.name + "/leg" + std::to_string(i), leg, Part::kTable);
+      Structure("table/" + t.name + "/leg" + std::to_string(i), leg, Part::kTable);
     }
   }
 
-  // Overview camera: south of the greenhouse, high, looking at its centre.
-  {
-    // Steep enough that the south wall hides only a sliver of floor behind it.
+  // South of the greenhouse, high, looking at its centre; steep enough that the south wall hides
+  // only a sliver of floor behind it.
+  void OverviewCamera(const Bounds& b) {
+    const double span_x = b.max_x - b.min_x, span_y = b.max_y - b.min_y;
+    const Eigen::Vector3d center((b.min_x + b.max_x) / 2, (b.min_y + b.max_y) / 2, 0);
     const Eigen::Vector3d eye(center.x(), b.min_y - 0.12 * span_y, 1.12 * std::max(span_x, span_y));
     const Eigen::Vector3d target(center.x(), center.y() + 0.04 * span_y, 0);
     const Eigen::Vector3d f = (target - eye).normalized();
     const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
     const Eigen::Vector3d up = right.cross(f);
-    o << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\"" << Vec(right) << " "
-      << Vec(up) << "\" fovy=\"55\"/>\n";
+    mjcf_.out() << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\""
+                << Vec(right) << " " << Vec(up) << "\" fovy=\"55\"/>\n";
   }
 
-  // Plants.
-  const std::vector<PlantSpec> placements = ExpandPlants(spec);
-  std::map<std::string, int> row_ids;
-  std::map<std::string, int> crop_counter;
-  for (size_t i = 0; i < placements.size(); ++i) {
-    const PlantSpec& p = placements[i];
-    PlantInfo info;
-    info.id = static_cast<int>(i);
-    info.crop = p.crop;
-    const int index = ++crop_counter[p.crop];
-    info.name = p.crop + (index < 10 ? "_0" : "_") + std::to_string(index);
-    info.seed = p.seed ? *p.seed : Rng::Derive(spec.seed, "plant/" + std::to_string(i)).NextU64();
-    info.table = p.table;
-    double base_z = 0;
-    for (const TableSpec& t : spec.tables) {
-      if (t.name == p.table) base_z = t.top_height_m;
-    }
-    info.position_W = {p.x_m, p.y_m, base_z};
-    info.yaw_deg = p.yaw_deg;
-    const PlantModel model = GeneratePlant(p.crop, p.variety, info.seed);
-    info.variety = model.variety;
-    info.footprint_radius_m = model.footprint_radius_m;
-    info.height_m = base_z + model.height_m;
-    info.geom_count = static_cast<int>(model.geoms.size());
-
-    std::string row_name = p.row;
-    if (row_name.empty()) {
-      // Unnamed explicit placements join the row of plants at (about) the same y.
-      row_name = "row_y" + FormatNumber(std::round(p.y_m * 2) / 2, 1);
-    }
-    auto [it, inserted] = row_ids.emplace(row_name, static_cast<int>(meta.rows.size()));
-    if (inserted) {
-      RowInfo row;
-      row.id = it->second;
-      row.name = row_name;
-      row.crop = p.crop;
-      meta.rows.push_back(row);
-    }
-    RowInfo& row = meta.rows[it->second];
-    if (row.crop != p.crop) row.crop = "mixed";
-    row.plant_ids.push_back(info.id);
-    info.row_id = row.id;
-    info.row = row.name;
-
-    const double yaw = p.yaw_deg * kDeg;
+  // One body per plant, its geoms in the plant's frame; `info` gains its geom-derived counts.
+  void Plant(PlantInfo& info, const PlantModel& model) {
+    const double yaw = info.yaw_deg * kDeg;
+    std::ostringstream& o = mjcf_.out();
     o << "    <body name=\"" << info.name << "\" pos=\"" << Vec(info.position_W) << "\"";
     if (yaw != 0)
       o << " quat=\"" << Quat(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())))
@@ -442,28 +398,129 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
       GeomInfo gi;
       const std::string part = PartName(g.semantics.part);
       gi.name = info.name + "/" + part + "_" + std::to_string(part_counter[part]++);
-      auto [oit, new_object] = object_map.emplace(g.semantics.object, next_object);
-      if (new_object) ++next_object;
+      auto [oit, new_object] = object_map.emplace(g.semantics.object, next_object_);
+      if (new_object) ++next_object_;
       gi.object_id = oit->second;
       if (g.semantics.cluster >= 0) {
-        auto [cit, new_cluster] = cluster_map.emplace(g.semantics.cluster, next_cluster);
-        if (new_cluster) ++next_cluster;
+        auto [cit, new_cluster] = cluster_map.emplace(g.semantics.cluster, next_cluster_);
+        if (new_cluster) ++next_cluster_;
         gi.cluster_id = cit->second;
       }
       gi.plant_id = info.id;
-      gi.plant_type = p.crop;
+      gi.plant_type = info.crop;
       gi.part = g.semantics.part;
       gi.color = g.semantics.color;
       gi.ripeness = g.semantics.ripeness;
       gi.position_W = ToWorld(g.pos, info.position_W, yaw);
-      mjcf.Geom(gi, g, 6);
-      meta.geoms.push_back(gi);
+      mjcf_.Geom(gi, g, 6);
+      meta_.geoms.push_back(gi);
     }
     std::set<int> fruit_objects;
-    for (const auto& gi : meta.geoms)
+    for (const auto& gi : meta_.geoms)
       if (gi.plant_id == info.id && gi.part == Part::kFruit) fruit_objects.insert(gi.object_id);
     info.fruit_count = static_cast<int>(fruit_objects.size());
     o << "    </body>\n";
+  }
+
+  // The robot, parked at the origin (worlds place it).
+  void Robot(const RobotSpec& robot) {
+    mjcf_.out() << RobotMjcf(robot, 4);
+    for (const std::string& name : RobotGeomNames()) {
+      GeomInfo gi;
+      gi.name = name;
+      gi.object_id = next_object_++;
+      gi.part = Part::kRobot;
+      meta_.geoms.push_back(gi);
+    }
+  }
+
+  // The whole document: `preamble`, the assets (with the meshes the geoms used), the worldbody.
+  std::string Finish(const std::string& preamble) {
+    mjcf_.out() << "  </worldbody>\n</mujoco>\n";
+    meta_.object_count = next_object_;
+    std::ostringstream assets;
+    assets << "  <asset>\n" << kAssets;
+    for (const LeafMeshKey& key : mjcf_.leaf_meshes()) assets << LeafMeshAsset(key);
+    for (const RodMeshKey& key : mjcf_.rod_meshes()) assets << RodMeshAsset(key);
+    assets << "  </asset>\n";
+    return preamble + assets.str() + mjcf_.out().str();
+  }
+
+ private:
+  void Structure(const std::string& name, const GeomSpec& g, Part part) {
+    GeomInfo info;
+    info.name = name;
+    info.object_id = next_object_++;
+    info.part = part;
+    info.position_W = g.pos;
+    mjcf_.Geom(info, g, 4);
+    meta_.geoms.push_back(info);
+  }
+
+  MjcfBuilder mjcf_;
+  SceneMetadata& meta_;
+  int next_object_ = 0;
+  int next_cluster_ = 0;
+};
+
+// A plant's metadata from its placement and generated model (geom counts excepted; see
+// WorldbodyWriter::Plant). `index` numbers the plant among those of its crop, from 1.
+PlantInfo PlantInfoOf(const SceneSpec& spec, const PlantSpec& p, int id, int index,
+                      const PlantModel& model, uint64_t seed) {
+  PlantInfo info;
+  info.id = id;
+  info.crop = p.crop;
+  info.name = p.crop + (index < 10 ? "_0" : "_") + std::to_string(index);
+  info.seed = seed;
+  info.table = p.table;
+  double base_z = 0;
+  for (const TableSpec& t : spec.tables) {
+    if (t.name == p.table) base_z = t.top_height_m;
+  }
+  info.position_W = {p.x_m, p.y_m, base_z};
+  info.yaw_deg = p.yaw_deg;
+  info.variety = model.variety;
+  info.footprint_radius_m = model.footprint_radius_m;
+  info.height_m = base_z + model.height_m;
+  info.geom_count = static_cast<int>(model.geoms.size());
+  return info;
+}
+
+// Puts the plant in its row, creating the row on its first plant. Unnamed explicit placements join
+// the row of plants at (about) the same y.
+void JoinRow(const PlantSpec& p, PlantInfo& info, std::map<std::string, int>& row_ids,
+             std::vector<RowInfo>& rows) {
+  const std::string row_name =
+      p.row.empty() ? "row_y" + FormatNumber(std::round(p.y_m * 2) / 2, 1) : p.row;
+  auto [it, inserted] = row_ids.emplace(row_name, static_cast<int>(rows.size()));
+  if (inserted) {
+    RowInfo row;
+    row.id = it->second;
+    row.name = row_name;
+    row.crop = p.crop;
+    rows.push_back(row);
+  }
+  RowInfo& row = rows[it->second];
+  if (row.crop != p.crop) row.crop = "mixed";
+  row.plant_ids.push_back(info.id);
+  info.row_id = row.id;
+  info.row = row.name;
+}
+
+// Generates every plant of the spec into the worldbody and the metadata (plants and rows).
+void AddPlants(const SceneSpec& spec, WorldbodyWriter& writer, SceneMetadata& meta) {
+  const std::vector<PlantSpec> placements = ExpandPlants(spec);
+  std::map<std::string, int> row_ids;
+  std::map<std::string, int> crop_counter;
+  for (size_t i = 0; i < placements.size(); ++i) {
+    const PlantSpec& p = placements[i];
+    const int index = ++crop_counter[p.crop];
+    const uint64_t seed =
+        p.seed ? *p.seed : Rng::Derive(spec.seed, "plant/" + std::to_string(i)).NextU64();
+    const PlantModel model = GeneratePlant(p.crop, p.variety, seed);
+    PlantInfo info = PlantInfoOf(spec, p, static_cast<int>(i), index, model, seed);
+    JoinRow(p, info, row_ids, meta.rows);
+    writer.Plant(info, model);
     meta.plants.push_back(info);
   }
   for (RowInfo& row : meta.rows) {
@@ -471,23 +528,32 @@ Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
     for (int id : row.plant_ids) sum += meta.plants[id].position_W.head<2>();
     row.center_W = sum / static_cast<double>(row.plant_ids.size());
   }
+}
 
-  // Robot, parked at the origin; worlds place it.
-  o << RobotMjcf(robot, 4);
-  for (const std::string& name : RobotGeomNames()) {
-    GeomInfo gi;
-    gi.name = name;
-    gi.object_id = next_object++;
-    gi.part = Part::kRobot;
-    meta.geoms.push_back(gi);
-  }
-  o << "  </worldbody>\n</mujoco>\n";
-  meta.object_count = next_object;
-  header << "  <asset>\n" << kAssets;
-  for (const LeafMeshKey& key : mjcf.leaf_meshes()) header << LeafMeshAsset(key);
-  for (const RodMeshKey& key : mjcf.rod_meshes()) header << RodMeshAsset(key);
-  header << "  </asset>\n";
-  scene.mjcf = header.str() + o.str();
+}  // namespace
+
+Scene BuildScene(const SceneSpec& spec, const BuildOptions& options) {
+  const bool fast = options.visual == VisualProfile::kFast;
+  Scene scene;
+  scene.spec = spec;
+  scene.robot = options.robot;
+  SceneMetadata& meta = scene.metadata;
+  meta.scene = spec.name;
+  meta.seed = spec.seed;
+  meta.bounds = WallBounds(spec.walls);
+  meta.interior = Interior(meta.bounds, spec.walls);
+  const Bounds& b = meta.bounds;
+  const Eigen::Vector3d center((b.min_x + b.max_x) / 2, (b.min_y + b.max_y) / 2, 0);
+
+  WorldbodyWriter writer(meta);
+  writer.Sun(center, fast);
+  writer.Floor(center, b.max_x - b.min_x, b.max_y - b.min_y);
+  for (const WallSpec& w : spec.walls) writer.Wall(w);
+  for (const TableSpec& t : spec.tables) writer.Table(t);
+  writer.OverviewCamera(b);
+  AddPlants(spec, writer, meta);
+  writer.Robot(options.robot);
+  scene.mjcf = writer.Finish(MjcfPreamble(spec.name, center, fast));
   return scene;
 }
 
