@@ -6,3 +6,6 @@ horti_library(NAME tasks
 horti_test(NAME judge_test SRCS test/judge_test.cc DEPS tasks)
 horti_test(NAME prompt_parser_test SRCS test/prompt_parser_test.cc DEPS tasks nlohmann_json::nlohmann_json)
 horti_test(NAME generator_test SRCS test/generator_test.cc DEPS tasks)
+horti_test(NAME task_test SRCS test/task_test.cc DEPS tasks nlohmann_json::nlohmann_json)
+horti_test(NAME suite_test SRCS test/suite_test.cc DEPS tasks nlohmann_json::nlohmann_json)
+horti_test(NAME seed_import_test SRCS test/seed_import_test.cc DEPS tasks)
