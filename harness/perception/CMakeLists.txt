@@ -8,3 +8,5 @@ horti_library(NAME perception
 horti_test(NAME semantic_map_test SRCS test/semantic_map_test.cc DEPS perception)
 horti_test(NAME map_builder_test SRCS test/map_builder_test.cc DEPS perception)
 horti_test(NAME views_test SRCS test/views_test.cc DEPS perception opencv::opencv)
+horti_test(NAME detector_test SRCS test/detector_test.cc DEPS perception)
+horti_test(NAME tracker_test SRCS test/tracker_test.cc DEPS perception)
