@@ -8,3 +8,4 @@ horti_test(NAME arm_controller_test SRCS test/arm_controller_test.cc DEPS contro
 horti_test(NAME navigation_test SRCS test/navigation_test.cc DEPS control)
 horti_test(NAME arm_collision_test SRCS test/arm_collision_test.cc DEPS control mujoco::mujoco fcl
            octomap::octomap)
+horti_test(NAME motion_test SRCS test/motion_test.cc DEPS control)
