@@ -72,7 +72,7 @@ TEST(SceneSpecTest, MissingNestedKeyIsNamed) {
 TEST(SceneSpecTest, UnknownKeyIsRejected) {
   ExpectError(Variant("seed: 3", "seed: 3\ncolour: blue"), {"colour", "unknown key"});
   ExpectError(Variant("length_m: 4}", "length_m: 4, hieght_m: 2}"),
-              {"walls[0].hieght_m", "unknown key"});
+              {"walls[0].hieght_m", "unknown key", "(line 4)"});
 }
 
 TEST(SceneSpecTest, UnknownCropIsRejected) {
@@ -86,18 +86,18 @@ TEST(SceneSpecTest, UnknownVarietyIsRejected) {
 
 TEST(SceneSpecTest, NegativeSpacingIsRejected) {
   ExpectError(Variant("spacing_m: 0.5", "spacing_m: -1.5"),
-              {"rows[0].spacing_m", "must be > 0, got -1.5"});
+              {"rows[0].spacing_m", "must be > 0, got -1.5 (line 9)"});
 }
 
 TEST(SceneSpecTest, WrongTypeIsRejected) {
   ExpectError(Variant("spacing_m: 0.5", "spacing_m: wide"),
-              {"rows[0].spacing_m", "must be a number, got 'wide'"});
+              {"rows[0].spacing_m", "must be a number, got 'wide' (line 9)"});
   ExpectError(Variant("count: 3", "count: many"), {"rows[0].count", "must be an integer"});
 }
 
 TEST(SceneSpecTest, OverlappingPlantsAreRejected) {
   ExpectError(Variant("plants:\n", "plants:\n  - {crop: tomato, position: [-0.45, -1.02]}\n"),
-              {"plants[0].position", "overlaps rows[0] plant 1"});
+              {"plants[0].position", "overlaps rows[0] plant 1", "(line 11)"});
 }
 
 TEST(SceneSpecTest, PlantOffItsTableIsRejected) {
