@@ -22,12 +22,12 @@ horti_library(NAME agent
        vlm/concurrency_limiter.cc vlm/model_call_cache.cc vlm/model_client.cc vlm/prompt_pack.cc
        vlm/vlm_agent.cc vlm/internal/base64.cc ${embedded}
   DEPS core tool_schema
-  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp CURL::libcurl)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json CURL::libcurl)
 
 horti_library(NAME vlm_mock
   SRCS vlm/mock_server.cc
   DEPS core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp PkgConfig::HTTPLIB Threads::Threads)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
 
 horti_test(NAME model_client_test SRCS vlm/test/model_client_test.cc DEPS agent vlm_mock nlohmann_json::nlohmann_json)
 horti_test(NAME vlm_agent_test SRCS vlm/test/vlm_agent_test.cc DEPS agent vlm_mock nlohmann_json::nlohmann_json)

@@ -1,16 +1,15 @@
 #include "agent/vlm/mock_server.h"
 
 #include <httplib.h>
-#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <thread>
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/yaml_reader.h"
 
 namespace horti::agent::vlm {
 namespace {
@@ -29,20 +28,20 @@ MockReply ErrorReply(int status, const std::string& type, const std::string& cod
 
 // YAML to JSON: plain scalars that read as JSON numbers, booleans or null become those; quoted
 // scalars stay strings.
-ordered_json YamlToJson(const YAML::Node& node) {
+ordered_json YamlToJson(const YamlNode& node) {
   if (node.IsMap()) {
     ordered_json j = ordered_json::object();
-    for (const auto& kv : node) j[kv.first.as<std::string>()] = YamlToJson(kv.second);
+    for (const auto& [key, value] : node.Entries()) j[key] = YamlToJson(value);
     return j;
   }
   if (node.IsSequence()) {
     ordered_json j = ordered_json::array();
-    for (const auto& item : node) j.push_back(YamlToJson(item));
+    for (const YamlNode& item : node.Items()) j.push_back(YamlToJson(item));
     return j;
   }
   if (node.IsNull()) return nullptr;
-  const std::string text = node.as<std::string>();
-  if (node.Tag() != "!") {
+  const std::string text = node.As<std::string>();
+  if (!node.IsQuoted()) {
     const ordered_json parsed = ordered_json::parse(text, nullptr, false);
     if (!parsed.is_discarded() && (parsed.is_number() || parsed.is_boolean() || parsed.is_null())) {
       return parsed;
@@ -51,117 +50,66 @@ ordered_json YamlToJson(const YAML::Node& node) {
   return text;
 }
 
-class EntryReader {
- public:
-  EntryReader(const YAML::Node& node, std::string source, std::string field)
-      : node_(node), source_(std::move(source)), field_(std::move(field)) {}
+MockToolCall ParseToolCall(const YamlNode& node, size_t entry, size_t index) {
+  node.ForbidUnknownKeys({"id", "name", "arguments", "arguments_as_object"});
+  MockToolCall call;
+  call.name = node.Get<std::string>("name");
+  call.id =
+      node.Get<std::string>("id", "call_" + std::to_string(entry) + "_" + std::to_string(index));
+  call.arguments_as_object = node.Get<bool>("arguments_as_object", false);
+  const std::optional<YamlNode> args = node.Find("arguments");
+  if (!args) {
+    call.arguments = "{}";
+    return call;
+  }
+  if (args->IsMap()) {
+    call.arguments = YamlToJson(*args).dump();
+  } else if (args->IsScalar()) {
+    call.arguments = args->As<std::string>();  // verbatim, possibly broken on purpose
+  } else {
+    args->Fail("must be a mapping or a string");
+  }
+  if (call.arguments_as_object &&
+      !ordered_json::parse(call.arguments, nullptr, false).is_object()) {
+    args->Fail("must be a JSON object when arguments_as_object is true");
+  }
+  return call;
+}
 
-  void Only(const std::set<std::string>& known) const {
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (known.count(key)) continue;
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(source_, field_ + "." + key, "unknown key (known: " + list + ")");
-    }
-  }
-  bool Has(const char* key) const { return static_cast<bool>(node_[key]); }
-  std::string String(const char* key, const std::string& fallback = "") const {
-    if (!node_[key]) return fallback;
-    if (!node_[key].IsScalar()) throw InputError(source_, field_ + "." + key, "must be a string");
-    return node_[key].as<std::string>();
-  }
-  double Number(const char* key, double fallback) const {
-    if (!node_[key]) return fallback;
-    try {
-      return node_[key].as<double>();
-    } catch (const YAML::Exception&) {
-      throw InputError(source_, field_ + "." + key,
-                       "must be a number, got '" + node_[key].as<std::string>("?") + "'");
-    }
-  }
-  bool Bool(const char* key, bool fallback) const {
-    if (!node_[key]) return fallback;
-    try {
-      return node_[key].as<bool>();
-    } catch (const YAML::Exception&) {
-      throw InputError(source_, field_ + "." + key, "must be true or false");
-    }
-  }
-  const YAML::Node& node() const { return node_; }
-  const std::string& source() const { return source_; }
-  const std::string& field() const { return field_; }
-
- private:
-  YAML::Node node_;
-  std::string source_;
-  std::string field_;
-};
-
-MockReply ParseReply(const EntryReader& r, size_t entry, const std::string& model) {
-  if (!r.node().IsMap()) throw InputError(r.source(), r.field(), "must be a mapping");
-  r.Only({"text", "tool_calls", "finish_reason", "usage"});
+MockReply ParseReply(const YamlNode& node, size_t entry, const std::string& model) {
+  node.ForbidUnknownKeys({"text", "tool_calls", "finish_reason", "usage"});
   std::vector<MockToolCall> calls;
-  if (r.Has("tool_calls")) {
-    const YAML::Node list = r.node()["tool_calls"];
-    if (!list.IsSequence())
-      throw InputError(r.source(), r.field() + ".tool_calls", "must be a list");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const EntryReader c(list[i], r.source(),
-                          r.field() + ".tool_calls[" + std::to_string(i) + "]");
-      if (!list[i].IsMap()) throw InputError(c.source(), c.field(), "must be a mapping");
-      c.Only({"id", "name", "arguments", "arguments_as_object"});
-      if (!c.Has("name")) throw InputError(c.source(), c.field() + ".name", "missing");
-      MockToolCall call;
-      call.name = c.String("name");
-      call.id = c.String("id", "call_" + std::to_string(entry) + "_" + std::to_string(i));
-      call.arguments_as_object = c.Bool("arguments_as_object", false);
-      const YAML::Node args = list[i]["arguments"];
-      if (!args) {
-        call.arguments = "{}";
-      } else if (args.IsMap()) {
-        call.arguments = YamlToJson(args).dump();
-      } else if (args.IsScalar()) {
-        call.arguments = args.as<std::string>();  // verbatim, possibly broken on purpose
-      } else {
-        throw InputError(c.source(), c.field() + ".arguments", "must be a mapping or a string");
-      }
-      if (call.arguments_as_object &&
-          !ordered_json::parse(call.arguments, nullptr, false).is_object()) {
-        throw InputError(c.source(), c.field() + ".arguments",
-                         "must be a JSON object when arguments_as_object is true");
-      }
-      calls.push_back(std::move(call));
-    }
+  if (const auto list = node.Find("tool_calls")) {
+    const std::vector<YamlNode> items = list->Items();
+    for (size_t i = 0; i < items.size(); ++i) calls.push_back(ParseToolCall(items[i], entry, i));
   }
   bool with_usage = true;
   int prompt = 100, completion = 20;
-  if (r.Has("usage")) {
-    const YAML::Node u = r.node()["usage"];
-    if (u.IsScalar() && u.as<std::string>() == "none") {
+  if (const auto usage = node.Find("usage")) {
+    if (usage->IsScalar() && usage->As<std::string>() == "none") {
       with_usage = false;
-    } else if (u.IsMap()) {
-      const EntryReader ur(u, r.source(), r.field() + ".usage");
-      ur.Only({"prompt_tokens", "completion_tokens"});
-      prompt = static_cast<int>(ur.Number("prompt_tokens", prompt));
-      completion = static_cast<int>(ur.Number("completion_tokens", completion));
+    } else if (usage->IsMap()) {
+      usage->ForbidUnknownKeys({"prompt_tokens", "completion_tokens"});
+      prompt = static_cast<int>(usage->Get<double>("prompt_tokens", prompt));
+      completion = static_cast<int>(usage->Get<double>("completion_tokens", completion));
     } else {
-      throw InputError(r.source(), r.field() + ".usage",
-                       "must be none or {prompt_tokens, completion_tokens}");
+      usage->Fail("must be none or {prompt_tokens, completion_tokens}");
     }
   }
-  return MakeChatReply(model, r.String("text"), calls, r.String("finish_reason"), with_usage,
-                       prompt, completion);
+  return MakeChatReply(model, node.Get<std::string>("text", ""), calls,
+                       node.Get<std::string>("finish_reason", ""), with_usage, prompt, completion);
 }
 
-MockReply ParseFault(const EntryReader& r) {
-  const std::string kind = r.String("fault");
+MockReply ParseFault(const YamlNode& entry) {
+  const std::string kind = entry.Get<std::string>("fault");
   MockReply reply;
   if (kind == "rate_limit") {
     reply = ErrorReply(429, "requests", "rate_limit_exceeded", "Rate limit reached (mock).");
-    if (r.Has("retry_after")) reply.headers.push_back({"Retry-After", r.String("retry_after")});
-    if (r.Has("retry_after_ms")) {
-      reply.headers.push_back({"retry-after-ms", r.String("retry_after_ms")});
+    if (const auto after = entry.Optional<std::string>("retry_after")) {
+      reply.headers.push_back({"Retry-After", *after});
+    }
+    if (const auto after_ms = entry.Optional<std::string>("retry_after_ms")) {
+      reply.headers.push_back({"retry-after-ms", *after_ms});
     }
   } else if (kind == "insufficient_quota") {
     reply = ErrorReply(429, "insufficient_quota", "insufficient_quota",
@@ -186,10 +134,9 @@ MockReply ParseFault(const EntryReader& r) {
     reply = ErrorReply(504, "server_error", "", "Answered after the delay (mock).");
     reply.delay_s = 30;
   } else {
-    throw InputError(r.source(), r.field() + ".fault",
-                     "unknown fault '" + kind +
-                         "' (known: rate_limit, insufficient_quota, server_error, overloaded, "
-                         "unauthorized, forbidden, not_found, malformed, timeout)");
+    entry.At("fault").Fail("unknown fault '" + kind +
+                           "' (known: rate_limit, insufficient_quota, server_error, overloaded, "
+                           "unauthorized, forbidden, not_found, malformed, timeout)");
   }
   return reply;
 }
@@ -235,49 +182,35 @@ MockReply MakeChatReply(const std::string& model, const std::string& text,
 }
 
 std::vector<MockReply> ParseMockScript(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source, "", std::string("invalid YAML/JSON: ") + e.what());
-  }
-  if (!root.IsSequence()) throw InputError(source, "", "a mock script must be a list of entries");
+  const YamlNode root = ParseYaml(text, source);
+  if (!root.IsSequence()) root.Fail("a mock script must be a list of entries");
   std::vector<MockReply> script;
-  for (size_t i = 0; i < root.size(); ++i) {
-    const EntryReader r(root[i], source, "[" + std::to_string(i) + "]");
-    if (!root[i].IsMap()) throw InputError(source, r.field(), "must be a mapping");
-    r.Only({"reply", "fault", "raw", "delay_s", "retry_after", "retry_after_ms"});
-    const int kinds = r.Has("reply") + r.Has("fault") + r.Has("raw");
-    if (kinds != 1) {
-      throw InputError(source, r.field(), "needs exactly one of reply, fault, raw");
-    }
+  const std::vector<YamlNode> entries = root.Items();
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const YamlNode& entry = entries[i];
+    entry.ForbidUnknownKeys({"reply", "fault", "raw", "delay_s", "retry_after", "retry_after_ms"});
+    const int kinds = entry.Has("reply") + entry.Has("fault") + entry.Has("raw");
+    if (kinds != 1) entry.Fail("needs exactly one of reply, fault, raw");
     MockReply reply;
-    if (r.Has("reply")) {
-      reply =
-          ParseReply(EntryReader(root[i]["reply"], source, r.field() + ".reply"), i, "mock-vlm");
-    } else if (r.Has("fault")) {
-      reply = ParseFault(r);
+    if (const auto body = entry.Find("reply")) {
+      reply = ParseReply(*body, i, "mock-vlm");
+    } else if (entry.Has("fault")) {
+      reply = ParseFault(entry);
     } else {
-      const EntryReader raw(root[i]["raw"], source, r.field() + ".raw");
-      if (!root[i]["raw"].IsMap()) throw InputError(source, raw.field(), "must be a mapping");
-      raw.Only({"status", "headers", "body"});
-      reply.status = static_cast<int>(raw.Number("status", 200));
-      reply.body = raw.String("body");
-      if (raw.Has("headers")) {
-        const YAML::Node h = root[i]["raw"]["headers"];
-        if (!h.IsMap()) throw InputError(source, raw.field() + ".headers", "must be a mapping");
-        for (const auto& kv : h) {
-          reply.headers.push_back({kv.first.as<std::string>(), kv.second.as<std::string>()});
+      const YamlNode raw = entry.At("raw");
+      raw.ForbidUnknownKeys({"status", "headers", "body"});
+      reply.status = static_cast<int>(raw.Get<double>("status", 200));
+      reply.body = raw.Get<std::string>("body", "");
+      if (const auto headers = raw.Find("headers")) {
+        for (const auto& [name, value] : headers->Entries()) {
+          reply.headers.push_back({name, value.As<std::string>()});
         }
       }
     }
-    if (!r.Has("fault") && (r.Has("retry_after") || r.Has("retry_after_ms"))) {
-      throw InputError(source, r.field(), "retry_after and retry_after_ms go with a fault");
+    if (!entry.Has("fault") && (entry.Has("retry_after") || entry.Has("retry_after_ms"))) {
+      entry.Fail("retry_after and retry_after_ms go with a fault");
     }
-    reply.delay_s = r.Number("delay_s", reply.delay_s);
-    if (reply.delay_s < 0) {
-      throw InputError(source, r.field() + ".delay_s", "must be >= 0");
-    }
+    if (const auto delay = entry.Find("delay_s")) reply.delay_s = delay->AtLeast(0.0);
     script.push_back(std::move(reply));
   }
   return script;

@@ -1,14 +1,13 @@
 #include "agent/vlm/prompt_pack.h"
 
-#include <yaml-cpp/yaml.h>
-
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/sha256.h"
+#include "core/yaml_reader.h"
 
 namespace horti::agent::internal {
 const std::map<std::string, std::string>& EmbeddedPromptPacks();
@@ -19,37 +18,13 @@ namespace {
 
 const std::vector<std::string> kModes = {"polar", "robot_centric"};
 
-std::string Where(const YAML::Node& node) {
-  return node.Mark().line >= 0 ? " (line " + std::to_string(node.Mark().line + 1) + ")" : "";
-}
-
-void RejectUnknownKeys(const YAML::Node& map, const std::set<std::string>& known,
-                       const std::string& source, const std::string& prefix) {
-  for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
-    if (!known.count(key)) {
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(source, prefix + key,
-                       "unknown key" + Where(kv.first) + " (known: " + list + ")");
-    }
-  }
-}
-
-std::string String(const YAML::Node& node, const std::string& source, const std::string& field) {
-  if (!node.IsScalar()) throw InputError(source, field, "must be a string" + Where(node));
-  return node.as<std::string>();
-}
-
-PromptPack ParseNode(const YAML::Node& root, const std::string& source, int depth);
+PromptPack ParseNode(const YamlNode& root, int depth);
 
 PromptPack LoadBase(const std::string& base, const std::string& source, int depth) {
   if (depth > 8) throw InputError(source, "base", "too many nested bases (a cycle?)");
   const auto& builtin = internal::EmbeddedPromptPacks();
   auto it = builtin.find(base);
-  if (it != builtin.end()) {
-    return ParseNode(YAML::Load(it->second), "builtin:" + base, depth + 1);
-  }
+  if (it != builtin.end()) return ParseNode(ParseYaml(it->second, "builtin:" + base), depth + 1);
   std::filesystem::path path(base);
   if (path.is_relative() && source.rfind("builtin:", 0) != 0) {
     path = std::filesystem::path(source).parent_path() / path;
@@ -58,89 +33,53 @@ PromptPack LoadBase(const std::string& base, const std::string& source, int dept
     throw InputError(source, "base",
                      "'" + base + "' is neither a built-in pack nor a readable file");
   }
-  const std::string text = ReadFileOrThrow(path, "prompt pack");
-  try {
-    return ParseNode(YAML::Load(text), path.string(), depth + 1);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path.string(), "", std::string("invalid YAML: ") + e.what());
-  }
+  return ParseNode(LoadYamlFile(path, "prompt pack"), depth + 1);
 }
 
-PromptPack ParseNode(const YAML::Node& root, const std::string& source, int depth) {
-  if (!root.IsMap()) throw InputError(source, "", "a prompt pack must be a YAML mapping");
-  RejectUnknownKeys(root,
-                    {"name", "version", "base", "completion_marker", "system", "modes",
-                     "task_template", "skip_message", "nudge_message", "demonstrations"},
-                    source, "");
+Demonstration ReadDemonstration(const YamlNode& node) {
+  node.ForbidUnknownKeys({"title", "modes", "text"});
+  Demonstration demo;
+  demo.title = node.Get<std::string>("title");
+  demo.text = node.Get<std::string>("text");
+  if (const auto modes = node.Find("modes")) {
+    for (const YamlNode& m : modes->Items()) {
+      const std::string mode = m.As<std::string>();
+      if (std::find(kModes.begin(), kModes.end(), mode) == kModes.end()) {
+        modes->Fail("unknown mode '" + mode + "' (known: polar, robot_centric)");
+      }
+      demo.modes.push_back(mode);
+    }
+  }
+  return demo;
+}
+
+PromptPack ParseNode(const YamlNode& root, int depth) {
+  const std::string& source = root.source();
+  if (!root.IsMap()) root.Fail("a prompt pack must be a YAML mapping");
+  root.ForbidUnknownKeys({"name", "version", "base", "completion_marker", "system", "modes",
+                          "task_template", "skip_message", "nudge_message", "demonstrations"});
   PromptPack pack;
-  const bool has_base = static_cast<bool>(root["base"]);
-  if (has_base) pack = LoadBase(String(root["base"], source, "base"), source, depth);
+  const bool has_base = root.Has("base");
+  if (has_base) pack = LoadBase(root.Get<std::string>("base"), source, depth);
   // Without a base every key but task_template and demonstrations is required; with one, keys
   // given here replace the base's.
   auto take = [&](const char* key, std::string& out) {
-    if (root[key]) {
-      out = String(root[key], source, key);
-    } else if (!has_base) {
-      throw InputError(source, key, "missing");
-    }
+    out = has_base ? root.Get<std::string>(key, out) : root.Get<std::string>(key);
   };
-  if (!root["name"]) throw InputError(source, "name", "missing");
-  pack.name = String(root["name"], source, "name");
-  if (!root["version"]) throw InputError(source, "version", "missing");
-  try {
-    pack.version = root["version"].as<int>();
-  } catch (const YAML::Exception&) {
-    throw InputError(source, "version",
-                     "must be an integer, got '" + root["version"].as<std::string>("?") + "'");
-  }
+  pack.name = root.Get<std::string>("name");
+  pack.version = root.Get<int>("version");
   take("completion_marker", pack.completion_marker);
   take("system", pack.system);
   take("skip_message", pack.skip_message);
   take("nudge_message", pack.nudge_message);
-  if (root["task_template"])
-    pack.task_template = String(root["task_template"], source, "task_template");
-  if (root["modes"]) {
-    const YAML::Node modes = root["modes"];
-    if (!modes.IsMap()) throw InputError(source, "modes", "must be a mapping" + Where(modes));
-    RejectUnknownKeys(modes, {kModes.begin(), kModes.end()}, source, "modes.");
-    for (const std::string& m : kModes) {
-      if (!modes[m]) throw InputError(source, "modes." + m, "missing");
-      pack.modes[m] = String(modes[m], source, "modes." + m);
-    }
-  } else if (!has_base) {
-    throw InputError(source, "modes", "missing");
+  pack.task_template = root.Get<std::string>("task_template", pack.task_template);
+  if (const auto modes = has_base ? root.Find("modes") : root.At("modes")) {
+    modes->ForbidUnknownKeys(kModes);
+    for (const std::string& m : kModes) pack.modes[m] = modes->Get<std::string>(m);
   }
-  if (root["demonstrations"]) {
-    const YAML::Node demos = root["demonstrations"];
-    if (!demos.IsSequence()) {
-      throw InputError(source, "demonstrations", "must be a list" + Where(demos));
-    }
+  if (const auto demos = root.Find("demonstrations")) {
     pack.demonstrations.clear();
-    for (size_t i = 0; i < demos.size(); ++i) {
-      const std::string field = "demonstrations[" + std::to_string(i) + "]";
-      const YAML::Node d = demos[i];
-      if (!d.IsMap()) throw InputError(source, field, "must be a mapping" + Where(d));
-      RejectUnknownKeys(d, {"title", "modes", "text"}, source, field + ".");
-      Demonstration demo;
-      if (!d["title"]) throw InputError(source, field + ".title", "missing");
-      if (!d["text"]) throw InputError(source, field + ".text", "missing");
-      demo.title = String(d["title"], source, field + ".title");
-      demo.text = String(d["text"], source, field + ".text");
-      if (d["modes"]) {
-        if (!d["modes"].IsSequence()) {
-          throw InputError(source, field + ".modes", "must be a list of modes");
-        }
-        for (const auto& m : d["modes"]) {
-          const std::string mode = String(m, source, field + ".modes");
-          if (std::find(kModes.begin(), kModes.end(), mode) == kModes.end()) {
-            throw InputError(source, field + ".modes",
-                             "unknown mode '" + mode + "' (known: polar, robot_centric)");
-          }
-          demo.modes.push_back(mode);
-        }
-      }
-      pack.demonstrations.push_back(std::move(demo));
-    }
+    for (const YamlNode& d : demos->Items()) pack.demonstrations.push_back(ReadDemonstration(d));
   }
   if (pack.name.empty()) throw InputError(source, "name", "must not be empty");
   if (pack.completion_marker.empty()) {
@@ -212,11 +151,7 @@ std::string PromptPack::TaskMessage(const std::string& task_prompt) const {
 }
 
 PromptPack ParsePromptPack(const std::string& yaml_text, const std::string& source) {
-  try {
-    return ParseNode(YAML::Load(yaml_text), source, 0);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source, "", std::string("invalid YAML: ") + e.what());
-  }
+  return ParseNode(ParseYaml(yaml_text, source), 0);
 }
 
 PromptPack LoadPromptPack(const std::string& name_or_path) {

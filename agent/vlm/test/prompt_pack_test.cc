@@ -84,7 +84,7 @@ TEST(PromptPack, RejectsBadPacksNamingFileAndField) {
       << ErrorOf(std::string(kMinimal) + "tone: friendly\n");
   std::string no_system = kMinimal;
   no_system.erase(no_system.find("system:"), no_system.find("modes:") - no_system.find("system:"));
-  EXPECT_EQ(ErrorOf(no_system), "packs/bad.yaml: system: missing");
+  EXPECT_EQ(ErrorOf(no_system), "packs/bad.yaml: system: missing required key (line 2)");
   std::string no_marker = kMinimal;
   no_marker.replace(no_marker.find("Say ALL DONE"), 12, "Stop");
   EXPECT_NE(ErrorOf(no_marker).find("system: does not mention the completion marker 'ALL DONE'"),
@@ -94,7 +94,8 @@ TEST(PromptPack, RejectsBadPacksNamingFileAndField) {
             std::string::npos);
   std::string bad_version = kMinimal;
   bad_version.replace(bad_version.find("version: 2"), 10, "version: two");
-  EXPECT_NE(ErrorOf(bad_version).find("version: must be an integer, got 'two'"), std::string::npos);
+  EXPECT_NE(ErrorOf(bad_version).find("version: must be an integer, got 'two' (line 3)"),
+            std::string::npos);
   EXPECT_NE(
       ErrorOf(std::string(kMinimal) + "demonstrations:\n  - {title: t, text: x, modes: [flying]}\n")
           .find("demonstrations[0].modes: unknown mode 'flying'"),
@@ -105,7 +106,8 @@ TEST(PromptPack, RejectsBadPacksNamingFileAndField) {
   std::string bad_mode = kMinimal;
   bad_mode.replace(bad_mode.find("robot_centric"), 13, "satellite");
   EXPECT_NE(ErrorOf(bad_mode).find("modes.satellite: unknown key"), std::string::npos);
-  EXPECT_NE(ErrorOf("name: [unclosed").find("packs/bad.yaml: invalid YAML"), std::string::npos);
+  EXPECT_NE(ErrorOf("name: [unclosed").find("packs/bad.yaml: malformed YAML at line 1"),
+            std::string::npos);
 }
 
 TEST(PromptPack, FilesMayExtendAnotherPack) {
