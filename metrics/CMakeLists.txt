@@ -7,7 +7,6 @@ add_custom_command(
 
 horti_library(NAME metrics
   SRCS aggregate.cc prices.cc spl.cc statistics.cc ${embedded_prices}
-  DEPS core store
-  PRIVATE_DEPS yaml-cpp)
+  DEPS core store)
 
 horti_test(NAME metrics_test SRCS test/metrics_test.cc DEPS metrics)

@@ -198,16 +198,20 @@ TEST(PricesTest, DefaultTableAndStrictKeys) {
     return std::string();
   };
   EXPECT_EQ(error("version: 1\nmodels: {m: {input_per_mtok: 1, output_per_mtok: 2}}\n"), "");
-  EXPECT_EQ(error("version: 1\nmodels: {}\ncolour: red\n"), "prices.yaml: colour: unknown key");
+  EXPECT_EQ(error("version: 1\nmodels: {}\ncolour: red\n"),
+            "prices.yaml: colour: unknown key (known: as_of, currency, models, version) (line 3)");
   EXPECT_EQ(error("version: 2\nmodels: {}\n"),
-            "prices.yaml: version: unsupported version '2' (this build reads version 1)");
+            "prices.yaml: version: unsupported version '2' (this build reads version 1) (line 1)");
   EXPECT_EQ(error("version: 1\nmodels: {m: {input_per_mtok: 1, output: 2}}\n"),
-            "prices.yaml: models.m.output: unknown key");
+            "prices.yaml: models.m.output: unknown key (known: input_per_mtok, output_per_mtok) "
+            "(line 2)");
   EXPECT_EQ(error("version: 1\nmodels: {m: {input_per_mtok: -1, output_per_mtok: 2}}\n"),
-            "prices.yaml: models.m.input_per_mtok: must be >= 0, got -1");
+            "prices.yaml: models.m.input_per_mtok: must be >= 0, got -1 (line 2)");
   EXPECT_EQ(error("version: 1\nmodels: {m: {input_per_mtok: 1}}\n"),
-            "prices.yaml: models.m.output_per_mtok: missing");
-  EXPECT_EQ(error("models: {}\n"), "prices.yaml: version: missing");
+            "prices.yaml: models.m.output_per_mtok: missing required key (line 2)");
+  EXPECT_EQ(error("models: {}\n"), "prices.yaml: version: missing required key (line 1)");
+  EXPECT_EQ(error("version: 1\nmodels: {m: {input_per_mtok: wide, output_per_mtok: 2}}\n"),
+            "prices.yaml: models.m.input_per_mtok: must be a number, got 'wide' (line 2)");
 
   EpisodeRow e = Episode("vlm", "a", true, 1, 5, 1);
   e.model = "gpt-4.1";
