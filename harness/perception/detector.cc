@@ -1,7 +1,5 @@
 #include "harness/perception/detector.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -11,6 +9,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/text_format.h"
+#include "core/yaml_reader.h"
 #include "harness/perception/camera_geometry.h"
 #include "scenes/scene_spec.h"
 
@@ -87,96 +86,65 @@ std::string DetectorConfig::Canonical() const {
 }
 
 DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source, "",
-                     "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YamlNode root = ParseYaml(yaml_text, source);
   DetectorConfig c = DetectorConfig::Defaults();
-  if (!root || root.IsNull()) return c;
-  if (!root.IsMap()) throw InputError(source, "", "must be a mapping of detector settings");
-  auto number = [&](const std::string& key, const YAML::Node& node) {
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) throw YAML::BadConversion(node.Mark());
-      return v;
-    } catch (const YAML::BadConversion&) {
-      throw InputError(source, key,
-                       "must be a number, got '" + (node.IsScalar() ? node.Scalar() : "?") + "'");
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) root.Fail("must be a mapping of detector settings");
+  root.ForbidUnknownKeys({"min_pixels", "max_range_m", "miss_probability", "surface_bias",
+                          "position_noise_m", "radius_noise_m", "false_positives_per_frame",
+                          "false_positive_sites", "site_detection_probability",
+                          "association_gate_m", "process_noise_m", "min_observations",
+                          "confusion"});
+  const auto non_negative = [](const YamlNode& node) { return node.AtLeast(0.0); };
+  const auto probability = [](const YamlNode& node) {
+    const double v = node.As<double>();
+    if (v < 0 || v > 1) node.Fail("must be a probability in [0, 1], got " + FormatNumber(v));
+    return v;
+  };
+  // A whole number in [lowest, 1000], written as any number (2 or 2.0).
+  const auto count = [&](const YamlNode& node, int lowest) {
+    const double n = non_negative(node);
+    if (n != std::floor(n) || n < lowest || n > 1000) {
+      node.Fail("must be an integer >= " + std::to_string(lowest) + ", got " + FormatNumber(n));
     }
+    return static_cast<int>(n);
   };
-  auto probability = [&](const std::string& key, const YAML::Node& node) {
-    const double v = number(key, node);
-    if (v < 0 || v > 1)
-      throw InputError(source, key, "must be a probability in [0, 1], got " + FormatNumber(v));
-    return v;
-  };
-  auto non_negative = [&](const std::string& key, const YAML::Node& node) {
-    const double v = number(key, node);
-    if (v < 0) throw InputError(source, key, "must be >= 0, got " + FormatNumber(v));
-    return v;
-  };
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    if (key == "min_pixels")
-      c.min_pixels = non_negative(key, v);
-    else if (key == "max_range_m")
-      c.max_range_m = non_negative(key, v);
-    else if (key == "miss_probability")
-      c.miss_probability = probability(key, v);
-    else if (key == "surface_bias")
-      c.surface_bias = probability(key, v);
-    else if (key == "position_noise_m")
-      c.position_noise_m = non_negative(key, v);
-    else if (key == "radius_noise_m")
-      c.radius_noise_m = non_negative(key, v);
-    else if (key == "false_positives_per_frame")
-      c.false_positives_per_frame = non_negative(key, v);
-    else if (key == "association_gate_m")
-      c.association_gate_m = non_negative(key, v);
-    else if (key == "process_noise_m")
-      c.process_noise_m = non_negative(key, v);
-    else if (key == "site_detection_probability")
-      c.site_detection_probability = probability(key, v);
-    else if (key == "min_observations" || key == "false_positive_sites") {
-      const double n = non_negative(key, v);
-      const int lowest = key == "min_observations" ? 1 : 0;
-      if (n != std::floor(n) || n < lowest || n > 1000) {
-        throw InputError(
-            source, key,
-            "must be an integer >= " + std::to_string(lowest) + ", got " + FormatNumber(n));
+  const std::pair<const char*, double DetectorConfig::*> kNonNegative[] = {
+      {"min_pixels", &DetectorConfig::min_pixels},
+      {"max_range_m", &DetectorConfig::max_range_m},
+      {"position_noise_m", &DetectorConfig::position_noise_m},
+      {"radius_noise_m", &DetectorConfig::radius_noise_m},
+      {"false_positives_per_frame", &DetectorConfig::false_positives_per_frame},
+      {"association_gate_m", &DetectorConfig::association_gate_m},
+      {"process_noise_m", &DetectorConfig::process_noise_m}};
+  const std::pair<const char*, double DetectorConfig::*> kProbability[] = {
+      {"miss_probability", &DetectorConfig::miss_probability},
+      {"surface_bias", &DetectorConfig::surface_bias},
+      {"site_detection_probability", &DetectorConfig::site_detection_probability}};
+  for (const auto& [key, field] : kNonNegative) {
+    if (const auto v = root.Find(key)) c.*field = non_negative(*v);
+  }
+  for (const auto& [key, field] : kProbability) {
+    if (const auto v = root.Find(key)) c.*field = probability(*v);
+  }
+  if (const auto v = root.Find("min_observations")) c.min_observations = count(*v, 1);
+  if (const auto v = root.Find("false_positive_sites")) c.false_positive_sites = count(*v, 0);
+  if (const auto confusion = root.Find("confusion")) {
+    if (!confusion->IsMap())
+      confusion->Fail("must map a true crop to {reported crop: probability}");
+    c.confusion.clear();
+    for (const auto& [from, row] : confusion->Entries()) {
+      if (!KnownCrop(from)) row.Fail("unknown crop '" + from + "'");
+      if (!row.IsMap()) row.Fail("must map a reported crop to a probability");
+      double sum = 0;
+      for (const auto& [to, cell] : row.Entries()) {
+        if (!KnownCrop(to)) cell.Fail("unknown crop '" + to + "'");
+        if (to == from) cell.Fail("a crop cannot be confused with itself");
+        const double p = probability(cell);
+        c.confusion[from][to] = p;
+        sum += p;
       }
-      (key == "min_observations" ? c.min_observations : c.false_positive_sites) =
-          static_cast<int>(n);
-    } else if (key == "confusion") {
-      if (!v.IsMap())
-        throw InputError(source, key, "must map a true crop to {reported crop: probability}");
-      c.confusion.clear();
-      for (const auto& row : v) {
-        const std::string from = row.first.as<std::string>();
-        const std::string rkey = "confusion." + from;
-        if (!KnownCrop(from)) throw InputError(source, rkey, "unknown crop '" + from + "'");
-        if (!row.second.IsMap())
-          throw InputError(source, rkey, "must map a reported crop to a probability");
-        double sum = 0;
-        for (const auto& cell : row.second) {
-          const std::string to = cell.first.as<std::string>();
-          const std::string ckey = rkey + "." + to;
-          if (!KnownCrop(to)) throw InputError(source, ckey, "unknown crop '" + to + "'");
-          if (to == from) throw InputError(source, ckey, "a crop cannot be confused with itself");
-          const double p = probability(ckey, cell.second);
-          c.confusion[from][to] = p;
-          sum += p;
-        }
-        if (sum > 1 + 1e-9)
-          throw InputError(source, rkey,
-                           "probabilities sum to " + FormatNumber(sum) + ", more than 1");
-      }
-    } else {
-      throw InputError(source, key, "unknown key");
+      if (sum > 1 + 1e-9) row.Fail("probabilities sum to " + FormatNumber(sum) + ", more than 1");
     }
   }
   return c;
