@@ -1,7 +1,5 @@
 #include "tasks/seed_import.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +11,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/text_format.h"
+#include "core/yaml_reader.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/scene.h"
 #include "tasks/generator.h"
@@ -31,9 +30,10 @@ struct SeedPose {
   double x = 0, y = 0, yaw_deg = 0;
 };
 
-// "(-2.6351, 1.2862, 0.1299)" -> numbers.
-std::vector<double> Tuple(const std::string& text, size_t n, const std::string& source,
-                          const std::string& field) {
+// "(-2.6351, 1.2862, 0.1299)" at `key` -> numbers.
+std::vector<double> Tuple(const YamlNode& entry, const char* key, size_t n) {
+  const YamlNode node = entry.At(key);
+  const std::string text = node.As<std::string>();
   std::string s = text;
   s.erase(std::remove_if(s.begin(), s.end(), [](char c) { return c == '(' || c == ')'; }), s.end());
   std::vector<double> out;
@@ -46,15 +46,13 @@ std::vector<double> Tuple(const std::string& text, size_t n, const std::string& 
       size_t used = 0;
       out.push_back(std::stod(item, &used));
     } catch (const std::exception&) {
-      throw InputError(source, field,
-                       "expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
+      node.Fail("expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
     }
     if (comma == std::string::npos) break;
     pos = comma + 1;
   }
   if (out.size() != n) {
-    throw InputError(source, field,
-                     "expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
+    node.Fail("expected " + std::to_string(n) + " numbers, got \"" + text + "\"");
   }
   return out;
 }
@@ -92,13 +90,6 @@ std::vector<SeedTask> ReadPrompts(const std::filesystem::path& path) {
   return out;
 }
 
-std::string Scalar(const YAML::Node& entry, const char* key, const std::string& source,
-                   const std::string& field) {
-  const YAML::Node v = entry[key];
-  if (!v || !v.IsScalar()) throw InputError(source, field + "." + key, "missing or not a value");
-  return v.as<std::string>();
-}
-
 }  // namespace
 
 std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json,
@@ -106,24 +97,14 @@ std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json
   std::vector<SeedTask> seeds = ReadPrompts(prompts_json);
   std::set<std::string> known;
   for (const auto& s : seeds) known.insert(s.id);
-  const std::string ysource = summaries_yaml.string();
-  YAML::Node summaries;
-  try {
-    summaries = YAML::Load(ReadFileOrThrow(summaries_yaml, "summaries file"));
-  } catch (const YAML::Exception& e) {
-    throw InputError(ysource, "", "malformed YAML at line " + std::to_string(e.mark.line + 1));
-  }
-  if (!summaries.IsSequence()) throw InputError(ysource, "", "must be a list of episodes");
+  const YamlNode summaries = LoadYamlFile(summaries_yaml, "summaries file");
+  if (!summaries.IsSequence()) summaries.Fail("must be a list of episodes");
   std::map<std::string, SeedPose> poses;
-  for (size_t i = 0; i < summaries.size(); ++i) {
-    const YAML::Node e = summaries[i];
-    const std::string field = "[" + std::to_string(i) + "]";
-    const std::string id = Scalar(e, "task_id", ysource, field);
+  for (const YamlNode& e : summaries.Items()) {
+    const std::string id = e.Get<std::string>("task_id");
     if (!poses.count(id)) {
-      const auto p =
-          Tuple(Scalar(e, "robot_position", ysource, field), 3, ysource, field + ".robot_position");
-      const auto q = Tuple(Scalar(e, "robot_orientation", ysource, field), 4, ysource,
-                           field + ".robot_orientation");
+      const auto p = Tuple(e, "robot_position", 3);
+      const auto q = Tuple(e, "robot_orientation", 4);
       // (x, y, z, w): heading = rotation about the vertical axis.
       const double yaw =
           std::atan2(2 * (q[3] * q[2] + q[0] * q[1]), 1 - 2 * (q[1] * q[1] + q[2] * q[2]));
@@ -131,10 +112,11 @@ std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json
     }
     if (!known.count(id)) {
       known.insert(id);
-      const YAML::Node prompt = e["task_prompt"];
-      seeds.push_back({id, Scalar(e, "environment_name", ysource, field),
-                       prompt && prompt.IsScalar() ? prompt.as<std::string>() : "",
-                       std::stoi(Scalar(e, "task_category", ysource, field)), true});
+      // A prompt that is absent or not text reads as empty (the task stays unannotated).
+      const std::optional<YamlNode> prompt = e.Find("task_prompt");
+      seeds.push_back({id, e.Get<std::string>("environment_name"),
+                       prompt && prompt->IsScalar() ? prompt->As<std::string>() : "",
+                       e.Get<int>("task_category"), true});
     }
   }
   std::stable_sort(seeds.begin(), seeds.end(), [](const SeedTask& a, const SeedTask& b) {
