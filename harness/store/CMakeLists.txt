@@ -1,7 +1,7 @@
 horti_library(NAME store
   SRCS store.cc authors_import.cc internal/schema.cc internal/sqlite.cc
   DEPS core
-  PRIVATE_DEPS SQLite::SQLite3 nlohmann_json::nlohmann_json yaml-cpp)
+  PRIVATE_DEPS SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 horti_test(NAME store_test SRCS test/store_test.cc DEPS store SQLite::SQLite3)
 horti_test(NAME authors_import_test SRCS test/authors_import_test.cc DEPS store)

@@ -1,7 +1,5 @@
 #include "harness/store/authors_import.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -13,6 +11,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/sha256.h"
+#include "core/yaml_reader.h"
 
 namespace horti::store {
 namespace {
@@ -26,104 +25,38 @@ constexpr const char* kFields[] = {"agent_mode",        "completeness_score", "e
 // The authors ran the VLM agent on GPT-4.1 through OpenAI's API (paper, "VLM agent").
 constexpr const char* kAuthorsModel = "gpt-4.1";
 
-class RecordReader {
- public:
-  RecordReader(const std::string& path, size_t index, const YAML::Node& node)
-      : path_(path), index_(index), node_(node) {}
-
-  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
-    throw InputError(path_, "[" + std::to_string(index_) + "]" + (field.empty() ? "" : "." + field),
-                     problem);
-  }
-
-  YAML::Node Field(const char* name) const {
-    const YAML::Node value = node_[name];
-    if (!value || value.IsNull()) Fail(name, "missing");
-    if (!value.IsScalar()) Fail(name, "must be a single value");
-    return value;
-  }
-
-  std::string Text(const char* name) const { return Field(name).as<std::string>(); }
-
-  bool Bool(const char* name) const {
-    try {
-      return Field(name).as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail(name, "must be true or false, got '" + Text(name) + "'");
-    }
-  }
-
-  int64_t Int(const char* name, int64_t lo, int64_t hi) const {
-    int64_t value = 0;
-    try {
-      value = Field(name).as<int64_t>();
-    } catch (const YAML::Exception&) {
-      Fail(name, "must be an integer, got '" + Text(name) + "'");
-    }
-    if (value < lo || value > hi) {
-      Fail(name, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                     std::to_string(value));
-    }
-    return value;
-  }
-
-  double NonNegative(const char* name) const {
-    double value = 0;
-    try {
-      value = Field(name).as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(name, "must be a number, got '" + Text(name) + "'");
-    }
-    if (!(value >= 0)) Fail(name, "must be >= 0, got " + Text(name));
-    return value;
-  }
-
-  void CheckKeys() const {
-    if (!node_.IsMap()) Fail("", "must be a mapping of the release's fields");
-    for (const auto& item : node_) {
-      const std::string key = item.first.as<std::string>();
-      if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields)) {
-        Fail(key, "unknown field");
-      }
-    }
-  }
-
- private:
-  const std::string& path_;
-  size_t index_;
-  const YAML::Node& node_;
-};
+// Checks that a record has only the release's fields; each is then read once it is needed.
+void CheckRecord(const YamlNode& record) {
+  if (!record.IsMap()) record.Fail("must be a mapping of the release's fields");
+  record.ForbidUnknownKeys({std::begin(kFields), std::end(kFields)});
+}
 
 std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string& agent) {
   const std::string text = ReadFileOrThrow(path, "authors' task summary");
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, "", std::string("not valid YAML: ") + e.what());
-  }
-  if (!root.IsSequence()) throw InputError(path, "", "must be a list of episode records");
+  const YamlNode root = ParseYaml(text, path);
+  if (!root.IsSequence()) root.Fail("must be a list of episode records");
   const std::string file = std::filesystem::path(path).filename().string();
   const std::string file_hash = Sha256Hex(text);
   std::vector<AuthorsEpisode> episodes;
-  for (size_t i = 0; i < root.size(); ++i) {
-    const YAML::Node node = root[i];
-    const RecordReader r(path, i, node);
-    r.CheckKeys();
+  const std::vector<YamlNode> records = root.Items();
+  for (size_t i = 0; i < records.size(); ++i) {
+    const YamlNode& r = records[i];
+    CheckRecord(r);
     AuthorsEpisode e;
-    const std::string world = r.Text("environment_name");
+    const std::string world = r.Get<std::string>("environment_name");
     const std::string env = EnvOfAuthorsWorld(world);
     if (env.empty()) {
-      r.Fail("environment_name",
-             "unknown world '" + world + "' (expected greenhouse10, greenhouse11 or greenhouse12)");
+      r.At("environment_name")
+          .Fail("unknown world '" + world +
+                "' (expected greenhouse10, greenhouse11 or greenhouse12)");
     }
-    const std::string agent_mode = r.Text("agent_mode");
+    const std::string agent_mode = r.Get<std::string>("agent_mode");
     const std::string mode = ModeForAuthorsAgentMode(agent_mode);
-    if (mode.empty()) r.Fail("agent_mode", "unknown mode '" + agent_mode + "'");
-    const int64_t score = r.Int("completeness_score", 0, 100);
-    const int64_t reset_cause = r.Int("reset_cause", 0, 2);
-    const bool gt = r.Bool("load_gt_objects");
-    const bool demos = r.Bool("use_demonstrations");
+    if (mode.empty()) r.At("agent_mode").Fail("unknown mode '" + agent_mode + "'");
+    const int64_t score = r.At("completeness_score").InRange<int64_t>(0, 100);
+    const int64_t reset_cause = r.At("reset_cause").InRange<int64_t>(0, 2);
+    const bool gt = r.Get<bool>("load_gt_objects");
+    const bool demos = r.Get<bool>("use_demonstrations");
 
     RunRecord& run = e.run;
     run.source = "authors-release";
@@ -141,15 +74,15 @@ std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string&
          demos}}.dump();
 
     EpisodeRecord& ep = e.episode;
-    ep.task_id = r.Text("task_id");
-    if (ep.task_id.empty()) r.Fail("task_id", "must not be empty");
+    ep.task_id = r.Get<std::string>("task_id");
+    if (ep.task_id.empty()) r.At("task_id").Fail("must not be empty");
     ep.env = env;
-    ep.category = static_cast<int>(r.Int("task_category", 0, 3));
-    ep.prompt = r.Text("task_prompt");
+    ep.category = static_cast<int>(r.At("task_category").InRange<int64_t>(0, 3));
+    ep.prompt = r.Get<std::string>("task_prompt");
     ep.suite_hash = file_hash;
-    ep.operator_name = r.Text("user_name");
+    ep.operator_name = r.Get<std::string>("user_name");
     nlohmann::json original;
-    for (const char* field : kFields) original[field] = r.Text(field);
+    for (const char* field : kFields) original[field] = r.Get<std::string>(field);
     original["file"] = file;
     original["index"] = i;
     ep.extra_json = original.dump();
@@ -158,14 +91,14 @@ std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string&
     o.success = score == 100;
     o.termination = o.success ? Termination::kSuccess : Termination::kOperatorStopped;
     if (o.success && reset_cause != 0) {
-      r.Fail("reset_cause",
-             "a complete episode (completeness_score 100) must have reset_cause 0, got " +
-                 std::to_string(reset_cause));
+      r.At("reset_cause")
+          .Fail("a complete episode (completeness_score 100) must have reset_cause 0, got " +
+                std::to_string(reset_cause));
     }
     o.completion = static_cast<double>(score) / 100.0;
-    o.tool_calls = static_cast<int>(r.Int("tool_calls_count", 0, 1000000));
-    o.traveled_m = r.NonNegative("traveled_distance");
-    o.total_tokens = r.Int("total_tokens", 0, INT64_MAX);
+    o.tool_calls = static_cast<int>(r.At("tool_calls_count").InRange<int64_t>(0, 1000000));
+    o.traveled_m = r.At("traveled_distance").AtLeast(0.0);
+    o.total_tokens = r.At("total_tokens").AtLeast<int64_t>(0);
     episodes.push_back(std::move(e));
   }
   return episodes;

@@ -113,7 +113,7 @@ TEST_F(AuthorsImportTest, BadRecordsNameFileRecordAndField) {
                 .find("[0].completeness_score: must be in [0, 100], got 175"),
             std::string::npos);
   EXPECT_NE(ImportError(with("user_name: jose", "user_name: jose\n  colour: red"))
-                .find("[0].colour: unknown field"),
+                .find("[0].colour: unknown key (known: agent_mode, "),
             std::string::npos);
   EXPECT_NE(ImportError(with("  tool_calls_count: 21\n", "")).find("[0].tool_calls_count: missing"),
             std::string::npos);
@@ -126,7 +126,7 @@ TEST_F(AuthorsImportTest, BadRecordsNameFileRecordAndField) {
       std::string::npos);
   EXPECT_NE(ImportError(std::string(kRecord) + "- [1, 2]\n").find("vlm.yaml: [1]"),
             std::string::npos);
-  EXPECT_NE(ImportError("a: [").find("not valid YAML"), std::string::npos);
+  EXPECT_NE(ImportError("a: [").find("vlm.yaml: malformed YAML at line 1"), std::string::npos);
   EXPECT_EQ(ImportError(kRecord), "");
 }
 
