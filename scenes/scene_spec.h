@@ -70,9 +70,9 @@ struct SceneSpec {
   std::string source;
 };
 
-// Parses a scene YAML document. Throws InputError naming `source`, the field path and the value for
-// a malformed document, a missing or unknown key, or a value of the wrong type. Also runs
-// Validate().
+// Parses a scene YAML document. Throws InputError naming `source`, the field path, the value and
+// its line for a malformed document, a missing or unknown key, or a value of the wrong type. Also
+// runs Validate()'s checks, whose errors then name the field's line too.
 SceneSpec ParseSceneSpec(const std::string& yaml_text, const std::string& source);
 
 // Reads and parses a scene file; an unreadable file is an InputError naming the path.

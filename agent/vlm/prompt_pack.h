@@ -37,8 +37,9 @@ struct PromptPack {
 };
 
 // Parses a pack from YAML text; `source` names it in errors and resolves a relative `base`.
-// Throws InputError "<source>: <field>: <problem>" for a missing or unknown key, a wrong type, a
-// system text without the completion marker, or a task_template without {task}.
+// Throws InputError "<source>: <field>: <problem> (line N)" for a missing or unknown key or a wrong
+// type, and "<source>: <field>: <problem>" for a system text without the completion marker or a
+// task_template without {task}.
 PromptPack ParsePromptPack(const std::string& yaml_text, const std::string& source);
 
 // A built-in pack by name ("zero_shot", "few_shot") or a pack file by path. InputError naming
