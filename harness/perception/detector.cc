@@ -90,11 +90,6 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
   DetectorConfig c = DetectorConfig::Defaults();
   if (root.IsNull()) return c;
   if (!root.IsMap()) root.Fail("must be a mapping of detector settings");
-  root.ForbidUnknownKeys({"min_pixels", "max_range_m", "miss_probability", "surface_bias",
-                          "position_noise_m", "radius_noise_m", "false_positives_per_frame",
-                          "false_positive_sites", "site_detection_probability",
-                          "association_gate_m", "process_noise_m", "min_observations",
-                          "confusion"});
   const auto non_negative = [](const YamlNode& node) { return node.AtLeast(0.0); };
   const auto probability = [](const YamlNode& node) {
     const double v = node.As<double>();
@@ -121,6 +116,10 @@ DetectorConfig ParseDetectorConfig(const std::string& yaml_text, const std::stri
       {"miss_probability", &DetectorConfig::miss_probability},
       {"surface_bias", &DetectorConfig::surface_bias},
       {"site_detection_probability", &DetectorConfig::site_detection_probability}};
+  std::vector<std::string> known = {"min_observations", "false_positive_sites", "confusion"};
+  for (const auto& [key, field] : kNonNegative) known.push_back(key);
+  for (const auto& [key, field] : kProbability) known.push_back(key);
+  root.ForbidUnknownKeys(known);
   for (const auto& [key, field] : kNonNegative) {
     if (const auto v = root.Find(key)) c.*field = non_negative(*v);
   }
