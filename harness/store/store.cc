@@ -67,24 +67,24 @@ void AddInClause(std::string& sql, const char* column, const std::vector<T>& val
 
 RunRow ReadRun(const Statement& s) {
   RunRow row;
-  row.id = s.Int(0);
-  row.run_key = s.Text(1);
+  row.id = s.Int("id");
+  row.run_key = s.Text("run_key");
   RunRecord& r = row.record;
-  r.source = s.Text(2);
-  r.agent = s.Text(3);
-  r.model = s.Text(4);
-  r.prompt_pack = s.Text(5);
-  r.prompt_pack_hash = s.Text(6);
-  r.mode = s.Text(7);
-  r.map = s.Text(8);
-  r.few_shot = s.Int(9) != 0;
-  r.envs = EnvsFromJson(s.Text(10));
-  r.suite_hash = s.Text(11);
-  r.seed = static_cast<uint64_t>(s.Int(12));
-  r.config_json = s.Text(13);
-  r.git_commit = s.Text(14);
-  r.mujoco_version = s.Text(15);
-  row.created_at = s.Text(16);
+  r.source = s.Text("source");
+  r.agent = s.Text("agent");
+  r.model = s.Text("model");
+  r.prompt_pack = s.Text("prompt_pack");
+  r.prompt_pack_hash = s.Text("prompt_pack_hash");
+  r.mode = s.Text("mode");
+  r.map = s.Text("map");
+  r.few_shot = s.Int("few_shot") != 0;
+  r.envs = EnvsFromJson(s.Text("envs"));
+  r.suite_hash = s.Text("suite_hash");
+  r.seed = static_cast<uint64_t>(s.Int("seed"));
+  r.config_json = s.Text("config_json");
+  r.git_commit = s.Text("git_commit");
+  r.mujoco_version = s.Text("mujoco_version");
+  row.created_at = s.Text("created_at");
   return row;
 }
 
@@ -170,7 +170,7 @@ struct Store::Impl {
       throw InternalError(db.path() + ": " + what + ": no episode with id " +
                           std::to_string(episode_id));
     }
-    if (s.Int(0) != 0) {
+    if (s.Int("finished") != 0) {
       throw InternalError(db.path() + ": " + what + ": episode " + std::to_string(episode_id) +
                           " is already finished");
     }
@@ -263,9 +263,9 @@ int64_t Store::BeginEpisode(const EpisodeRecord& r) {
                        "task_id = ? AND repeat = ?");
     existing.Bind(1, r.run_id).Bind(2, r.task_id).Bind(3, r.repeat);
     if (existing.Step()) {
-      const int64_t old_id = existing.Int(0);
-      if (existing.Int(1) != 0) {
-        const std::optional<Termination> ended = ParseTermination(existing.Text(2));
+      const int64_t old_id = existing.Int("id");
+      if (existing.Int("finished") != 0) {
+        const std::optional<Termination> ended = ParseTermination(existing.Text("termination"));
         if (!ended || IsScored(*ended)) {
           throw InternalError(db.path() + ": BeginEpisode: episode (run " +
                               std::to_string(r.run_id) + ", task " + r.task_id + ", repeat " +
@@ -328,7 +328,7 @@ std::vector<EpisodeKey> Store::FinishedEpisodeKeys(int64_t run_id) const {
               "ORDER BY task_id, repeat");
   s.Bind(1, run_id);
   std::vector<EpisodeKey> keys;
-  while (s.Step()) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
+  while (s.Step()) keys.push_back({s.Text("task_id"), static_cast<int>(s.Int("repeat"))});
   return keys;
 }
 
@@ -339,31 +339,36 @@ std::vector<EpisodeKey> Store::UnscoredEpisodeKeys(int64_t run_id) const {
   s.Bind(1, run_id);
   std::vector<EpisodeKey> keys;
   while (s.Step()) {
-    const std::optional<Termination> ended = ParseTermination(s.Text(2));
-    if (ended && !IsScored(*ended)) keys.push_back({s.Text(0), static_cast<int>(s.Int(1))});
+    const std::optional<Termination> ended = ParseTermination(s.Text("termination"));
+    if (ended && !IsScored(*ended)) {
+      keys.push_back({s.Text("task_id"), static_cast<int>(s.Int("repeat"))});
+    }
   }
   return keys;
 }
 
 std::vector<RetriedAttempt> Store::LoadRetriedAttempts(int64_t run_id) const {
   Statement s(impl_->db,
-              "SELECT task_id, repeat, termination, coalesce(error, ''), coalesce(tool_calls, 0), "
-              "started_at, coalesce(finished_at, ''), retried_at, coalesce(prompt_tokens, 0), "
-              "coalesce(completion_tokens, 0) FROM retried_attempts WHERE run_id = ? ORDER BY id");
+              "SELECT task_id, repeat, termination, coalesce(error, '') AS error, "
+              "coalesce(tool_calls, 0) AS tool_calls, started_at, "
+              "coalesce(finished_at, '') AS finished_at, retried_at, "
+              "coalesce(prompt_tokens, 0) AS prompt_tokens, "
+              "coalesce(completion_tokens, 0) AS completion_tokens "
+              "FROM retried_attempts WHERE run_id = ? ORDER BY id");
   s.Bind(1, run_id);
   std::vector<RetriedAttempt> attempts;
   while (s.Step()) {
     RetriedAttempt a;
-    a.task_id = s.Text(0);
-    a.repeat = static_cast<int>(s.Int(1));
-    a.termination = ParseTermination(s.Text(2));  // nullopt: "unfinished"
-    a.error = s.Text(3);
-    a.tool_calls = static_cast<int>(s.Int(4));
-    a.started_at = s.Text(5);
-    a.finished_at = s.Text(6);
-    a.retried_at = s.Text(7);
-    a.prompt_tokens = s.Int(8);
-    a.completion_tokens = s.Int(9);
+    a.task_id = s.Text("task_id");
+    a.repeat = static_cast<int>(s.Int("repeat"));
+    a.termination = ParseTermination(s.Text("termination"));  // nullopt: "unfinished"
+    a.error = s.Text("error");
+    a.tool_calls = static_cast<int>(s.Int("tool_calls"));
+    a.started_at = s.Text("started_at");
+    a.finished_at = s.Text("finished_at");
+    a.retried_at = s.Text("retried_at");
+    a.prompt_tokens = s.Int("prompt_tokens");
+    a.completion_tokens = s.Int("completion_tokens");
     attempts.push_back(std::move(a));
   }
   return attempts;
@@ -372,7 +377,7 @@ std::vector<RetriedAttempt> Store::LoadRetriedAttempts(int64_t run_id) const {
 std::pair<int64_t, int64_t> Store::RunTokens(int64_t run_id) const {
   // A finished episode's totals; for one still in flight (or killed), its steps' tokens.
   Statement s(impl_->db,
-              "SELECT coalesce(sum(p), 0), coalesce(sum(c), 0) FROM ("
+              "SELECT coalesce(sum(p), 0) AS prompt, coalesce(sum(c), 0) AS completion FROM ("
               "SELECT prompt_tokens AS p, completion_tokens AS c FROM episodes "
               "WHERE run_id = ?1 AND finished = 1 "
               "UNION ALL SELECT s.prompt_tokens, s.completion_tokens FROM steps s "
@@ -381,7 +386,7 @@ std::pair<int64_t, int64_t> Store::RunTokens(int64_t run_id) const {
               "WHERE run_id = ?1)");
   s.Bind(1, run_id);
   HORTI_CHECK(s.Step(), "an aggregate query returns a row");
-  return {s.Int(0), s.Int(1)};
+  return {s.Int("prompt"), s.Int("completion")};
 }
 
 void Store::FinishEpisode(int64_t episode_id, const EpisodeOutcome& o) {
@@ -487,7 +492,7 @@ std::optional<Blob> Store::GetBlob(const std::string& sha256) const {
   Statement s(impl_->db, "SELECT sha256, mime, bytes FROM blobs WHERE sha256 = ?");
   s.Bind(1, sha256);
   if (!s.Step()) return std::nullopt;
-  return Blob{s.Text(0), s.Text(1), s.Blob(2)};
+  return Blob{s.Text("sha256"), s.Text("mime"), s.Blob("bytes")};
 }
 
 void Store::AddCapture(int64_t episode_id, int step, const std::string& blob_sha256,
@@ -533,17 +538,17 @@ std::optional<ModelCallRecord> Store::FindModelCall(const std::string& request_h
   s.Bind(1, request_hash).Bind(2, repeat);
   if (!s.Step()) return std::nullopt;
   ModelCallRecord c;
-  c.request_hash = s.Text(0);
-  c.repeat = static_cast<int>(s.Int(1));
-  c.model = s.Text(2);
-  c.request_json = s.Text(3);
-  c.response_json = s.Text(4);
-  c.http_status = static_cast<int>(s.Int(5));
-  c.latency_ms = s.Double(6);
-  c.prompt_tokens = s.Int(7);
-  c.completion_tokens = s.Int(8);
-  if (!s.IsNull(9)) c.episode_id = s.Int(9);
-  c.created_at = s.Text(10);
+  c.request_hash = s.Text("request_hash");
+  c.repeat = static_cast<int>(s.Int("repeat"));
+  c.model = s.Text("model");
+  c.request_json = s.Text("request_json");
+  c.response_json = s.Text("response_json");
+  c.http_status = static_cast<int>(s.Int("http_status"));
+  c.latency_ms = s.Double("latency_ms");
+  c.prompt_tokens = s.Int("prompt_tokens");
+  c.completion_tokens = s.Int("completion_tokens");
+  if (!s.IsNull("episode_id")) c.episode_id = s.Int("episode_id");
+  c.created_at = s.Text("created_at");
   return c;
 }
 
@@ -571,21 +576,21 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
   std::vector<EpisodeRow> rows;
   while (s.Step()) {
     EpisodeRow e;
-    e.episode_id = s.Int(0);
-    e.run_id = s.Int(1);
-    e.source = s.Text(2);
-    e.task_id = s.Text(3);
-    e.env = s.Text(4);
-    e.category = static_cast<int>(s.Int(5));
-    e.repeat = static_cast<int>(s.Int(6));
-    e.agent = s.Text(7);
-    e.model = s.Text(8);
-    e.operator_name = s.Text(9);
-    e.prompt_pack = s.Text(10);
-    e.mode = s.Text(11);
-    e.map = s.Text(12);
-    e.few_shot = s.Int(13) != 0;
-    const std::string termination = s.Text(14);
+    e.episode_id = s.Int("id");
+    e.run_id = s.Int("run_id");
+    e.source = s.Text("source");
+    e.task_id = s.Text("task_id");
+    e.env = s.Text("env");
+    e.category = static_cast<int>(s.Int("category"));
+    e.repeat = static_cast<int>(s.Int("repeat"));
+    e.agent = s.Text("agent");
+    e.model = s.Text("model");
+    e.operator_name = s.Text("operator");
+    e.prompt_pack = s.Text("prompt_pack");
+    e.mode = s.Text("mode");
+    e.map = s.Text("map");
+    e.few_shot = s.Int("few_shot") != 0;
+    const std::string termination = s.Text("termination");
     const std::optional<Termination> parsed = ParseTermination(termination);
     if (!parsed) {
       throw InputError(impl_->db.path(),
@@ -593,15 +598,15 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
                        "unknown value '" + termination + "'");
     }
     e.termination = *parsed;
-    e.success = s.Int(15) != 0;
-    e.completion = s.Double(16);
-    e.tool_calls = static_cast<int>(s.Int(17));
-    e.traveled_m = s.Double(18);
-    e.prompt_tokens = s.Int(19);
-    e.completion_tokens = s.Int(20);
-    e.total_tokens = s.Int(21);
-    e.wall_s = s.Double(22);
-    e.error = s.Text(23);
+    e.success = s.Int("success") != 0;
+    e.completion = s.Double("completion");
+    e.tool_calls = static_cast<int>(s.Int("tool_calls"));
+    e.traveled_m = s.Double("traveled_m");
+    e.prompt_tokens = s.Int("prompt_tokens");
+    e.completion_tokens = s.Int("completion_tokens");
+    e.total_tokens = s.Int("total_tokens");
+    e.wall_s = s.Double("wall_s");
+    e.error = s.Text("error");
     rows.push_back(std::move(e));
   }
   return rows;
@@ -615,11 +620,11 @@ std::vector<SubgoalRow> Store::LoadSubgoals(int64_t episode_id) const {
   std::vector<SubgoalRow> rows;
   while (s.Step()) {
     SubgoalRow row;
-    row.subgoal = {static_cast<int>(s.Int(0)), s.Text(1), s.Text(2)};
-    const std::optional<SubgoalState> state = ParseSubgoalState(s.Text(3));
+    row.subgoal = {static_cast<int>(s.Int("idx")), s.Text("kind"), s.Text("description")};
+    const std::optional<SubgoalState> state = ParseSubgoalState(s.Text("state"));
     HORTI_CHECK(state.has_value(), "subgoals.state violates its CHECK constraint");
     row.state = *state;
-    if (!s.IsNull(4)) row.step = static_cast<int>(s.Int(4));
+    if (!s.IsNull("step")) row.step = static_cast<int>(s.Int("step"));
     rows.push_back(std::move(row));
   }
   return rows;
@@ -634,21 +639,21 @@ std::vector<StepRecord> Store::LoadSteps(int64_t episode_id) const {
   std::vector<StepRecord> steps;
   while (s.Step()) {
     StepRecord r;
-    r.episode_id = s.Int(0);
-    r.index = static_cast<int>(s.Int(1));
-    r.tool = s.Text(2);
-    r.arguments_json = s.Text(3);
-    r.reasoning = s.Text(4);
-    r.status = s.Text(5);
-    r.result_text = s.Text(6);
-    r.ok = s.Int(7) != 0;
-    r.latency_ms = s.Double(8);
-    r.x_m = s.Double(9);
-    r.y_m = s.Double(10);
-    r.yaw_deg = s.Double(11);
-    r.traveled_m = s.Double(12);
-    r.prompt_tokens = s.Int(13);
-    r.completion_tokens = s.Int(14);
+    r.episode_id = s.Int("episode_id");
+    r.index = static_cast<int>(s.Int("idx"));
+    r.tool = s.Text("tool");
+    r.arguments_json = s.Text("arguments_json");
+    r.reasoning = s.Text("reasoning");
+    r.status = s.Text("status");
+    r.result_text = s.Text("result_text");
+    r.ok = s.Int("ok") != 0;
+    r.latency_ms = s.Double("latency_ms");
+    r.x_m = s.Double("x_m");
+    r.y_m = s.Double("y_m");
+    r.yaw_deg = s.Double("yaw_deg");
+    r.traveled_m = s.Double("traveled_m");
+    r.prompt_tokens = s.Int("prompt_tokens");
+    r.completion_tokens = s.Int("completion_tokens");
     steps.push_back(std::move(r));
   }
   return steps;
@@ -660,14 +665,17 @@ std::vector<CaptureRow> Store::LoadCaptures(int64_t episode_id) const {
               "ORDER BY id");
   s.Bind(1, episode_id);
   std::vector<CaptureRow> rows;
-  while (s.Step()) rows.push_back({static_cast<int>(s.Int(0)), s.Text(1), s.Text(2)});
+  while (s.Step()) {
+    rows.push_back(
+        {static_cast<int>(s.Int("step")), s.Text("blob_sha256"), s.Text("ground_truth_json")});
+  }
   return rows;
 }
 
 int64_t Store::CountUnfinishedEpisodes() const {
-  Statement s(impl_->db, "SELECT count(*) FROM episodes WHERE finished = 0");
+  Statement s(impl_->db, "SELECT count(*) AS n FROM episodes WHERE finished = 0");
   s.Step();
-  return s.Int(0);
+  return s.Int("n");
 }
 
 std::string Store::IntegrityCheck() const {
@@ -675,7 +683,7 @@ std::string Store::IntegrityCheck() const {
   std::string out;
   while (s.Step()) {
     if (!out.empty()) out += "\n";
-    out += s.Text(0);
+    out += s.Text("integrity_check");
   }
   return out;
 }

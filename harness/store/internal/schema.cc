@@ -123,9 +123,10 @@ CREATE TABLE model_calls (
 CREATE INDEX model_calls_by_episode ON model_calls(episode_id);
 )sql";
 
-int64_t QueryInt(Database& db, const char* sql) {
+// The column `column` of the first row `sql` returns; 0 when it returns none.
+int64_t QueryInt(Database& db, const char* sql, const char* column) {
   Statement s(db, sql);
-  return s.Step() ? s.Int(0) : 0;
+  return s.Step() ? s.Int(column) : 0;
 }
 
 // Migrations from version v to v + 1 (kMigrations[v - 1]), applied in order inside one
@@ -167,11 +168,12 @@ void CreateSchema(Database& db) {
 // The schema version of a database that has tables, after checking it is one of ours.
 int CheckedVersion(Database& db) {
   const int64_t has_meta =
-      QueryInt(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'");
+      QueryInt(db, "SELECT count(*) AS n FROM sqlite_master WHERE type = 'table' AND name = 'meta'",
+               "n");
   std::string application;
   if (has_meta != 0) {
     Statement s(db, "SELECT value FROM meta WHERE key = 'application'");
-    if (s.Step()) application = s.Text(0);
+    if (s.Step()) application = s.Text("value");
   }
   if (application != kApplication) {
     throw InputError(db.path(), "",
@@ -179,7 +181,7 @@ int CheckedVersion(Database& db) {
                      "saying application = '" +
                          std::string(kApplication) + "')");
   }
-  const int version = static_cast<int>(QueryInt(db, "PRAGMA user_version"));
+  const int version = static_cast<int>(QueryInt(db, "PRAGMA user_version", "user_version"));
   if (version > kSchemaVersion) {
     throw InputError(db.path(), "schema version",
                      "the database has schema " + std::to_string(version) +
@@ -206,7 +208,7 @@ void PrepareSchema(Database& db, bool writable) {
   sqlite3_busy_timeout(db.handle(), 60000);
   // Reading the schema first surfaces a file that is not a database (or is corrupt) before
   // anything could be written to it.
-  const int64_t tables = QueryInt(db, "SELECT count(*) FROM sqlite_master");
+  const int64_t tables = QueryInt(db, "SELECT count(*) AS n FROM sqlite_master", "n");
   db.Exec("PRAGMA foreign_keys = ON");
   if (!writable) {
     if (tables == 0) throw InputError(db.path(), "", "an empty database, not horti-bench results");
@@ -216,7 +218,7 @@ void PrepareSchema(Database& db, bool writable) {
   if (tables != 0) CheckedVersion(db);  // refuse a foreign file before switching its journal
   {
     Statement wal(db, "PRAGMA journal_mode = WAL");
-    if (!wal.Step() || wal.Text(0) != "wal") {
+    if (!wal.Step() || wal.Text("journal_mode") != "wal") {
       throw InternalError(db.path() + ": cannot switch the database to WAL journal mode");
     }
   }
@@ -224,7 +226,7 @@ void PrepareSchema(Database& db, bool writable) {
   db.Exec("PRAGMA synchronous = NORMAL");
   // Another process may create or migrate the schema at the same moment: decide under the lock.
   Transaction tx(db);
-  if (QueryInt(db, "SELECT count(*) FROM sqlite_master") == 0) {
+  if (QueryInt(db, "SELECT count(*) AS n FROM sqlite_master", "n") == 0) {
     CreateSchema(db);
   } else {
     const int version = CheckedVersion(db);

@@ -49,6 +49,19 @@ Statement::Statement(Database& db, std::string_view sql) : db_(db) {
       sqlite3_prepare_v2(db.handle(), sql.data(), static_cast<int>(sql.size()), &raw, nullptr);
   statement_.reset(raw);
   if (rc != SQLITE_OK) db.Fail(rc, "preparing '" + std::string(sql.substr(0, 60)) + "'");
+  const int count = sqlite3_column_count(raw);
+  for (int i = 0; i < count; ++i) {
+    const auto [it, inserted] = columns_.emplace(sqlite3_column_name(raw, i), i);
+    if (!inserted) it->second = -1;
+  }
+}
+
+int Statement::Index(std::string_view column) const {
+  const auto it = columns_.find(column);
+  if (it != columns_.end() && it->second >= 0) return it->second;
+  const std::string sql = std::string(sqlite3_sql(statement_.get())).substr(0, 80);
+  HORTI_UNREACHABLE("result column '" + std::string(column) + "' is " +
+                    (it == columns_.end() ? "not returned" : "returned twice") + " by '" + sql + "'");
 }
 
 Statement& Statement::Bind(int index, int64_t value) {
@@ -102,28 +115,32 @@ void Statement::Reset() {
   sqlite3_clear_bindings(statement_.get());
 }
 
-int64_t Statement::Int(int column) const { return sqlite3_column_int64(statement_.get(), column); }
-
-double Statement::Double(int column) const {
-  return sqlite3_column_double(statement_.get(), column);
+int64_t Statement::Int(std::string_view column) const {
+  return sqlite3_column_int64(statement_.get(), Index(column));
 }
 
-std::string Statement::Text(int column) const {
-  const unsigned char* text = sqlite3_column_text(statement_.get(), column);
+double Statement::Double(std::string_view column) const {
+  return sqlite3_column_double(statement_.get(), Index(column));
+}
+
+std::string Statement::Text(std::string_view column) const {
+  const int i = Index(column);
+  const unsigned char* text = sqlite3_column_text(statement_.get(), i);
   if (text == nullptr) return {};
   return std::string(reinterpret_cast<const char*>(text),
-                     static_cast<size_t>(sqlite3_column_bytes(statement_.get(), column)));
+                     static_cast<size_t>(sqlite3_column_bytes(statement_.get(), i)));
 }
 
-std::string Statement::Blob(int column) const {
-  const void* data = sqlite3_column_blob(statement_.get(), column);
+std::string Statement::Blob(std::string_view column) const {
+  const int i = Index(column);
+  const void* data = sqlite3_column_blob(statement_.get(), i);
   if (data == nullptr) return {};
   return std::string(static_cast<const char*>(data),
-                     static_cast<size_t>(sqlite3_column_bytes(statement_.get(), column)));
+                     static_cast<size_t>(sqlite3_column_bytes(statement_.get(), i)));
 }
 
-bool Statement::IsNull(int column) const {
-  return sqlite3_column_type(statement_.get(), column) == SQLITE_NULL;
+bool Statement::IsNull(std::string_view column) const {
+  return sqlite3_column_type(statement_.get(), Index(column)) == SQLITE_NULL;
 }
 
 Transaction::Transaction(Database& db) : db_(db) { db_.Exec("BEGIN IMMEDIATE"); }

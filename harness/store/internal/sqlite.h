@@ -7,6 +7,8 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,7 +25,10 @@ struct StatementFinalizer {
 
 class Database;
 
-// A prepared statement. Bind parameters are 1-based as in SQLite; columns are 0-based.
+// A prepared statement. Bind parameters are 1-based as in SQLite. Result columns are read by
+// name: the names are looked up once, when the statement is prepared, and reading a name the
+// statement does not return (or returns twice) is a programmer error that names it. A column that
+// is an expression needs an alias (`SELECT count(*) AS n`).
 class Statement {
  public:
   Statement(Database& db, std::string_view sql);
@@ -45,15 +50,21 @@ class Statement {
   void Run();
   void Reset();
 
-  int64_t Int(int column) const;
-  double Double(int column) const;
-  std::string Text(int column) const;
-  std::string Blob(int column) const;
-  bool IsNull(int column) const;
+  // The current row's value in the column named `column` (after Step() returned true).
+  int64_t Int(std::string_view column) const;
+  double Double(std::string_view column) const;
+  std::string Text(std::string_view column) const;  // NULL reads as ""
+  std::string Blob(std::string_view column) const;  // NULL reads as ""
+  bool IsNull(std::string_view column) const;
 
  private:
+  // The index of the result column named `column`; aborts naming it when there is none or more
+  // than one.
+  int Index(std::string_view column) const;
+
   Database& db_;
   std::unique_ptr<sqlite3_stmt, StatementFinalizer> statement_;
+  std::map<std::string, int, std::less<>> columns_;  // name -> index; -1: the name is ambiguous
 };
 
 class Database {

@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/sha256.h"
+#include "harness/store/internal/sqlite.h"
 
 namespace horti::store {
 namespace {
@@ -617,6 +618,18 @@ TEST(TerminationTest, NamesRoundTrip) {
   EXPECT_FALSE(IsScored(Termination::kCostCap));
   EXPECT_TRUE(IsScored(Termination::kStepCap));
   EXPECT_TRUE(IsScored(Termination::kBudgetExhausted));
+}
+
+TEST_F(StoreTest, StatementReadsColumnsByNameAndAbortsOnAnUnknownOne) {
+  internal::Database db(path_, internal::Database::Access::kReadWrite);
+  internal::Statement s(db, "SELECT 7 AS seven, 'x' AS text, NULL AS missing, 1 AS a, 2 AS a");
+  ASSERT_TRUE(s.Step());
+  EXPECT_EQ(s.Int("seven"), 7);
+  EXPECT_EQ(s.Text("text"), "x");
+  EXPECT_TRUE(s.IsNull("missing"));
+  EXPECT_FALSE(s.IsNull("seven"));
+  EXPECT_DEATH(s.Int("eight"), "result column 'eight' is not returned by 'SELECT 7 AS seven");
+  EXPECT_DEATH(s.Int("a"), "result column 'a' is returned twice by");
 }
 
 }  // namespace
