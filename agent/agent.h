@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vocabulary.h"
 #include "harness/tools/tool_schema.h"
 
 namespace horti::agent {
@@ -27,10 +28,10 @@ struct Image {
   std::vector<uint8_t> bytes;
 };
 
-// What the agent learns after a call: the result status (tools::StatusName), the text for the tool
-// message, and the image if the tool returned one.
+// What the agent learns after a call: the result status, the text for the tool message, and the
+// image if the tool returned one.
 struct Observation {
-  std::string status;
+  StepStatus status = StepStatus::kOk;
   std::string text;
   std::optional<Image> image;
 };
@@ -68,7 +69,7 @@ struct EpisodeStart {
   std::string task_id;
   std::string env;
   std::string task_prompt;
-  std::string mode;                      // "polar" or "robot_centric"
+  Mode mode = Mode::kPolar;
   std::vector<tools::ToolSchema> tools;  // the mode's tools, in the order served
   uint64_t seed = 0;                     // for agents with their own randomness
 };

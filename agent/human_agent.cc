@@ -105,8 +105,8 @@ void HumanAgent::Begin(const EpisodeStart& start) {
     throw InputError("--image-dir", "",
                      "cannot create '" + options_.image_dir + "': " + ec.message());
   }
-  out_ << "Task " << start.task_id << " (" << start.env << ", " << start.mode << " mode):\n  "
-       << start.task_prompt << "\n"
+  out_ << "Task " << start.task_id << " (" << start.env << ", " << ToString(start.mode)
+       << " mode):\n  " << start.task_prompt << "\n"
        << "Tools:";
   for (const tools::ToolSchema& t : tools_) out_ << " " << t.name;
   out_ << "\nType 'help' for the tools' arguments, 'done [message]' when the task is finished.\n";
@@ -196,7 +196,7 @@ Turn HumanAgent::Next() {
 }
 
 void HumanAgent::Observe(const ToolCall& call, const Observation& observation) {
-  out_ << call.name << ": " << observation.status << "\n" << observation.text << "\n";
+  out_ << call.name << ": " << ToString(observation.status) << "\n" << observation.text << "\n";
   if (!observation.image) return;
   const Image& image = *observation.image;
   char name[64];

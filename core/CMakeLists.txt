@@ -1,7 +1,8 @@
 horti_library(NAME core
-  SRCS authors_worlds.cc error.cc file_io.cc rng.cc sha256.cc text_format.cc
+  SRCS authors_worlds.cc error.cc file_io.cc rng.cc sha256.cc text_format.cc vocabulary.cc
   DEPS Eigen3::Eigen
   PRIVATE_DEPS OpenSSL::Crypto)
 
 horti_test(NAME core_test SRCS test/rng_test.cc test/error_test.cc test/authors_worlds_test.cc DEPS core)
 horti_test(NAME sha256_test SRCS test/sha256_test.cc DEPS core)
+horti_test(NAME vocabulary_test SRCS test/vocabulary_test.cc DEPS core)

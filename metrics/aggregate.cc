@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/vocabulary.h"
 
 namespace horti::metrics {
 namespace {
@@ -61,7 +62,7 @@ GroupStats ComputeGroupStats(const std::vector<store::EpisodeRow>& episodes,
   double cost = 0;
   bool cost_known = options.prices != nullptr;
   for (const store::EpisodeRow& e : episodes) {
-    if (!store::IsScored(e.termination)) {
+    if (!IsScored(e.termination)) {
       ++g.excluded;
       continue;
     }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/vocabulary.h"
+
 namespace horti::metrics {
 
 const char* SplReferenceRuleName(SplReferenceRule rule) {
@@ -10,7 +12,8 @@ const char* SplReferenceRuleName(SplReferenceRule rule) {
 
 SplReference SplReference::Build(const std::vector<store::EpisodeRow>& candidates,
                                  SplReferenceRule rule) {
-  const char* agent = rule == SplReferenceRule::kExpert ? "expert" : "human";
+  const char* agent =
+      ToString(rule == SplReferenceRule::kExpert ? AgentKind::kExpert : AgentKind::kHuman);
   SplReference reference;
   for (const store::EpisodeRow& e : candidates) {
     if (e.agent != agent || !e.success) continue;

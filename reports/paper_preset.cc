@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vocabulary.h"
 #include "reports/internal/builder.h"
 #include "reports/report.h"
 
@@ -20,7 +21,9 @@ struct PaperTable {
   bool category_average;
 };
 
-bool MainStudy(const EpisodeRow& e) { return e.map == "gt" && !e.few_shot; }
+bool MainStudy(const EpisodeRow& e) {
+  return e.map == ToString(MapKind::kGroundTruth) && !e.few_shot;
+}
 
 std::vector<PaperTable> PaperTables() {
   return {
@@ -34,13 +37,15 @@ std::vector<PaperTable> PaperTables() {
       {"Noisy Map Study Results (Complex Polyculture Environment, Noisy Map, Polar Actions)",
        "tab:ablation.polar.actions",
        [](const EpisodeRow& e) {
-         return e.env == "complex_poly" && e.map == "noisy" && e.mode == "polar";
+         return e.env == "complex_poly" && e.map == ToString(MapKind::kNoisy) &&
+                e.mode == ToString(Mode::kPolar);
        },
        true},
       {"Noisy Map Study Results (Complex Polyculture Environment, Noisy Map, Robot-Centric Map)",
        "tab:ablation.robotcentric",
        [](const EpisodeRow& e) {
-         return e.env == "complex_poly" && e.map == "noisy" && e.mode == "robot_centric";
+         return e.env == "complex_poly" && e.map == ToString(MapKind::kNoisy) &&
+                e.mode == ToString(Mode::kRobotCentric);
        },
        true},
   };

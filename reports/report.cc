@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "core/error.h"
+#include "core/vocabulary.h"
 #include "reports/internal/builder.h"
 
 namespace horti::reports {
@@ -17,9 +18,9 @@ using metrics::Dimension;
 using store::EpisodeRow;
 
 int AgentRank(const std::string& agent) {
-  if (agent == "human") return 0;
-  if (agent == "expert") return 1;
-  if (agent == "vlm") return 2;
+  if (agent == ToString(AgentKind::kHuman)) return 0;
+  if (agent == ToString(AgentKind::kExpert)) return 1;
+  if (agent == ToString(AgentKind::kVlm)) return 2;
   return 3;
 }
 
@@ -66,10 +67,10 @@ std::string Caption(Dimension split, const std::string& value) {
 namespace internal {
 
 std::string AgentLabel(const std::string& agent, bool few_shot) {
-  if (agent == "human") return "Human";
-  if (agent == "expert") return "Expert";
-  if (agent == "random") return "Random";
-  if (agent == "vlm") return few_shot ? "Few-Shot VLM" : "Zero-Shot VLM";
+  if (agent == ToString(AgentKind::kHuman)) return "Human";
+  if (agent == ToString(AgentKind::kExpert)) return "Expert";
+  if (agent == ToString(AgentKind::kRandom)) return "Random";
+  if (agent == ToString(AgentKind::kVlm)) return few_shot ? "Few-Shot VLM" : "Zero-Shot VLM";
   return few_shot ? agent + " (few-shot)" : agent;
 }
 
@@ -93,7 +94,7 @@ Table BuildTable(const std::vector<EpisodeRow>& episodes, const metrics::SplRefe
     }
     by_operator[key][e.category].push_back(e);
     table.tokens = table.tokens || (spec.extra_columns && e.total_tokens > 0);
-    table.excluded = table.excluded || (spec.extra_columns && !store::IsScored(e.termination));
+    table.excluded = table.excluded || (spec.extra_columns && !IsScored(e.termination));
   }
   std::vector<bool> shown;
   for (const auto& values : seen) shown.push_back(spec.qualify_operators && values.size() > 1);

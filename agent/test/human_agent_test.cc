@@ -16,9 +16,9 @@ EpisodeStart Start() {
   EpisodeStart s;
   s.task_id = "cat0_01";
   s.env = "complex_poly";
-  s.mode = "polar";
+  s.mode = Mode::kPolar;
   s.task_prompt = "Photograph a ripe tomato.";
-  for (const std::string& name : tools::ModeToolNames("polar")) {
+  for (const std::string& name : tools::ModeToolNames(Mode::kPolar)) {
     s.tools.push_back(*tools::FindToolSchema(name));
   }
   return s;
@@ -57,12 +57,13 @@ TEST(HumanAgent, ReadsCallsFromTheTerminal) {
   EXPECT_NE(shown.find("unknown command or tool 'jump'"), std::string::npos);
   EXPECT_NE(shown.find("not sent: angle"), std::string::npos);  // below the minimum
   EXPECT_NE(shown.find("angle: expected a number, got 'ten'"), std::string::npos);
-  agent.Observe(t.call, {"ok", "turned 30 degrees left", std::nullopt});
+  agent.Observe(t.call, {StepStatus::kOk, "turned 30 degrees left", std::nullopt});
 
   t = agent.Next();
   ASSERT_EQ(t.kind, Turn::Kind::kToolCall);
   EXPECT_EQ(t.call.name, "capture_tip_camera_image");
-  agent.Observe(t.call, {"ok", "a tip image", Image{"image/png", 1, 1, {0x89, 'P', 'N', 'G'}}});
+  agent.Observe(t.call,
+                {StepStatus::kOk, "a tip image", Image{"image/png", 1, 1, {0x89, 'P', 'N', 'G'}}});
   const std::filesystem::path image = dir / "step_002_capture_tip_camera_image.png";
   EXPECT_TRUE(std::filesystem::exists(image));
   EXPECT_NE(out.str().find("image: " + image.string() + " (1x1)"), std::string::npos);

@@ -12,9 +12,9 @@ namespace {
 
 EpisodeStart Start(const std::string& mode, uint64_t seed) {
   EpisodeStart s;
-  s.mode = mode;
+  s.mode = ParseMode(mode, "test");
   s.seed = seed;
-  for (const std::string& name : tools::ModeToolNames(mode)) {
+  for (const std::string& name : tools::ModeToolNames(s.mode)) {
     s.tools.push_back(*tools::FindToolSchema(name));
   }
   return s;
@@ -27,7 +27,7 @@ std::vector<ToolCall> Calls(RandomAgent& agent, const EpisodeStart& start, int n
     const Turn t = agent.Next();
     if (t.kind != Turn::Kind::kToolCall) break;
     calls.push_back(t.call);
-    agent.Observe(t.call, {"ok", "", std::nullopt});
+    agent.Observe(t.call, {StepStatus::kOk, "", std::nullopt});
   }
   return calls;
 }
@@ -45,7 +45,7 @@ TEST(RandomAgent, EveryCallValidatesAndEveryToolIsUsed) {
       EXPECT_TRUE(v.ok) << c.name << " " << c.arguments_json << ": " << v.field << " " << v.message;
       used.insert(c.name);
     }
-    EXPECT_EQ(used.size(), tools::ModeToolNames(mode).size()) << mode;
+    EXPECT_EQ(used.size(), tools::ModeToolNames(ParseMode(mode, "test")).size()) << mode;
   }
 }
 

@@ -82,9 +82,6 @@ void VlmAgentOptions::Validate() const {
   if (image_detail != "auto" && image_detail != "low" && image_detail != "high") {
     throw InputError("--image-detail", "", "must be auto, low or high, got '" + image_detail + "'");
   }
-  if (image_format != "jpeg" && image_format != "png") {
-    throw InputError("--image-format", "", "must be jpeg or png, got '" + image_format + "'");
-  }
   if (repeat_index < 0) {
     throw InputError("--repeat", "", "must be >= 0, got " + std::to_string(repeat_index));
   }
@@ -132,15 +129,16 @@ VlmAgent::VlmAgent(VlmAgentOptions options, PromptPack pack, std::unique_ptr<Mod
 }
 
 void VlmAgent::Begin(const EpisodeStart& start) {
-  if (!pack_.modes.count(start.mode)) {
+  const std::string mode = ToString(start.mode);
+  if (!pack_.modes.count(mode)) {
     throw InputError("--mode", "",
-                     "prompt pack '" + pack_.name + "' has no text for mode '" + start.mode + "'");
+                     "prompt pack '" + pack_.name + "' has no text for mode '" + mode + "'");
   }
   tools_ = start.tools;
   messages_.clear();
   ChatMessage system;
   system.role = ChatMessage::Role::kSystem;
-  system.content = pack_.SystemMessage(start.mode);
+  system.content = pack_.SystemMessage(mode);
   messages_.push_back(std::move(system));
   messages_.push_back(UserMessage(pack_.TaskMessage(start.task_prompt)));
   pending_.reset();
@@ -279,10 +277,10 @@ void VlmAgent::Observe(const ToolCall& call, const Observation& observation) {
   // follow the image, so answer without the notes first.
   std::vector<std::string> notes = std::move(queued_notes_);
   queued_notes_.clear();
-  Answer("status: " + observation.status + "\n" + observation.text);
+  Answer(std::string("status: ") + ToString(observation.status) + "\n" + observation.text);
   if (observation.image) AddImage(executed.name, *observation.image);
   for (const std::string& note : notes) messages_.push_back(UserMessage(note));
-  if (observation.status == "ok") {
+  if (observation.status == StepStatus::kOk) {
     if (std::optional<std::string> message = CompletionMessage(executed, pack_.completion_marker)) {
       done_ = *message;
     }

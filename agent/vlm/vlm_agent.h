@@ -30,7 +30,7 @@ struct VlmAgentOptions {
   std::string image_detail = "auto";           // --image-detail auto|low|high
   // --image-format jpeg|png: how the runner should encode observation images; the agent sends
   // each image with the MIME type it arrives in.
-  std::string image_format = "jpeg";
+  ImageFormat image_format = ImageFormat::kJpeg;
   LlmMode llm_mode = LlmMode::kLive;  // --llm-mode
   int repeat_index = 0;               // which repetition of an episode (part of the record key)
   int64_t episode_token_budget = 0;   // --episode-token-budget (prompt + completion); 0 = none

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/vocabulary.h"
 #include "harness/cli/commands.h"
 #include "harness/perception/detector.h"
 #include "harness/perception/map_builder.h"
@@ -22,7 +23,7 @@ namespace {
 
 struct MapBuildArgs {
   SceneSource source;
-  std::string mode = "gt";
+  std::string mode = ToString(MapKind::kGroundTruth);
   uint64_t seed = 1;
   std::string detector_file;
   std::string out;
@@ -30,6 +31,7 @@ struct MapBuildArgs {
 };
 
 void MapBuild(const MapBuildArgs& a) {
+  const MapKind kind = ParseMapKind(a.mode, "--mode");
   if (a.out.empty()) throw InputError("--out", "", "give the map file to write");
   const std::filesystem::path out(a.out);
   const std::filesystem::path dir = out.has_parent_path() ? out.parent_path() : ".";
@@ -38,13 +40,13 @@ void MapBuild(const MapBuildArgs& a) {
   const scenes::Scene scene = scenes::BuildScene(LoadSceneSpec(a.source));
   perception::DetectorConfig detector = perception::DetectorConfig::Defaults();
   if (!a.detector_file.empty()) {
-    if (a.mode != "noisy")
+    if (kind != MapKind::kNoisy)
       throw InputError("--detector", "", "only noisy maps use a detector (add --mode noisy)");
     detector = perception::LoadDetectorConfig(a.detector_file);
   }
   const auto t0 = std::chrono::steady_clock::now();
   perception::SemanticMap map;
-  if (a.mode == "gt") {
+  if (kind == MapKind::kGroundTruth) {
     map = perception::BuildGroundTruthMap(scene);
   } else {
     const bool tty = isatty(fileno(stderr));
@@ -104,7 +106,6 @@ void RegisterMapCommands(CLI::App& app) {
   build
       ->add_option("--mode", b->mode,
                    "gt (from the scene's geometry) | noisy (OctoMap + simulated detector)")
-      ->check(CLI::IsMember({"gt", "noisy"}))
       ->capture_default_str();
   build->add_option("--seed", b->seed, "detector noise seed (noisy maps)")->capture_default_str();
   build->add_option("--detector", b->detector_file,

@@ -9,9 +9,9 @@
 #include "agent/vlm/mock_server.h"
 #include "agent/vlm/prompt_pack.h"
 #include "core/error.h"
+#include "core/vocabulary.h"
 #include "harness/episode/expert_policy.h"
 #include "harness/episode/run.h"
-#include "harness/tools/tool_schema.h"
 
 namespace horti::cli {
 namespace {
@@ -69,17 +69,17 @@ void RunMock(const MockArgs& a) {
 
 struct PromptArgs {
   std::string prompt = "zero_shot";
-  std::string mode = "polar";
+  std::string mode = ToString(Mode::kPolar);
   std::string task = "{task}";
 };
 
 void ShowPrompt(const PromptArgs& a) {
-  tools::ModeToolNames(a.mode);  // validates --mode
+  const Mode mode = ParseMode(a.mode, "--mode");
   const agent::vlm::PromptPack pack = agent::vlm::LoadPromptPack(a.prompt);
   std::printf(
       "name: %s\nversion: %d\nsource: %s\nsha256: %s\n\n--- system ---\n%s\n\n--- user ---\n%s\n",
       pack.name.c_str(), pack.version, pack.source.c_str(), pack.Hash().c_str(),
-      pack.SystemMessage(a.mode).c_str(), pack.TaskMessage(a.task).c_str());
+      pack.SystemMessage(ToString(mode)).c_str(), pack.TaskMessage(a.task).c_str());
 }
 
 }  // namespace

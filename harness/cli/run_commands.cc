@@ -11,6 +11,7 @@
 #include "agent/random_agent.h"
 #include "agent/vlm/vlm_agent.h"
 #include "core/error.h"
+#include "core/vocabulary.h"
 #include "harness/episode/expert_agent.h"
 #include "harness/episode/model_call_store.h"
 #include "harness/episode/run.h"
@@ -22,6 +23,10 @@ namespace {
 
 struct RunArgs {
   episode::RunSpec spec;
+  // Parsed into the spec by Run().
+  std::string agent = ToString(AgentKind::kExpert);
+  std::string mode = ToString(Mode::kPolar);
+  std::string image_format = ToString(ImageFormat::kJpeg);
   std::string category;
   agent::vlm::VlmAgentOptions vlm;
   std::string llm_mode = "live";
@@ -49,7 +54,7 @@ std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::strin
   j["model"] = o.model;
   j["prompt"] = o.prompt;
   j["image_detail"] = o.image_detail;
-  j["image_format"] = o.image_format;
+  j["image_format"] = ToString(o.image_format);
   if (o.sampling.temperature) j["temperature"] = *o.sampling.temperature;
   if (o.sampling.top_p) j["top_p"] = *o.sampling.top_p;
   if (o.sampling.seed) j["seed"] = *o.sampling.seed;
@@ -62,20 +67,20 @@ std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::strin
 
 episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   const episode::RunSpec& spec = a.spec;
-  if (spec.agent == "expert") {
+  if (spec.agent == AgentKind::kExpert) {
     return [](int64_t) {
       return episode::AgentFactory(
           [](const episode::EpisodeView& view) { return episode::MakeExpertAgent(view); });
     };
   }
-  if (spec.agent == "random") {
+  if (spec.agent == AgentKind::kRandom) {
     return [](int64_t) {
       return episode::AgentFactory([](const episode::EpisodeView&) {
         return std::unique_ptr<agent::Agent>(new agent::RandomAgent());
       });
     };
   }
-  if (spec.agent == "human") {
+  if (spec.agent == AgentKind::kHuman) {
     const std::string dir = a.human_images;
     return [dir](int64_t) {
       return episode::AgentFactory([dir](const episode::EpisodeView&) {
@@ -164,6 +169,9 @@ void PrintProgress(const episode::RunProgress& p) {
 }
 
 void Run(RunArgs a) {
+  a.spec.agent = ParseAgentKind(a.agent, "--agent");
+  a.spec.runner.mode = ParseMode(a.mode, "--mode");
+  a.vlm.image_format = ParseImageFormat(a.image_format, "--image-format");
   if (!a.category.empty()) {
     try {
       size_t used = 0;
@@ -173,7 +181,7 @@ void Run(RunArgs a) {
       throw InputError("--category", "", "must be 0..3, got '" + a.category + "'");
     }
   }
-  if (a.spec.agent == "vlm") {
+  if (a.spec.agent == AgentKind::kVlm) {
     ApplySampling(a);
     a.vlm.llm_mode = agent::vlm::ParseLlmMode(a.llm_mode, "--llm-mode");
     a.vlm.Validate();
@@ -187,10 +195,10 @@ void Run(RunArgs a) {
     a.spec.agent_config_json = VlmConfigJson(a.vlm, endpoint.base_url);
     a.spec.runner.encode_images = true;
     a.spec.runner.image_format = a.vlm.image_format;
-  } else if (a.spec.agent == "human") {
+  } else if (a.spec.agent == AgentKind::kHuman) {
     if (a.spec.jobs != 1) throw InputError("--jobs", "", "a person drives one episode at a time");
     a.spec.runner.encode_images = true;
-    a.spec.runner.image_format = "png";
+    a.spec.runner.image_format = ImageFormat::kPng;
   }
   const episode::RunSummary summary =
       episode::ExecuteRun(a.spec, MakeAgentFactory(a), PrintProgress);
@@ -249,14 +257,11 @@ void RegisterRunCommands(CLI::App& app) {
   episode::RunSpec& s = a->spec;
   run->add_option("--env", s.env, "greenhouse: complex_poly, mono, simple_poly")
       ->capture_default_str();
-  run->add_option("--agent", s.agent, "expert | random | vlm | human")
-      ->check(CLI::IsMember({"expert", "random", "vlm", "human"}))
-      ->capture_default_str();
+  run->add_option("--agent", a->agent, "expert | random | vlm | human")->capture_default_str();
   run->add_option("--suite", s.suite_file, "task suite file (default: tasks/suites/<env>.json)");
   run->add_option("--map", s.map, "gt | noisy (the env's shipped map) | a map file")
       ->capture_default_str();
-  run->add_option("--mode", s.runner.mode, "polar | robot_centric (local navigation tools)")
-      ->check(CLI::IsMember({"polar", "robot_centric"}))
+  run->add_option("--mode", a->mode, "polar | robot_centric (local navigation tools)")
       ->capture_default_str();
   run->add_option("--category", a->category, "only tasks of this category (0..3)");
   run->add_option("--episodes", s.episodes, "only the first N tasks of the selection (0: all)")
@@ -302,7 +307,7 @@ void RegisterRunCommands(CLI::App& app) {
       ->capture_default_str();
   run->add_option("--max-attempts", v.retry.max_attempts, "attempts per model call (retries + 1)")
       ->capture_default_str();
-  run->add_option("--image-format", v.image_format, "jpeg | png")->capture_default_str();
+  run->add_option("--image-format", a->image_format, "jpeg | png")->capture_default_str();
   run->add_option("--image-detail", v.image_detail, "auto | low | high")->capture_default_str();
   run->add_option("--episode-token-budget", v.episode_token_budget,
                   "tokens per episode (0: no limit)")

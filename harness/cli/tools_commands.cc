@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "core/vocabulary.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/parse.h"
 #include "harness/perception/map_builder.h"
@@ -59,7 +60,7 @@ void RunTool(const ToolArgs& a) {
     throw InputError("ARGUMENTS", r.field, r.text);
   }
   if (r.status == tools::ToolResult::Status::kInternalError) throw InternalError(r.text);
-  std::printf("status: %s\n%s\n", tools::StatusName(r.status), r.text.c_str());
+  std::printf("status: %s\n%s\n", ToString(r.status), r.text.c_str());
   if (r.image && !a.out.empty()) {
     sim::WriteFileAtomically(a.out,
                              perception::EncodeView(*r.image, perception::ImageFormat::kPng));
@@ -70,7 +71,7 @@ void RunTool(const ToolArgs& a) {
 }  // namespace
 
 void RegisterToolsCommands(CLI::App& app) {
-  auto mode = std::make_shared<std::string>("polar");
+  auto mode = std::make_shared<std::string>(ToString(Mode::kPolar));
   CLI::App* tools = app.add_subcommand(
       "tools", "print the tool schemas of an agent mode (OpenAI function format)");
   tools
@@ -78,7 +79,8 @@ void RegisterToolsCommands(CLI::App& app) {
           "--mode", *mode,
           "polar (front camera with potential actions) | robot_centric (robot-centric map)")
       ->capture_default_str();
-  tools->final_callback([mode] { std::fputs(tools::ModeToolsJson(*mode).c_str(), stdout); });
+  tools->final_callback(
+      [mode] { std::fputs(tools::ModeToolsJson(ParseMode(*mode, "--mode")).c_str(), stdout); });
 
   auto a = std::make_shared<ToolArgs>();
   CLI::App* tool = app.add_subcommand(

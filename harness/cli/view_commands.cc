@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/vocabulary.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/parse.h"
 #include "harness/perception/map_builder.h"
@@ -30,13 +31,11 @@ struct ViewArgs {
   int height = 480;
 };
 
-perception::ImageFormat ChooseFormat(const std::string& format, const std::string& out) {
-  if (format == "png") return perception::ImageFormat::kPng;
-  if (format == "jpeg") return perception::ImageFormat::kJpeg;
+ImageFormat ChooseFormat(const std::string& format, const std::string& out) {
+  if (!format.empty()) return ParseImageFormat(format, "--format");
   std::string ext = std::filesystem::path(out).extension().string();
   for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return ext == ".jpg" || ext == ".jpeg" ? perception::ImageFormat::kJpeg
-                                         : perception::ImageFormat::kPng;
+  return ext == ".jpg" || ext == ".jpeg" ? ImageFormat::kJpeg : ImageFormat::kPng;
 }
 
 // The map of --map, or the scene's ground-truth map without it.
@@ -67,7 +66,7 @@ sim::Frame RenderCamera(const scenes::Scene& scene, const sim::BasePose& pose,
 void RunView(ViewKind kind, const ViewArgs& a) {
   CheckOutputPath("--out", a.out);
   CheckOutputPath("--text", a.text_out);
-  const perception::ImageFormat format = ChooseFormat(a.format, a.out);
+  const ImageFormat format = ChooseFormat(a.format, a.out);
   const scenes::Scene scene = scenes::BuildScene(LoadSceneSpec(a.source));
   const sim::BasePose pose = PoseOrStart(a.pose, scene);
   perception::ViewImage view;
@@ -116,8 +115,7 @@ void AddViewCommand(CLI::App& view, const std::string& name, const std::string& 
   cmd->add_option("--out", a->out, "image path")->required();
   cmd->add_option("--text", a->text_out,
                   "write the text companion here (default: print it to stdout)");
-  cmd->add_option("--format", a->format, "png | jpeg (default: from the extension of --out)")
-      ->check(CLI::IsMember({"png", "jpeg"}));
+  cmd->add_option("--format", a->format, "png | jpeg (default: from the extension of --out)");
   if (kind == ViewKind::kPolar || kind == ViewKind::kTip) {
     cmd->add_option("--width", a->width, "camera image width in pixels")->capture_default_str();
     cmd->add_option("--height", a->height, "camera image height in pixels")->capture_default_str();

@@ -34,15 +34,11 @@ std::vector<std::string> ServedTools(const RunnerOptions& options) {
 }  // namespace
 
 void RunnerOptions::Validate() const {
-  tools::ModeToolNames(mode);  // throws for an unknown mode
   if (early_stop_calls < 0) {
     throw InputError("--early-stop", "", "must be >= 0, got " + std::to_string(early_stop_calls));
   }
   if (step_cap_per_subgoal < 1 || step_cap_extra < 0) {
     throw InputError("--step-cap", "", "needs a per-subgoal cap >= 1 and an extra >= 0");
-  }
-  if (image_format != "jpeg" && image_format != "png") {
-    throw InputError("--image-format", "", "must be jpeg or png, got '" + image_format + "'");
   }
   if (jpeg_quality < 1 || jpeg_quality > 100) {
     throw InputError("jpeg_quality", "", "must be 1..100, got " + std::to_string(jpeg_quality));
@@ -165,7 +161,7 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
     const auto t_tool = Clock::now();
     if (turn.kind == agent::Turn::Kind::kNoToolCall) {
       step.kind = StepRecord::Kind::kNoToolCall;
-      step.status = "no_tool_call";
+      step.status = StepStatus::kNoToolCall;
       step.result_text = turn.message;
     } else {
       ++out.tool_calls;
@@ -184,7 +180,7 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
         result = registry.Execute(context, turn.call.name, turn.call.arguments_json);
       }
       if (result.status == tools::ToolResult::Status::kInternalError) {
-        step.status = tools::StatusName(result.status);
+        step.status = result.status;
         step.result_text = result.text;
         step.pose = world.base_pose();
         step.traveled_m = context.traveled_m;
@@ -192,7 +188,7 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
         if (sink) sink->OnStep(step);
         return finish(Termination::kSimError, result.text);
       }
-      step.status = tools::StatusName(result.status);
+      step.status = result.status;
       step.result_text = result.text;
       step.ok = result.ok();
       std::optional<tasks::CaptureTruth> truth;
@@ -212,7 +208,7 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
       observation.text = result.text;
       // Tip photographs are always encoded: the store keeps them with their ground truth.
       if (result.image && (options.encode_images || step.capture)) {
-        const bool png = options.encode_images && options.image_format == "png";
+        const bool png = options.encode_images && options.image_format == ImageFormat::kPng;
         agent::Image image;
         image.mime = png ? "image/png" : "image/jpeg";
         image.width = result.image->width;

@@ -7,24 +7,22 @@
 #include <vector>
 
 #include "agent/agent.h"
+#include "core/vocabulary.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
-#include "harness/store/store.h"
 #include "harness/tools/tool_registry.h"
 #include "tasks/judge.h"
 #include "tasks/task.h"
 
 namespace horti::episode {
 
-// How an episode ended (the results store's names). Infrastructure faults (kInfraError: the agent's
-// model server failed; kSimError: the harness itself failed) are never scored as the agent's
+// How an episode ends is a Termination (core/vocabulary.h): the ones !IsScored (the agent's model
+// server failed, the harness itself failed, the spending cap) are never scored as the agent's
 // failure: metrics exclude them and count them separately.
-using Termination = store::Termination;
-inline bool IsInfrastructureFault(Termination t) { return !store::IsScored(t); }
 
 struct RunnerOptions {
-  std::string mode = "polar";  // tool set: "polar" | "robot_centric"
+  Mode mode = Mode::kPolar;  // the tool set served
   bool enable_navigate_to_image_point = false;
   // The paper's early stop: after this many tool calls without a completed subgoal the agent is
   // told to skip the current one. 0 disables it.
@@ -37,7 +35,7 @@ struct RunnerOptions {
   // Encode every returned image (JPEG) into the observation, for agents that look at images. Tip
   // photographs are encoded in any case, for the results store.
   bool encode_images = false;
-  std::string image_format = "jpeg";  // of the observation images: "jpeg" | "png"
+  ImageFormat image_format = ImageFormat::kJpeg;  // of the observation images
   int jpeg_quality = 90;
   // Throws InputError naming the field for a bad value.
   void Validate() const;
@@ -46,12 +44,12 @@ struct RunnerOptions {
 // The message an agent receives when the early stop skips a subgoal.
 std::string SkipMessage(const std::string& subgoal_description);
 
-// One step of an episode, as it happened.
+// One step of an episode, as it happened (the store keeps it as a store::StepRow).
 struct StepRecord {
   int index = 0;  // 1-based
   enum class Kind { kToolCall, kNoToolCall } kind = Kind::kToolCall;
   agent::ToolCall call;
-  std::string status;  // tools::StatusName, or "no_tool_call"
+  StepStatus status = StepStatus::kOk;  // the tool's result, or kNoToolCall
   std::string result_text;
   bool ok = false;
   double tool_ms = 0;   // harness time: the tool, the judge, the image encoding
@@ -65,6 +63,7 @@ struct StepRecord {
   std::optional<agent::Image> image;         // the image returned, when encoded
 };
 
+// How an episode ended, as the runner returns it (the store keeps it as a store::OutcomeRecord).
 struct EpisodeOutcome {
   Termination termination = Termination::kSuccess;
   bool success = false;

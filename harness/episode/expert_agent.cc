@@ -828,7 +828,7 @@ class ExpertAgent : public agent::Agent {
   }
 
   void Observe(const agent::ToolCall& call, const agent::Observation& observation) override {
-    const bool ok = observation.status == "ok";
+    const bool ok = observation.status == StepStatus::kOk;
     frame_fresh_ = call.name == "capture_tip_camera_image" && ok;
     if (drive_ && call.name == "navigate_to_map_point") {
       ++drive_->nav_calls;

@@ -47,7 +47,7 @@ class Session {
 
   // Whether `history` continues this conversation: same task and mode, and the calls fed so far
   // are its first ones.
-  bool Continues(const tasks::Task& task, const std::string& mode,
+  bool Continues(const tasks::Task& task, Mode mode,
                  const std::vector<HistoryCall>& history) const {
     if (&task != &task_ || mode != mode_ || history.size() < fed_.size()) return false;
     if (finished_ && history.size() != fed_.size()) return false;
@@ -131,7 +131,7 @@ class Session {
   }
 
   const tasks::Task& task_;
-  const std::string mode_;
+  const Mode mode_;
   std::mutex mutex_;
   std::condition_variable changed_;   // fed_ grew or the session is cancelled
   std::condition_variable answered_;  // paused at a new turn, or finished
@@ -222,11 +222,11 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
         {f.value("name", ""), args.is_string() ? args.get<std::string>() : args.dump()});
   }
   RunnerOptions options;
-  options.mode = "polar";
+  options.mode = Mode::kPolar;
   for (const auto& tool : request.value("tools", json::array())) {
     if (tool.value("function", json::object()).value("name", "") ==
         "get_robot_centric_map_with_objects") {
-      options.mode = "robot_centric";
+      options.mode = Mode::kRobotCentric;
     }
   }
   auto& sessions = impl_->sessions;

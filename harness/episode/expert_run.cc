@@ -27,7 +27,7 @@ class StepPrinter : public episode::EpisodeSink {
     for (int a : s.achieved) achieved += " +" + std::to_string(a);
     if (s.skipped) achieved += " skip" + std::to_string(*s.skipped);
     std::printf("  %2d %-34s %-6s (%.2f, %.2f, %.0f)%s  agent %.1f ms  %s\n", s.index,
-                s.call.name.c_str(), s.status.c_str(), s.pose.x_m, s.pose.y_m, s.pose.yaw_deg,
+                s.call.name.c_str(), ToString(s.status), s.pose.x_m, s.pose.y_m, s.pose.yaw_deg,
                 achieved.c_str(), s.agent_ms, s.call.arguments_json.substr(0, width_).c_str());
     if (!s.ok) {
       std::printf("       %s\n", s.result_text.substr(0, width_ == 90 ? 200 : width_).c_str());
@@ -69,7 +69,7 @@ int Run(int argc, char** argv) {
   const perception::SemanticMap map = perception::BuildGroundTruthMap(scene);
   episode::Workbench bench{world, renderer, map};
   episode::RunnerOptions options;
-  options.mode = mode;
+  options.mode = ParseMode(mode, "--mode");
   int runs = 0, successes = 0;
   double calls = 0, path = 0, agent_ms = 0, max_agent_ms = 0;
   int agent_turns = 0;

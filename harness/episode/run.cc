@@ -18,6 +18,7 @@
 #include "core/sha256.h"
 #include "harness/episode/store_sink.h"
 #include "harness/perception/map_builder.h"
+#include "harness/store/store.h"
 #include "scenes/builtin_scenes.h"
 
 #ifndef HORTI_DATA_DIR_DEFAULT
@@ -55,11 +56,11 @@ std::string MapLabel(const RunSpec& spec) {
 store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
                                const std::string& suite_hash) {
   store::RunRecord r;
-  r.agent = spec.agent;
+  r.agent = ToString(spec.agent);
   r.model = spec.model;
   r.prompt_pack = spec.prompt_pack;
   r.prompt_pack_hash = spec.prompt_pack_hash;
-  r.mode = spec.runner.mode;
+  r.mode = ToString(spec.runner.mode);
   r.map = spec.map == "gt" ? "gt" : "noisy";
   r.few_shot = spec.few_shot;
   r.envs = {suite.env};
@@ -227,7 +228,7 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
     rp.total = total;
     rp.task_id = suite.tasks[p.task].id;
     rp.repeat = p.repeat;
-    rp.termination = store::TerminationName(o.termination);
+    rp.termination = ToString(o.termination);
     rp.tool_calls = o.tool_calls;
     rp.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();
     progress(rp);
@@ -264,7 +265,7 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
                  size_t index = 0;
                  while (todo[index].task != p.task || todo[index].repeat != p.repeat) ++index;
                  const std::string line = std::to_string(index) + " " +
-                                          store::TerminationName(o.termination) + " " +
+                                          ToString(o.termination) + " " +
                                           std::to_string(o.tool_calls) + "\n";
                  if (write(fds[1], line.data(), line.size()) < 0) code = 3;
                });
@@ -289,7 +290,11 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
         continue;
       }
       EpisodeOutcome o;
-      o.termination = store::ParseTermination(termination).value_or(Termination::kSimError);
+      try {
+        o.termination = ParseTermination(termination, "worker report");
+      } catch (const InputError&) {
+        o.termination = Termination::kSimError;  // a garbled report: the worker is at fault
+      }
       o.tool_calls = calls;
       on_finished(todo[index], o);
     }

@@ -15,13 +15,15 @@ namespace horti::episode {
 struct RunSpec {
   std::string env = "complex_poly";
   std::string suite_file;  // empty: the env's default suite (tasks/suites/<env>.json)
-  std::string agent = "expert";
+  AgentKind agent = AgentKind::kExpert;
   std::string model;        // VLM model name (empty for other agents)
   std::string prompt_pack;  // VLM prompt pack name and hash
   std::string prompt_pack_hash;
   bool few_shot = false;
   std::string agent_config_json = "{}";  // agent options that change results (sampling, ...)
-  std::string map = "gt";                // "gt", "noisy" (the env's shipped map) or a map file
+  // ToString(MapKind::kGroundTruth), ToString(MapKind::kNoisy) (the env's shipped map) or a map
+  // file (a noisy map), as for `run --map`.
+  std::string map = "gt";
   std::optional<int> category;           // only this category
   int episodes = 0;                      // the first N episodes of the selection; 0: all
   int repeats = 1;

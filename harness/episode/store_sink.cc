@@ -61,7 +61,7 @@ StoreSink::StoreSink(store::Store& store, int64_t run_id, const tasks::Task& tas
 }
 
 void StoreSink::OnStep(const StepRecord& step) {
-  store::StepRecord r;
+  store::StepRow r;
   r.episode_id = episode_id_;
   r.index = step.index - 1;  // the store counts steps from 0
   r.tool = step.kind == StepRecord::Kind::kToolCall ? step.call.name : "";
@@ -79,10 +79,10 @@ void StoreSink::OnStep(const StepRecord& step) {
   r.completion_tokens = step.usage.completion_tokens;
   store_.AppendStep(r);
   for (int index : step.achieved) {
-    store_.MarkSubgoal(episode_id_, index, store::SubgoalState::kAchieved, r.index);
+    store_.MarkSubgoal(episode_id_, index, SubgoalStatus::kAchieved, r.index);
   }
   if (step.skipped) {
-    store_.MarkSubgoal(episode_id_, *step.skipped, store::SubgoalState::kSkipped, r.index);
+    store_.MarkSubgoal(episode_id_, *step.skipped, SubgoalStatus::kSkipped, r.index);
   }
   if (step.capture) {
     std::string blob;
@@ -92,7 +92,7 @@ void StoreSink::OnStep(const StepRecord& step) {
 }
 
 void StoreSink::OnFinish(const EpisodeOutcome& outcome) {
-  store::EpisodeOutcome o;
+  store::OutcomeRecord o;
   o.termination = outcome.termination;
   o.success = outcome.success;
   o.completion = outcome.completion;
@@ -101,7 +101,7 @@ void StoreSink::OnFinish(const EpisodeOutcome& outcome) {
   o.prompt_tokens = outcome.usage.prompt_tokens;
   o.completion_tokens = outcome.usage.completion_tokens;
   o.wall_s = outcome.wall_s;
-  if (IsInfrastructureFault(outcome.termination)) o.error = outcome.message;
+  if (!IsScored(outcome.termination)) o.error = outcome.message;
   store_.FinishEpisode(episode_id_, o);
 }
 

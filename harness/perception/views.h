@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vocabulary.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -24,7 +25,7 @@ struct ViewImage {
   std::string text;
 };
 
-enum class ImageFormat { kPng, kJpeg };
+using ImageFormat = ::horti::ImageFormat;
 // Encodes a view in memory. `jpeg_quality` 1..100. Throws InputError when the view's size does not
 // match its pixels or the quality is out of range.
 std::vector<uint8_t> EncodeView(const ViewImage& view, ImageFormat format, int jpeg_quality = 90);

@@ -154,7 +154,7 @@ std::vector<AuthorsEpisode> ReadFile(const std::string& path, const std::string&
     original["index"] = i;
     ep.extra_json = original.dump();
 
-    EpisodeOutcome& o = e.outcome;
+    OutcomeRecord& o = e.outcome;
     o.success = score == 100;
     o.termination = o.success ? Termination::kSuccess : Termination::kOperatorStopped;
     if (o.success && reset_cause != 0) {

@@ -21,7 +21,7 @@ std::string ModeForAuthorsAgentMode(const std::string& agent_mode);
 struct AuthorsEpisode {
   RunRecord run;
   EpisodeRecord episode;
-  EpisodeOutcome outcome;
+  OutcomeRecord outcome;
 };
 
 struct AuthorsImportSummary {

@@ -1,7 +1,6 @@
 #include "harness/store/store.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -21,17 +20,9 @@ using internal::Database;
 using internal::Statement;
 using internal::Transaction;
 
-constexpr std::array<std::pair<Termination, const char*>, 9> kTerminationNames = {{
-    {Termination::kSuccess, "success"},
-    {Termination::kAgentDeclaredDone, "agent_declared_done"},
-    {Termination::kStepCap, "step_cap"},
-    {Termination::kAllSkipped, "all_skipped"},
-    {Termination::kBudgetExhausted, "budget_exhausted"},
-    {Termination::kOperatorStopped, "operator_stopped"},
-    {Termination::kInfraError, "infra_error"},
-    {Termination::kSimError, "sim_error"},
-    {Termination::kCostCap, "cost_cap"},
-}};
+// The termination stored in retried_attempts for an attempt whose process was killed (written by
+// BeginEpisode's SQL).
+constexpr const char* kUnfinished = "unfinished";
 
 std::string UtcNow() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -92,46 +83,7 @@ constexpr const char* kRunColumns =
     "id, run_key, source, agent, model, prompt_pack, prompt_pack_hash, mode, map, few_shot, envs, "
     "suite_hash, seed, config_json, git_commit, mujoco_version, created_at";
 
-std::optional<SubgoalState> ParseSubgoalState(const std::string& name) {
-  for (SubgoalState state :
-       {SubgoalState::kPending, SubgoalState::kAchieved, SubgoalState::kSkipped}) {
-    if (name == SubgoalStateName(state)) return state;
-  }
-  return std::nullopt;
-}
-
 }  // namespace
-
-const char* TerminationName(Termination termination) {
-  for (const auto& [value, name] : kTerminationNames) {
-    if (value == termination) return name;
-  }
-  HORTI_UNREACHABLE("unknown Termination");
-}
-
-std::optional<Termination> ParseTermination(std::string_view name) {
-  for (const auto& [value, text] : kTerminationNames) {
-    if (name == text) return value;
-  }
-  return std::nullopt;
-}
-
-bool IsScored(Termination termination) {
-  return termination != Termination::kInfraError && termination != Termination::kSimError &&
-         termination != Termination::kCostCap;
-}
-
-const char* SubgoalStateName(SubgoalState state) {
-  switch (state) {
-    case SubgoalState::kPending:
-      return "pending";
-    case SubgoalState::kAchieved:
-      return "achieved";
-    case SubgoalState::kSkipped:
-      return "skipped";
-  }
-  HORTI_UNREACHABLE("unknown SubgoalState");
-}
 
 std::string RunKey(const RunRecord& r) {
   // nlohmann::json objects keep their keys sorted, so dump() is canonical.
@@ -265,8 +217,10 @@ int64_t Store::BeginEpisode(const EpisodeRecord& r) {
     if (existing.Step()) {
       const int64_t old_id = existing.Int("id");
       if (existing.Int("finished") != 0) {
-        const std::optional<Termination> ended = ParseTermination(existing.Text("termination"));
-        if (!ended || IsScored(*ended)) {
+        const Termination ended =
+            ParseTermination(existing.Text("termination"), db.path(),
+                             "episodes[" + std::to_string(old_id) + "].termination");
+        if (IsScored(ended)) {
           throw InternalError(db.path() + ": BeginEpisode: episode (run " +
                               std::to_string(r.run_id) + ", task " + r.task_id + ", repeat " +
                               std::to_string(r.repeat) + ") is already finished");
@@ -339,8 +293,9 @@ std::vector<EpisodeKey> Store::UnscoredEpisodeKeys(int64_t run_id) const {
   s.Bind(1, run_id);
   std::vector<EpisodeKey> keys;
   while (s.Step()) {
-    const std::optional<Termination> ended = ParseTermination(s.Text("termination"));
-    if (ended && !IsScored(*ended)) {
+    const Termination ended =
+        ParseTermination(s.Text("termination"), impl_->db.path(), "episodes.termination");
+    if (!IsScored(ended)) {
       keys.push_back({s.Text("task_id"), static_cast<int>(s.Int("repeat"))});
     }
   }
@@ -361,7 +316,11 @@ std::vector<RetriedAttempt> Store::LoadRetriedAttempts(int64_t run_id) const {
     RetriedAttempt a;
     a.task_id = s.Text("task_id");
     a.repeat = static_cast<int>(s.Int("repeat"));
-    a.termination = ParseTermination(s.Text("termination"));  // nullopt: "unfinished"
+    const std::string termination = s.Text("termination");
+    if (termination != kUnfinished) {
+      a.termination =
+          ParseTermination(termination, impl_->db.path(), "retried_attempts.termination");
+    }
     a.error = s.Text("error");
     a.tool_calls = static_cast<int>(s.Int("tool_calls"));
     a.started_at = s.Text("started_at");
@@ -389,7 +348,7 @@ std::pair<int64_t, int64_t> Store::RunTokens(int64_t run_id) const {
   return {s.Int("prompt"), s.Int("completion")};
 }
 
-void Store::FinishEpisode(int64_t episode_id, const EpisodeOutcome& o) {
+void Store::FinishEpisode(int64_t episode_id, const OutcomeRecord& o) {
   impl_->RequireWritable();
   if (!(o.completion >= 0 && o.completion <= 1)) {
     throw InternalError(impl_->db.path() + ": FinishEpisode: completion " +
@@ -404,7 +363,7 @@ void Store::FinishEpisode(int64_t episode_id, const EpisodeOutcome& o) {
               "total_tokens = ?, wall_s = ?, error = ?, finished_at = ? WHERE id = ?");
   const int64_t total =
       o.total_tokens != 0 ? o.total_tokens : o.prompt_tokens + o.completion_tokens;
-  s.Bind(1, TerminationName(o.termination))
+  s.Bind(1, ToString(o.termination))
       .Bind(2, o.success ? 1 : 0)
       .Bind(3, o.completion)
       .Bind(4, o.tool_calls)
@@ -436,11 +395,11 @@ void Store::RecordSubgoals(int64_t episode_id, const std::vector<SubgoalRecord>&
   tx.Commit();
 }
 
-void Store::MarkSubgoal(int64_t episode_id, int index, SubgoalState state, int step) {
+void Store::MarkSubgoal(int64_t episode_id, int index, SubgoalStatus state, int step) {
   impl_->RequireWritable();
   Database& db = impl_->db;
   Statement s(db, "UPDATE subgoals SET state = ?, step = ? WHERE episode_id = ? AND idx = ?");
-  s.Bind(1, SubgoalStateName(state)).Bind(2, step).Bind(3, episode_id).Bind(4, index);
+  s.Bind(1, ToString(state)).Bind(2, step).Bind(3, episode_id).Bind(4, index);
   s.Run();
   if (db.Changes() == 0) {
     throw InternalError(db.path() + ": MarkSubgoal: episode " + std::to_string(episode_id) +
@@ -448,7 +407,7 @@ void Store::MarkSubgoal(int64_t episode_id, int index, SubgoalState state, int s
   }
 }
 
-void Store::AppendStep(const StepRecord& r) {
+void Store::AppendStep(const StepRow& r) {
   impl_->RequireWritable();
   // One statement is its own transaction in SQLite (autocommit): committed when Run() returns.
   Statement s(impl_->db,
@@ -460,7 +419,7 @@ void Store::AppendStep(const StepRecord& r) {
       .Bind(3, r.tool)
       .Bind(4, r.arguments_json)
       .Bind(5, r.reasoning)
-      .Bind(6, r.status)
+      .Bind(6, ToString(r.status))
       .Bind(7, r.result_text)
       .Bind(8, r.ok ? 1 : 0)
       .Bind(9, r.latency_ms)
@@ -590,14 +549,8 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
     e.mode = s.Text("mode");
     e.map = s.Text("map");
     e.few_shot = s.Int("few_shot") != 0;
-    const std::string termination = s.Text("termination");
-    const std::optional<Termination> parsed = ParseTermination(termination);
-    if (!parsed) {
-      throw InputError(impl_->db.path(),
-                       "episodes[" + std::to_string(e.episode_id) + "].termination",
-                       "unknown value '" + termination + "'");
-    }
-    e.termination = *parsed;
+    e.termination = ParseTermination(s.Text("termination"), impl_->db.path(),
+                                     "episodes[" + std::to_string(e.episode_id) + "].termination");
     e.success = s.Int("success") != 0;
     e.completion = s.Double("completion");
     e.tool_calls = static_cast<int>(s.Int("tool_calls"));
@@ -621,30 +574,28 @@ std::vector<SubgoalRow> Store::LoadSubgoals(int64_t episode_id) const {
   while (s.Step()) {
     SubgoalRow row;
     row.subgoal = {static_cast<int>(s.Int("idx")), s.Text("kind"), s.Text("description")};
-    const std::optional<SubgoalState> state = ParseSubgoalState(s.Text("state"));
-    HORTI_CHECK(state.has_value(), "subgoals.state violates its CHECK constraint");
-    row.state = *state;
+    row.state = ParseSubgoalStatus(s.Text("state"), impl_->db.path(), "subgoals.state");
     if (!s.IsNull("step")) row.step = static_cast<int>(s.Int("step"));
     rows.push_back(std::move(row));
   }
   return rows;
 }
 
-std::vector<StepRecord> Store::LoadSteps(int64_t episode_id) const {
+std::vector<StepRow> Store::LoadSteps(int64_t episode_id) const {
   Statement s(impl_->db,
               "SELECT episode_id, idx, tool, arguments_json, reasoning, status, result_text, ok, "
               "latency_ms, x_m, y_m, yaw_deg, traveled_m, prompt_tokens, completion_tokens "
               "FROM steps WHERE episode_id = ? ORDER BY idx");
   s.Bind(1, episode_id);
-  std::vector<StepRecord> steps;
+  std::vector<StepRow> steps;
   while (s.Step()) {
-    StepRecord r;
+    StepRow r;
     r.episode_id = s.Int("episode_id");
     r.index = static_cast<int>(s.Int("idx"));
     r.tool = s.Text("tool");
     r.arguments_json = s.Text("arguments_json");
     r.reasoning = s.Text("reasoning");
-    r.status = s.Text("status");
+    r.status = ParseStepStatus(s.Text("status"), impl_->db.path(), "steps.status");
     r.result_text = s.Text("result_text");
     r.ok = s.Int("ok") != 0;
     r.latency_ms = s.Double("latency_ms");

@@ -23,43 +23,24 @@
 #include <utility>
 #include <vector>
 
+#include "core/vocabulary.h"
+
 namespace horti::store {
 
 // The schema version this build writes (PRAGMA user_version and meta.schema_version).
 inline constexpr int kSchemaVersion = 2;
 
-// How an episode ended. kInfraError and kSimError are failures of the harness rather than of
-// the agent, and kCostCap is the user's spending cap: metrics exclude those three from the scored
-// trials and count them separately, and `run --resume` runs them again.
-enum class Termination {
-  kSuccess,            // every subgoal achieved
-  kAgentDeclaredDone,  // the agent said it was done with subgoals left
-  kStepCap,            // the step limit was reached
-  kAllSkipped,         // every remaining subgoal was skipped (nine-call rule)
-  kBudgetExhausted,    // a token or cost budget ran out
-  kOperatorStopped,    // a person (supervisor or operator) ended the episode early
-  kInfraError,         // the model server or another service failed
-  kSimError,           // the simulator failed
-  kCostCap,            // the run's spending cap (--max-cost-usd) was reached during the episode
-};
-// "success", "agent_declared_done", "step_cap", "all_skipped", "budget_exhausted",
-// "operator_stopped", "infra_error", "sim_error", "cost_cap": the names stored in
-// episodes.termination.
-const char* TerminationName(Termination termination);
-// Inverse of TerminationName; std::nullopt for an unknown name.
-std::optional<Termination> ParseTermination(std::string_view name);
-// False for kInfraError, kSimError and kCostCap.
-bool IsScored(Termination termination);
-
 // What defines a run, plus its provenance. Episodes of the same run share all of it.
 struct RunRecord {
   std::string source = "horti-bench";  // who produced the episodes ("authors-release" on import)
-  std::string agent;                   // "vlm", "expert", "human", "random", ...
+  std::string agent;                   // ToString(AgentKind)
   std::string model;                   // the VLM's model name; empty for agents without one
   std::string prompt_pack;             // prompt pack name; empty when none
   std::string prompt_pack_hash;        // SHA-256 hex of the pack's files
-  std::string mode;                    // "polar" or "robot_centric" (imports may hold "v1")
-  std::string map;                     // "gt" (ground-truth map) or "noisy"
+  // The stored names: ToString(Mode) (imports may hold "v1", a mode horti-bench does not serve)
+  // and ToString(MapKind).
+  std::string mode;
+  std::string map;
   bool few_shot = false;               // the prompt includes demonstrations
   std::vector<std::string> envs;       // env names in the run, e.g. {"complex_poly", "mono"}
   std::string suite_hash;              // SHA-256 hex of the task suite
@@ -104,8 +85,8 @@ struct EpisodeRecord {
   std::string extra_json = "{}";  // source-specific fields (an import keeps the original record)
 };
 
-// How an episode ended, written once by FinishEpisode.
-struct EpisodeOutcome {
+// How an episode ended, written once by FinishEpisode (stored in the episode's row).
+struct OutcomeRecord {
   Termination termination = Termination::kSuccess;
   bool success = false;
   double completion = 0;  // fraction of subgoals achieved, 0..1
@@ -148,17 +129,14 @@ struct SubgoalRecord {
   std::string description;
 };
 
-enum class SubgoalState { kPending, kAchieved, kSkipped };
-const char* SubgoalStateName(SubgoalState state);  // "pending", "achieved", "skipped"
-
-// One tool call and its result.
-struct StepRecord {
+// One step as stored: a tool call (or a reply without one) and its result.
+struct StepRow {
   int64_t episode_id = 0;
   int index = 0;  // 0-based step number within the episode
   std::string tool;
   std::string arguments_json;
   std::string reasoning;
-  std::string status;  // the tool result's status name
+  StepStatus status = StepStatus::kOk;
   std::string result_text;
   bool ok = false;
   double latency_ms = 0;                             // wall time of the tool call
@@ -169,7 +147,7 @@ struct StepRecord {
 
 struct SubgoalRow {
   SubgoalRecord subgoal;
-  SubgoalState state = SubgoalState::kPending;
+  SubgoalStatus state = SubgoalStatus::kPending;
   std::optional<int> step;  // the step that achieved or skipped it
 };
 
@@ -283,15 +261,15 @@ class Store {
   std::pair<int64_t, int64_t> RunTokens(int64_t run_id) const;
   // Records the outcome; throws InternalError for an unknown or already finished episode, or a
   // completion outside [0, 1].
-  void FinishEpisode(int64_t episode_id, const EpisodeOutcome& outcome);
+  void FinishEpisode(int64_t episode_id, const OutcomeRecord& outcome);
 
   // Subgoals and steps --------------------------------------------------------------------------
   // The episode's subgoals, all pending (once, at the start).
   void RecordSubgoals(int64_t episode_id, const std::vector<SubgoalRecord>& subgoals);
   // Marks subgoal `index` achieved or skipped at step `step`.
-  void MarkSubgoal(int64_t episode_id, int index, SubgoalState state, int step);
+  void MarkSubgoal(int64_t episode_id, int index, SubgoalStatus state, int step);
   // Appends one step, committed before returning.
-  void AppendStep(const StepRecord& step);
+  void AppendStep(const StepRow& step);
 
   // Captures and blobs --------------------------------------------------------------------------
   // Stores `bytes` once under their SHA-256 and returns the hash (a second call with the same
@@ -313,7 +291,7 @@ class Store {
   // Finished episodes matching `filter`, ordered by episode id (the order they were begun).
   std::vector<EpisodeRow> LoadEpisodes(const EpisodeFilter& filter = {}) const;
   std::vector<SubgoalRow> LoadSubgoals(int64_t episode_id) const;
-  std::vector<StepRecord> LoadSteps(int64_t episode_id) const;
+  std::vector<StepRow> LoadSteps(int64_t episode_id) const;
   std::vector<CaptureRow> LoadCaptures(int64_t episode_id) const;
   // Episodes begun but never finished (killed processes), all runs.
   int64_t CountUnfinishedEpisodes() const;

@@ -14,22 +14,6 @@
 
 namespace horti::tools {
 
-const char* StatusName(ToolResult::Status status) {
-  switch (status) {
-    case ToolResult::Status::kOk:
-      return "ok";
-    case ToolResult::Status::kFailed:
-      return "failed";
-    case ToolResult::Status::kInvalidArguments:
-      return "invalid_arguments";
-    case ToolResult::Status::kUnknownTool:
-      return "unknown_tool";
-    case ToolResult::Status::kInternalError:
-      return "internal_error";
-  }
-  HORTI_UNREACHABLE("bad status");
-}
-
 std::string ScriptedSupervisor::Reply(const std::string& message) {
   messages_.push_back(message);
   return "Message received. Continue with the task; if it is complete, no further action is "

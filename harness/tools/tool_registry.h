@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vocabulary.h"
 #include "harness/control/arm_controller.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/perception/views.h"
@@ -20,20 +21,17 @@ namespace horti::tools {
 // What a tool call returns to the agent: a status, text for the tool message, and optionally an
 // image (which the agent loop sends in a user message after the tool message).
 struct ToolResult {
-  enum class Status {
-    kOk,      // the tool did what was asked
-    kFailed,  // it ran but could not (a blocked move, no previous image): the text says why
-    kInvalidArguments,  // the call did not match the schema; `field` names the argument
-    kUnknownTool,
-    kInternalError,  // a fault of the harness, never the agent's: recorded, not scored
-  };
+  // kOk: the tool did what was asked; kFailed: it ran but could not (a blocked move, no previous
+  // image), the text says why; kInvalidArguments: the call did not match the schema, `field`
+  // names the argument; kUnknownTool; kInternalError: a fault of the harness, never the agent's
+  // (recorded, not scored). A tool never returns kNoToolCall.
+  using Status = StepStatus;
   Status status = Status::kOk;
   std::string text;
   std::string field;  // for kInvalidArguments
   std::optional<perception::ViewImage> image;
   bool ok() const { return status == Status::kOk; }
 };
-const char* StatusName(ToolResult::Status status);
 
 // The operator on the other end of ask_or_notify_human. The episode runner decides the reply.
 class Supervisor {

@@ -158,27 +158,27 @@ const ToolSchema* FindToolSchema(const std::string& name) {
   return nullptr;
 }
 
-std::vector<std::string> ModeToolNames(const std::string& mode) {
-  if (mode == "polar") {
-    return {"get_occupancy_map_with_objects",
-            "navigate_to_map_point",
-            "capture_front_camera_with_potential_actions",
-            "execute_action_id",
-            "rotate_robot",
-            "set_joint_configuration",
-            "capture_tip_camera_image",
-            "move_tip_camera",
-            "center_tip_camera_on_target_point",
-            "ask_or_notify_human"};
+std::vector<std::string> ModeToolNames(Mode mode) {
+  switch (mode) {
+    case Mode::kPolar:
+      return {"get_occupancy_map_with_objects",
+              "navigate_to_map_point",
+              "capture_front_camera_with_potential_actions",
+              "execute_action_id",
+              "rotate_robot",
+              "set_joint_configuration",
+              "capture_tip_camera_image",
+              "move_tip_camera",
+              "center_tip_camera_on_target_point",
+              "ask_or_notify_human"};
+    case Mode::kRobotCentric:
+      return {"get_occupancy_map_with_objects",     "navigate_to_map_point",
+              "get_robot_centric_map_with_objects", "rotate_robot_and_move_forward",
+              "capture_front_camera_image",         "set_joint_configuration",
+              "capture_tip_camera_image",           "move_tip_camera",
+              "center_tip_camera_on_target_point",  "ask_or_notify_human"};
   }
-  if (mode == "robot_centric") {
-    return {"get_occupancy_map_with_objects",     "navigate_to_map_point",
-            "get_robot_centric_map_with_objects", "rotate_robot_and_move_forward",
-            "capture_front_camera_image",         "set_joint_configuration",
-            "capture_tip_camera_image",           "move_tip_camera",
-            "center_tip_camera_on_target_point",  "ask_or_notify_human"};
-  }
-  throw InputError("--mode", "", "unknown mode '" + mode + "' (known: polar, robot_centric)");
+  HORTI_UNREACHABLE("unknown Mode");
 }
 
 namespace {
@@ -209,7 +209,7 @@ nlohmann::ordered_json ToJson(const ToolSchema& s) {
 
 std::string ToOpenAiToolJson(const ToolSchema& schema) { return ToJson(schema).dump(); }
 
-std::string ModeToolsJson(const std::string& mode) {
+std::string ModeToolsJson(Mode mode) {
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (const std::string& name : ModeToolNames(mode)) out.push_back(ToJson(*FindToolSchema(name)));
   return out.dump(2) + "\n";

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/vocabulary.h"
+
 namespace horti::tools {
 
 // One parameter of a tool, as the model sees it in the function schema. `minimum` / `maximum` are
@@ -33,16 +35,14 @@ struct ToolSchema {
 const std::vector<ToolSchema>& AllToolSchemas();
 const ToolSchema* FindToolSchema(const std::string& name);
 
-// The agent modes: "polar" (the authors' v2: front camera with polar actions) and "robot_centric"
-// (v3: robot-centric map and rotate-and-move). Returns the tool names in the order served; throws
-// InputError naming the value for an unknown mode.
-std::vector<std::string> ModeToolNames(const std::string& mode);
+// The tools a mode serves (see Mode), by name, in the order served.
+std::vector<std::string> ModeToolNames(Mode mode);
 
 // The schema as an OpenAI chat-completions tool: {"type": "function", "function": {"name", ...,
 // "parameters": {"type": "object", "properties", "required", "additionalProperties": false}}},
 // serialised with stable key order.
 std::string ToOpenAiToolJson(const ToolSchema& schema);
 // All of a mode's tools as a JSON array (pretty-printed).
-std::string ModeToolsJson(const std::string& mode);
+std::string ModeToolsJson(Mode mode);
 
 }  // namespace horti::tools

@@ -13,7 +13,6 @@ namespace horti::metrics {
 namespace {
 
 using store::EpisodeRow;
-using store::Termination;
 
 EpisodeRow Episode(const std::string& agent, const std::string& task, bool success,
                    double completion, int tool_calls, double traveled_m,

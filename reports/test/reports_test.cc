@@ -10,7 +10,6 @@ namespace horti::reports {
 namespace {
 
 using store::EpisodeRow;
-using store::Termination;
 
 EpisodeRow Episode(int64_t id, const std::string& agent, const std::string& env,
                    const std::string& task, int category, bool success, double completion,

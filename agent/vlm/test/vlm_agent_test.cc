@@ -21,8 +21,8 @@ EpisodeStart Start(const std::string& mode = "polar") {
   s.task_id = "t1";
   s.env = "complex_poly";
   s.task_prompt = "Take a photo of a ripe tomato.";
-  s.mode = mode;
-  for (const std::string& name : tools::ModeToolNames(mode)) {
+  s.mode = ParseMode(mode, "test");
+  for (const std::string& name : tools::ModeToolNames(s.mode)) {
     s.tools.push_back(*tools::FindToolSchema(name));
   }
   s.seed = 3;
@@ -52,7 +52,7 @@ VlmAgentHooks Hooks(ModelCallCache* cache = nullptr) {
 // A fixed observation for every tool: image tools return an image whose last byte counts calls.
 Observation Result(const ToolCall& call, int step) {
   Observation o;
-  o.status = "ok";
+  o.status = StepStatus::kOk;
   o.text = call.name + " done (step " + std::to_string(step) + ")";
   if (call.name.rfind("capture", 0) == 0 || call.name.rfind("get_", 0) == 0) {
     o.image = TinyImage(static_cast<uint8_t>(step));
@@ -254,13 +254,13 @@ TEST(VlmAgent, CompletionNeedsTheMarkerAndAnOkResult) {
   auto agent = MakeVlmAgent(Options(server.base_url()), Hooks());
   agent->Begin(Start());
   Turn t = agent->Next();
-  agent->Observe(t.call, {"ok", "The operator says: yes.", std::nullopt});
+  agent->Observe(t.call, {StepStatus::kOk, "The operator says: yes.", std::nullopt});
   t = agent->Next();
   EXPECT_EQ(t.kind, Turn::Kind::kToolCall);
-  agent->Observe(t.call, {"invalid_arguments", "bad", std::nullopt});
+  agent->Observe(t.call, {StepStatus::kInvalidArguments, "bad", std::nullopt});
   t = agent->Next();
   EXPECT_EQ(t.kind, Turn::Kind::kToolCall);
-  agent->Observe(t.call, {"ok", "noted", std::nullopt});
+  agent->Observe(t.call, {StepStatus::kOk, "noted", std::nullopt});
   t = agent->Next();
   EXPECT_EQ(t.kind, Turn::Kind::kDone);
   EXPECT_EQ(t.message, "TASK COMPLETE now");

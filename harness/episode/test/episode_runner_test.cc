@@ -20,11 +20,13 @@ class FunctionAgent : public agent::Agent {
   FunctionAgent(Script script, const EpisodeView& view, std::vector<std::string>* notes)
       : script_(std::move(script)), view_(view), notes_(notes) {}
   void Begin(const agent::EpisodeStart& start) override {
-    if (notes_) notes_->push_back("begin " + start.mode + " " + std::to_string(start.tools.size()));
+    if (notes_)
+      notes_->push_back(std::string("begin ") + ToString(start.mode) + " " +
+                        std::to_string(start.tools.size()));
   }
   agent::Turn Next() override { return script_(++step_, view_); }
   void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
-    if (notes_) notes_->push_back("observe " + call.name + " " + o.status);
+    if (notes_) notes_->push_back("observe " + call.name + " " + ToString(o.status));
   }
   void Notify(const std::string& message) override {
     if (notes_) notes_->push_back("notify " + message);
@@ -177,10 +179,10 @@ TEST_F(EpisodeRunnerTest, UnknownToolsAndBadArgumentsAreToolCallsWithErrorResult
   };
   const EpisodeOutcome out = Run(OneTomato(), script);
   ASSERT_EQ(sink_.steps.size(), 3u);
-  EXPECT_EQ(sink_.steps[0].status, "unknown_tool");
-  EXPECT_EQ(sink_.steps[1].status, "invalid_arguments");
+  EXPECT_EQ(sink_.steps[0].status, StepStatus::kUnknownTool);
+  EXPECT_EQ(sink_.steps[1].status, StepStatus::kInvalidArguments);
   // Not served in polar mode.
-  EXPECT_EQ(sink_.steps[2].status, "unknown_tool");
+  EXPECT_EQ(sink_.steps[2].status, StepStatus::kUnknownTool);
   EXPECT_EQ(out.tool_calls, 3);
   EXPECT_EQ(out.termination, Termination::kAgentDeclaredDone);
   EXPECT_EQ(out.message, "finished");
@@ -196,7 +198,7 @@ TEST_F(EpisodeRunnerTest, InfrastructureFaultsEndTheEpisodeAsSuch) {
   };
   const EpisodeOutcome out = Run(OneTomato(), script);
   EXPECT_EQ(out.termination, Termination::kInfraError);
-  EXPECT_TRUE(IsInfrastructureFault(out.termination));
+  EXPECT_FALSE(IsScored(out.termination));
   EXPECT_EQ(out.message, "model server returned 503 five times");
   EXPECT_EQ(out.tool_calls, 2);
   // An agent that throws is an infrastructure fault too.
@@ -216,7 +218,7 @@ TEST_F(EpisodeRunnerTest, RepliesWithoutAToolCallAreStepsButNotToolCalls) {
   const EpisodeOutcome out = Run(OneTomato(), script);
   EXPECT_EQ(out.steps, 4);
   EXPECT_EQ(out.tool_calls, 0);
-  EXPECT_EQ(sink_.steps[0].status, "no_tool_call");
+  EXPECT_EQ(sink_.steps[0].status, StepStatus::kNoToolCall);
 }
 
 TEST_F(EpisodeRunnerTest, ImagesAreEncodedOnlyWhenAsked) {

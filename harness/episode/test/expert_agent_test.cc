@@ -50,7 +50,7 @@ AgentFactory Expert() {
 class Recorder : public EpisodeSink {
  public:
   void OnStep(const StepRecord& s) override {
-    steps.push_back(s.call.name + " " + s.call.arguments_json + " -> " + s.status);
+    steps.push_back(s.call.name + " " + s.call.arguments_json + " -> " + ToString(s.status));
     agent_ms.push_back(s.agent_ms);
   }
   void OnFinish(const EpisodeOutcome&) override {}
@@ -137,7 +137,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
       std::string states;
       for (const auto& s : out.subgoals)
         states += std::string(" ") + tasks::SubgoalStatusName(s.status);
-      failures += "  " + task.id + ": " + TerminationName(out.termination) + ";" + states +
+      failures += "  " + task.id + ": " + ToString(out.termination) + ";" + states +
                   (out.message.empty() ? "" : "; " + out.message) + "\n";
     }
   }

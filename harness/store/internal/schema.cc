@@ -167,9 +167,8 @@ void CreateSchema(Database& db) {
 
 // The schema version of a database that has tables, after checking it is one of ours.
 int CheckedVersion(Database& db) {
-  const int64_t has_meta =
-      QueryInt(db, "SELECT count(*) AS n FROM sqlite_master WHERE type = 'table' AND name = 'meta'",
-               "n");
+  const int64_t has_meta = QueryInt(
+      db, "SELECT count(*) AS n FROM sqlite_master WHERE type = 'table' AND name = 'meta'", "n");
   std::string application;
   if (has_meta != 0) {
     Statement s(db, "SELECT value FROM meta WHERE key = 'application'");

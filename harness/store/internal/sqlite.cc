@@ -61,7 +61,8 @@ int Statement::Index(std::string_view column) const {
   if (it != columns_.end() && it->second >= 0) return it->second;
   const std::string sql = std::string(sqlite3_sql(statement_.get())).substr(0, 80);
   HORTI_UNREACHABLE("result column '" + std::string(column) + "' is " +
-                    (it == columns_.end() ? "not returned" : "returned twice") + " by '" + sql + "'");
+                    (it == columns_.end() ? "not returned" : "returned twice") + " by '" + sql +
+                    "'");
 }
 
 Statement& Statement::Bind(int index, int64_t value) {

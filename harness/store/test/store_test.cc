@@ -65,14 +65,14 @@ class StoreTest : public ::testing::Test {
     return e;
   }
 
-  static StepRecord ExampleStep(int64_t episode_id, int index) {
-    StepRecord s;
+  static StepRow ExampleStep(int64_t episode_id, int index) {
+    StepRow s;
     s.episode_id = episode_id;
     s.index = index;
     s.tool = "navigate_to_map_point";
     s.arguments_json = R"({"x":1.5,"y":-2})";
     s.reasoning = "the tomato plant is at (1.5, -2)";
-    s.status = "ok";
+    s.status = StepStatus::kOk;
     s.result_text = "arrived";
     s.ok = true;
     s.latency_ms = 12.5;
@@ -123,16 +123,16 @@ TEST_F(StoreTest, RoundTrip) {
   store.RecordSubgoals(id, {{0, "navigation", "reach a tomato plant"},
                             {1, "active_vision", "photograph a ripe tomato"}});
   store.AppendStep(ExampleStep(id, 0));
-  store.MarkSubgoal(id, 0, SubgoalState::kAchieved, 0);
+  store.MarkSubgoal(id, 0, SubgoalStatus::kAchieved, 0);
   store.AppendStep(ExampleStep(id, 1));
   const std::string png("\x89PNG\r\n\x1a\n\0\1\2", 11);
   const std::string sha = store.PutBlob(png, "image/png");
   EXPECT_EQ(sha, Sha256Hex(png));
   EXPECT_EQ(store.PutBlob(std::vector<uint8_t>(png.begin(), png.end()), "image/png"), sha);
   store.AddCapture(id, 1, sha, R"({"objects":[{"plant":"tomato_3"}]})");
-  store.MarkSubgoal(id, 1, SubgoalState::kSkipped, 1);
+  store.MarkSubgoal(id, 1, SubgoalStatus::kSkipped, 1);
   EXPECT_TRUE(store.LoadEpisodes().empty()) << "an unfinished episode is not returned";
-  EpisodeOutcome outcome;
+  OutcomeRecord outcome;
   outcome.termination = Termination::kAllSkipped;
   outcome.success = false;
   outcome.completion = 0.5;
@@ -165,7 +165,7 @@ TEST_F(StoreTest, RoundTrip) {
   EXPECT_EQ(e.total_tokens, 2101);
   EXPECT_DOUBLE_EQ(e.wall_s, 3.5);
 
-  const std::vector<StepRecord> steps = store.LoadSteps(id);
+  const std::vector<StepRow> steps = store.LoadSteps(id);
   ASSERT_EQ(steps.size(), 2u);
   EXPECT_EQ(steps[1].tool, "navigate_to_map_point");
   EXPECT_EQ(steps[1].arguments_json, R"({"x":1.5,"y":-2})");
@@ -173,8 +173,8 @@ TEST_F(StoreTest, RoundTrip) {
   EXPECT_EQ(steps[1].prompt_tokens, 1001);
   const std::vector<SubgoalRow> subgoals = store.LoadSubgoals(id);
   ASSERT_EQ(subgoals.size(), 2u);
-  EXPECT_EQ(subgoals[0].state, SubgoalState::kAchieved);
-  EXPECT_EQ(subgoals[1].state, SubgoalState::kSkipped);
+  EXPECT_EQ(subgoals[0].state, SubgoalStatus::kAchieved);
+  EXPECT_EQ(subgoals[1].state, SubgoalStatus::kSkipped);
   EXPECT_EQ(subgoals[1].step, 1);
   const std::vector<CaptureRow> captures = store.LoadCaptures(id);
   ASSERT_EQ(captures.size(), 1u);
@@ -279,23 +279,23 @@ TEST_F(StoreTest, UnfinishedEpisodeRestartsFromScratch) {
   EXPECT_THROW(store.FinishEpisode(second, {}), InternalError);
   EXPECT_THROW(store.AppendStep(ExampleStep(second, 0)), InternalError)
       << "a duplicate step index violates the key";
-  EpisodeOutcome bad;
+  OutcomeRecord bad;
   bad.completion = 1.5;
   const int64_t third = store.BeginEpisode(ExampleEpisode(run_id, "t2", 0));
   EXPECT_THROW(store.FinishEpisode(third, bad), InternalError);
-  EXPECT_THROW(store.MarkSubgoal(third, 4, SubgoalState::kAchieved, 0), InternalError);
+  EXPECT_THROW(store.MarkSubgoal(third, 4, SubgoalStatus::kAchieved, 0), InternalError);
 }
 
 TEST_F(StoreTest, FaultedEpisodeRunsAgainAndItsFaultIsKept) {
   Store store = Store::Open(path_);
   const int64_t run_id = store.FindOrCreateRun(ExampleRun()).run.id;
   const int64_t scored = store.BeginEpisode(ExampleEpisode(run_id, "t0", 0));
-  EpisodeOutcome failed;
+  OutcomeRecord failed;
   failed.termination = Termination::kStepCap;
   store.FinishEpisode(scored, failed);
   const int64_t first = store.BeginEpisode(ExampleEpisode(run_id, "t1", 0));
   for (int i = 0; i < 4; ++i) store.AppendStep(ExampleStep(first, i));
-  EpisodeOutcome fault;
+  OutcomeRecord fault;
   fault.termination = Termination::kInfraError;
   fault.tool_calls = 4;
   fault.error = "model server: HTTP 503 after 5 attempts";
@@ -345,13 +345,13 @@ TEST_F(StoreTest, RunTokensCountEveryAttempt) {
   other_run.seed = 8;
   const int64_t other = store.FindOrCreateRun(other_run).run.id;
   EXPECT_EQ(store.RunTokens(run_id), (std::pair<int64_t, int64_t>{0, 0}));
-  EpisodeOutcome spent;
+  OutcomeRecord spent;
   spent.prompt_tokens = 3000;
   spent.completion_tokens = 120;
   store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "done", 0)), spent);
   store.FinishEpisode(store.BeginEpisode(ExampleEpisode(other, "done", 0)), spent);
   // Cut by the cap, then run again: the cut attempt's spend still counts.
-  EpisodeOutcome capped = spent;
+  OutcomeRecord capped = spent;
   capped.termination = Termination::kCostCap;
   capped.prompt_tokens = 500;
   capped.completion_tokens = 20;
@@ -377,7 +377,7 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
     run_id = store.FindOrCreateRun(ExampleRun()).run.id;
     const int64_t id = store.BeginEpisode(ExampleEpisode(run_id, "t0", 0));
     store.AppendStep(ExampleStep(id, 0));
-    EpisodeOutcome fault;
+    OutcomeRecord fault;
     fault.termination = Termination::kInfraError;
     fault.error = "timeout";
     store.FinishEpisode(id, fault);
@@ -603,21 +603,6 @@ TEST_F(StoreTest, ReadOnlyRefusesWrites) {
   EXPECT_EQ(store.LoadRuns().size(), 1u);
   EXPECT_THROW(store.FindOrCreateRun(ExampleRun()), InputError);
   EXPECT_THROW(store.PutBlob(std::string("x"), "image/png"), InputError);
-}
-
-TEST(TerminationTest, NamesRoundTrip) {
-  for (Termination t :
-       {Termination::kSuccess, Termination::kAgentDeclaredDone, Termination::kStepCap,
-        Termination::kAllSkipped, Termination::kBudgetExhausted, Termination::kOperatorStopped,
-        Termination::kInfraError, Termination::kSimError, Termination::kCostCap}) {
-    EXPECT_EQ(ParseTermination(TerminationName(t)), t);
-  }
-  EXPECT_FALSE(ParseTermination("crashed").has_value());
-  EXPECT_FALSE(IsScored(Termination::kInfraError));
-  EXPECT_FALSE(IsScored(Termination::kSimError));
-  EXPECT_FALSE(IsScored(Termination::kCostCap));
-  EXPECT_TRUE(IsScored(Termination::kStepCap));
-  EXPECT_TRUE(IsScored(Termination::kBudgetExhausted));
 }
 
 TEST_F(StoreTest, StatementReadsColumnsByNameAndAbortsOnAnUnknownOne) {

@@ -48,16 +48,16 @@ TEST(ToolSchemaTest, SchemasEqualTheAuthorsNamesParametersTypesEnumsAndRequired)
   std::set<std::string> ours;
   for (const ToolSchema& s : AllToolSchemas()) ours.insert(s.name);
   EXPECT_EQ(ours, their_names);
-  const std::pair<const char*, const char*> modes[] = {
-      {"polar", "navigation_manipulation_mode_v2_tools"},
-      {"robot_centric", "navigation_manipulation_mode_v3_tools"}};
+  const std::pair<Mode, const char*> modes[] = {
+      {Mode::kPolar, "navigation_manipulation_mode_v2_tools"},
+      {Mode::kRobotCentric, "navigation_manipulation_mode_v3_tools"}};
   for (const auto& [mode, key] : modes) {
-    EXPECT_EQ(json(ModeToolNames(mode)), theirs["modes"][key]) << mode;
+    EXPECT_EQ(json(ModeToolNames(mode)), theirs["modes"][key]) << ToString(mode);
   }
 }
 
 TEST(ToolSchemaTest, ModesServeOpenAiFunctionTools) {
-  for (const char* mode : {"polar", "robot_centric"}) {
+  for (Mode mode : {Mode::kPolar, Mode::kRobotCentric}) {
     const json tools = json::parse(ModeToolsJson(mode));
     ASSERT_EQ(tools.size(), 10u);
     for (const json& t : tools) {
@@ -66,11 +66,10 @@ TEST(ToolSchemaTest, ModesServeOpenAiFunctionTools) {
       EXPECT_TRUE(t["function"].contains("description"));
     }
   }
-  EXPECT_EQ(json::parse(ModeToolsJson("polar"))[0]["function"]["name"],
+  EXPECT_EQ(json::parse(ModeToolsJson(Mode::kPolar))[0]["function"]["name"],
             "get_occupancy_map_with_objects");
-  EXPECT_THROW(ModeToolNames("v9"), InputError);
   // navigate_to_image_point exists but is in neither mode.
-  for (const char* mode : {"polar", "robot_centric"}) {
+  for (Mode mode : {Mode::kPolar, Mode::kRobotCentric}) {
     for (const auto& n : ModeToolNames(mode)) EXPECT_NE(n, "navigate_to_image_point");
   }
 }
