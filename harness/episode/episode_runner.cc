@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <optional>
+#include <utility>
 
 #include "core/error.h"
 #include "harness/control/arm_controller.h"
@@ -30,6 +32,289 @@ std::vector<std::string> ServedTools(const RunnerOptions& options) {
   if (options.enable_navigate_to_image_point) names.push_back("navigate_to_image_point");
   return names;
 }
+
+// Places the robot at the task's start with the arm home, and builds the workbench's arm
+// controller on first use. Throws InputError for a start pose the robot cannot take.
+void PlaceRobot(const tasks::Task& task, Workbench& bench) {
+  sim::World& world = bench.world;
+  if (auto conflict =
+          scenes::PoseConflict(world.scene(), task.start.x_m, task.start.y_m, task.start.yaw_deg)) {
+    throw InputError(task.id, "start", "the robot cannot start there: " + *conflict);
+  }
+  world.SetBasePose({task.start.x_m, task.start.y_m, task.start.yaw_deg});
+  world.SetArmConfiguration("home");
+  if (!bench.arm) {
+    bench.arm = std::make_shared<control::ArmController>(
+        world, control::ArmObstacles::Octree(bench.map.octree));
+  }
+}
+
+// The termination a turn that is not a step ends the episode with; nullopt for a tool call or a
+// reply without one.
+std::optional<Termination> TerminationOfTurn(agent::Turn::Kind kind) {
+  switch (kind) {
+    case agent::Turn::Kind::kInfraError:
+      return Termination::kInfraError;
+    case agent::Turn::Kind::kBudgetExhausted:
+      return Termination::kBudgetExhausted;
+    case agent::Turn::Kind::kRunBudgetReached:
+      return Termination::kCostCap;
+    case agent::Turn::Kind::kDone:
+      return Termination::kAgentDeclaredDone;
+    case agent::Turn::Kind::kToolCall:
+    case agent::Turn::Kind::kNoToolCall:
+      return std::nullopt;
+  }
+  HORTI_UNREACHABLE("unknown Turn::Kind");
+}
+
+// The answer to a call of a tool the mode does not serve.
+tools::ToolResult UnknownToolResult(const std::string& name,
+                                    const std::vector<std::string>& served) {
+  std::string list;
+  for (const auto& n : served) list += (list.empty() ? "" : ", ") + n;
+  return {tools::ToolResult::Status::kUnknownTool,
+          "false: there is no tool named '" + name + "'. The tools are: " + list + ".",
+          "",
+          {}};
+}
+
+std::string AgentFailed(const std::exception& e) {
+  return std::string("the agent failed: ") + e.what();
+}
+
+// One episode in progress, after the robot is placed: the tools' context, the judge, the agent
+// and the outcome so far. Run() is the loop agent -> tool -> judge -> sink; every way out of it
+// goes through Finish().
+class EpisodeLoop {
+ public:
+  EpisodeLoop(const tasks::Task& task, Workbench& bench, const RunnerOptions& options,
+              EpisodeSink* sink, Clock::time_point t_episode)
+      : task_(task),
+        options_(options),
+        sink_(sink),
+        t_episode_(t_episode),
+        world_(bench.world),
+        context_{bench.world, bench.renderer, bench.map, supervisor_, options.tools},
+        registry_(MakeRegistry()),
+        served_(ServedTools(options)),
+        judge_(task, bench.world.scene().metadata, options.judge),
+        step_cap_(options.step_cap_per_subgoal * static_cast<int>(judge_.order().size()) +
+                  options.step_cap_extra) {
+    context_.arm = bench.arm.get();
+  }
+
+  EpisodeOutcome Run(const AgentFactory& make_agent, uint64_t seed, int repeat) {
+    try {
+      StartAgent(make_agent, seed, repeat);
+    } catch (const std::exception& e) {
+      return Finish(Termination::kInfraError,
+                    std::string("the agent failed to start: ") + e.what());
+    }
+    JudgeStartPose();
+    while (true) {
+      if (judge_.AllAchieved()) return Finish(Termination::kSuccess, "");
+      if (judge_.AllResolved()) return Finish(Termination::kAllSkipped, "");
+      if (out_.steps >= step_cap_) {
+        return Finish(Termination::kStepCap,
+                      "step cap of " + std::to_string(step_cap_) + " reached");
+      }
+      if (std::optional<EpisodeOutcome> ended = PlayTurn()) return *ended;
+    }
+  }
+
+ private:
+  // The outcome, with `termination` unless every subgoal was achieved (then kSuccess, except for
+  // a fault of the harness or the model server), reported to the sink.
+  EpisodeOutcome Finish(Termination termination, const std::string& message) {
+    out_.termination = termination;
+    out_.success = judge_.AllAchieved();
+    if (out_.success && termination != Termination::kInfraError &&
+        termination != Termination::kSimError) {
+      out_.termination = Termination::kSuccess;
+    }
+    out_.completion = judge_.Completion();
+    out_.traveled_m = context_.traveled_m;
+    out_.message = message;
+    out_.subgoals = judge_.states();
+    out_.wall_s = MsSince(t_episode_) / 1000.0;
+    if (sink_) sink_->OnFinish(out_);
+    return out_;
+  }
+
+  // Makes the agent and begins its episode with the prompt and the mode's tools. Throws what the
+  // factory or the agent throws.
+  void StartAgent(const AgentFactory& make_agent, uint64_t seed, int repeat) {
+    agent_ = make_agent(EpisodeView{task_, repeat, context_, judge_});
+    agent::EpisodeStart start;
+    start.task_id = task_.id;
+    start.env = task_.env;
+    start.task_prompt = task_.prompt;
+    start.mode = options_.mode;
+    for (const auto& name : served_) start.tools.push_back(*tools::FindToolSchema(name));
+    start.seed = seed;
+    agent_->Begin(start);
+  }
+
+  // Judges the start pose too: an agent that starts beside its plant has reached it. The subgoals
+  // achieved there are reported with the first step.
+  void JudgeStartPose() {
+    judge_.Observe(0, {task_.start.x_m, task_.start.y_m, task_.start.yaw_deg}, nullptr);
+    for (int i = 0; i < static_cast<int>(judge_.order().size()); ++i) {
+      if (judge_.states()[i].status == tasks::SubgoalState::Status::kAchieved) {
+        start_achieved_.push_back(i);
+      }
+    }
+  }
+
+  // Asks the agent for its next turn and plays it: a step (reported to the sink), or the end of
+  // the episode. Returns the outcome when the episode ended.
+  std::optional<EpisodeOutcome> PlayTurn() {
+    const auto t_agent = Clock::now();
+    agent::Turn turn;
+    try {
+      turn = agent_->Next();
+    } catch (const std::exception& e) {
+      return Finish(Termination::kInfraError, AgentFailed(e));
+    }
+    const double agent_ms = MsSince(t_agent);
+    out_.usage.prompt_tokens += turn.usage.prompt_tokens;
+    out_.usage.completion_tokens += turn.usage.completion_tokens;
+    out_.usage.model_calls += turn.usage.model_calls;
+    if (std::optional<Termination> ended = TerminationOfTurn(turn.kind)) {
+      return Finish(*ended, turn.message);
+    }
+    StepRecord step;
+    step.index = ++out_.steps;
+    step.agent_ms = agent_ms;
+    step.usage = turn.usage;
+    const auto t_tool = Clock::now();
+    if (turn.kind == agent::Turn::Kind::kNoToolCall) {
+      step.kind = StepRecord::Kind::kNoToolCall;
+      step.status = StepStatus::kNoToolCall;
+      step.result_text = turn.message;
+    } else if (std::optional<EpisodeOutcome> ended = PlayToolCall(turn.call, step, t_tool)) {
+      return ended;
+    }
+    step.pose = world_.base_pose();
+    step.traveled_m = context_.traveled_m;
+    if (std::optional<EpisodeOutcome> ended = EarlyStop(step, t_tool)) return ended;
+    Report(step, t_tool);
+    return std::nullopt;
+  }
+
+  // Runs the agent's tool call, judges its result and shows it to the agent, filling `step`.
+  // Returns the outcome when the episode ended there (a fault of the harness or of the agent).
+  std::optional<EpisodeOutcome> PlayToolCall(const agent::ToolCall& call, StepRecord& step,
+                                             Clock::time_point t_tool) {
+    ++out_.tool_calls;
+    step.call = call;
+    const size_t captures_before = context_.captures.size();
+    const tools::ToolResult result = Execute(call);
+    step.status = result.status;
+    step.result_text = result.text;
+    if (result.status == tools::ToolResult::Status::kInternalError) {
+      step.pose = world_.base_pose();
+      step.traveled_m = context_.traveled_m;
+      Report(step, t_tool);
+      return Finish(Termination::kSimError, result.text);
+    }
+    step.ok = result.ok();
+    std::optional<tasks::CaptureTruth> truth;
+    if (context_.captures.size() > captures_before) {
+      step.capture = context_.captures.back();
+      truth = ToCaptureTruth(context_.captures.back());
+    }
+    const sim::BasePose pose = world_.base_pose();
+    const tasks::StepVerdict verdict =
+        judge_.Observe(step.index, {pose.x_m, pose.y_m, pose.yaw_deg}, truth ? &*truth : nullptr);
+    step.achieved = verdict.achieved;
+    if (step.index == 1) {
+      step.achieved.insert(step.achieved.begin(), start_achieved_.begin(), start_achieved_.end());
+    }
+    agent::Observation observation;
+    observation.status = step.status;
+    observation.text = result.text;
+    EncodeImage(result, step, observation);
+    try {
+      agent_->Observe(call, observation);
+    } catch (const std::exception& e) {
+      step.pose = pose;
+      step.traveled_m = context_.traveled_m;
+      Report(step, t_tool);
+      return Finish(Termination::kInfraError, AgentFailed(e));
+    }
+    calls_since_progress_ = verdict.achieved.empty() ? calls_since_progress_ + 1 : 0;
+    return std::nullopt;
+  }
+
+  // The result of `call`: the registry's for a served tool, an unknown-tool result otherwise.
+  tools::ToolResult Execute(const agent::ToolCall& call) {
+    if (std::find(served_.begin(), served_.end(), call.name) == served_.end()) {
+      return UnknownToolResult(call.name, served_);
+    }
+    return registry_.Execute(context_, call.name, call.arguments_json);
+  }
+
+  // Encodes the image the tool returned into the observation (when images are encoded for the
+  // agent) and the step. Tip photographs are always encoded: the store keeps them with their
+  // ground truth.
+  void EncodeImage(const tools::ToolResult& result, StepRecord& step,
+                   agent::Observation& observation) const {
+    if (!result.image || !(options_.encode_images || step.capture)) return;
+    const ImageFormat format = options_.encode_images ? options_.image_format : ImageFormat::kJpeg;
+    agent::Image image;
+    image.mime = MimeType(format);
+    image.width = result.image->width;
+    image.height = result.image->height;
+    image.bytes = perception::EncodeView(*result.image, format, options_.jpeg_quality);
+    if (options_.encode_images) observation.image = image;
+    step.image = std::move(image);
+  }
+
+  // The paper's early stop: too many calls without progress skip the current subgoal, and the
+  // agent is told so. Returns the outcome when telling the agent failed.
+  std::optional<EpisodeOutcome> EarlyStop(StepRecord& step, Clock::time_point t_tool) {
+    if (options_.early_stop_calls <= 0 || calls_since_progress_ < options_.early_stop_calls) {
+      return std::nullopt;
+    }
+    const std::optional<int> current = judge_.Current();
+    if (!current) return std::nullopt;
+    judge_.Skip(*current, step.index);
+    step.skipped = *current;
+    calls_since_progress_ = 0;
+    if (judge_.AllResolved()) return std::nullopt;
+    try {
+      agent_->Notify(SkipMessage(tasks::Describe(task_, judge_.order()[*current])));
+    } catch (const std::exception& e) {
+      Report(step, t_tool);
+      return Finish(Termination::kInfraError, AgentFailed(e));
+    }
+    return std::nullopt;
+  }
+
+  // Stamps the harness time of the step and hands it to the sink.
+  void Report(StepRecord& step, Clock::time_point t_tool) {
+    step.tool_ms = MsSince(t_tool);
+    if (sink_) sink_->OnStep(step);
+  }
+
+  const tasks::Task& task_;
+  const RunnerOptions& options_;
+  EpisodeSink* sink_;
+  const Clock::time_point t_episode_;
+  sim::World& world_;
+  tools::ScriptedSupervisor supervisor_;
+  tools::ToolContext context_;
+  const tools::ToolRegistry registry_;
+  const std::vector<std::string> served_;
+  tasks::Judge judge_;
+  const int step_cap_;
+  std::unique_ptr<agent::Agent> agent_;
+  std::vector<int> start_achieved_;  // subgoals achieved at the start pose
+  int calls_since_progress_ = 0;
+  EpisodeOutcome out_;
+};
 
 }  // namespace
 
@@ -67,191 +352,9 @@ EpisodeOutcome RunEpisode(const tasks::Task& task, Workbench& bench, const Agent
                           const RunnerOptions& options, EpisodeSink* sink, uint64_t seed,
                           int repeat) {
   const auto t_episode = Clock::now();
-  sim::World& world = bench.world;
-  if (auto conflict =
-          scenes::PoseConflict(world.scene(), task.start.x_m, task.start.y_m, task.start.yaw_deg)) {
-    throw InputError(task.id, "start", "the robot cannot start there: " + *conflict);
-  }
-  world.SetBasePose({task.start.x_m, task.start.y_m, task.start.yaw_deg});
-  world.SetArmConfiguration("home");
-  if (!bench.arm) {
-    bench.arm = std::make_shared<control::ArmController>(
-        world, control::ArmObstacles::Octree(bench.map.octree));
-  }
-  tools::ScriptedSupervisor supervisor;
-  tools::ToolContext context{world, bench.renderer, bench.map, supervisor, options.tools};
-  context.arm = bench.arm.get();
-  const tools::ToolRegistry registry = MakeRegistry();
-  const std::vector<std::string> served = ServedTools(options);
-  tasks::Judge judge(task, world.scene().metadata, options.judge);
-
-  EpisodeOutcome out;
-  const int subgoal_count = static_cast<int>(judge.order().size());
-  const int step_cap = options.step_cap_per_subgoal * subgoal_count + options.step_cap_extra;
-  auto finish = [&](Termination t, const std::string& message) {
-    out.termination = t;
-    out.success = judge.AllAchieved();
-    if (out.success && t != Termination::kInfraError && t != Termination::kSimError) {
-      out.termination = Termination::kSuccess;
-    }
-    out.completion = judge.Completion();
-    out.traveled_m = context.traveled_m;
-    out.message = message;
-    out.subgoals = judge.states();
-    out.wall_s = MsSince(t_episode) / 1000.0;
-    if (sink) sink->OnFinish(out);
-    return out;
-  };
-
-  std::unique_ptr<agent::Agent> agent;
-  try {
-    agent = make_agent(EpisodeView{task, repeat, context, judge});
-    agent::EpisodeStart start;
-    start.task_id = task.id;
-    start.env = task.env;
-    start.task_prompt = task.prompt;
-    start.mode = options.mode;
-    for (const auto& name : served) start.tools.push_back(*tools::FindToolSchema(name));
-    start.seed = seed;
-    agent->Begin(start);
-  } catch (const std::exception& e) {
-    return finish(Termination::kInfraError, std::string("the agent failed to start: ") + e.what());
-  }
-  // Judge the start pose too: an agent that starts beside its plant has reached it.
-  judge.Observe(0, {task.start.x_m, task.start.y_m, task.start.yaw_deg}, nullptr);
-  std::vector<int> start_achieved;
-  for (int i = 0; i < subgoal_count; ++i) {
-    if (judge.states()[i].status == tasks::SubgoalState::Status::kAchieved)
-      start_achieved.push_back(i);
-  }
-  int calls_since_progress = 0;
-  while (true) {
-    if (judge.AllAchieved()) return finish(Termination::kSuccess, "");
-    if (judge.AllResolved()) return finish(Termination::kAllSkipped, "");
-    if (out.steps >= step_cap) {
-      return finish(Termination::kStepCap, "step cap of " + std::to_string(step_cap) + " reached");
-    }
-    const auto t_agent = Clock::now();
-    agent::Turn turn;
-    try {
-      turn = agent->Next();
-    } catch (const std::exception& e) {
-      return finish(Termination::kInfraError, std::string("the agent failed: ") + e.what());
-    }
-    const double agent_ms = MsSince(t_agent);
-    out.usage.prompt_tokens += turn.usage.prompt_tokens;
-    out.usage.completion_tokens += turn.usage.completion_tokens;
-    out.usage.model_calls += turn.usage.model_calls;
-    if (turn.kind == agent::Turn::Kind::kInfraError) {
-      return finish(Termination::kInfraError, turn.message);
-    }
-    if (turn.kind == agent::Turn::Kind::kBudgetExhausted) {
-      return finish(Termination::kBudgetExhausted, turn.message);
-    }
-    if (turn.kind == agent::Turn::Kind::kRunBudgetReached) {
-      return finish(Termination::kCostCap, turn.message);
-    }
-    if (turn.kind == agent::Turn::Kind::kDone) {
-      return finish(Termination::kAgentDeclaredDone, turn.message);
-    }
-    StepRecord step;
-    step.index = ++out.steps;
-    step.agent_ms = agent_ms;
-    step.usage = turn.usage;
-    const auto t_tool = Clock::now();
-    if (turn.kind == agent::Turn::Kind::kNoToolCall) {
-      step.kind = StepRecord::Kind::kNoToolCall;
-      step.status = StepStatus::kNoToolCall;
-      step.result_text = turn.message;
-    } else {
-      ++out.tool_calls;
-      step.call = turn.call;
-      const size_t captures_before = context.captures.size();
-      tools::ToolResult result;
-      if (std::find(served.begin(), served.end(), turn.call.name) == served.end()) {
-        std::string list;
-        for (const auto& n : served) list += (list.empty() ? "" : ", ") + n;
-        result = {
-            tools::ToolResult::Status::kUnknownTool,
-            "false: there is no tool named '" + turn.call.name + "'. The tools are: " + list + ".",
-            "",
-            {}};
-      } else {
-        result = registry.Execute(context, turn.call.name, turn.call.arguments_json);
-      }
-      if (result.status == tools::ToolResult::Status::kInternalError) {
-        step.status = result.status;
-        step.result_text = result.text;
-        step.pose = world.base_pose();
-        step.traveled_m = context.traveled_m;
-        step.tool_ms = MsSince(t_tool);
-        if (sink) sink->OnStep(step);
-        return finish(Termination::kSimError, result.text);
-      }
-      step.status = result.status;
-      step.result_text = result.text;
-      step.ok = result.ok();
-      std::optional<tasks::CaptureTruth> truth;
-      if (context.captures.size() > captures_before) {
-        step.capture = context.captures.back();
-        truth = ToCaptureTruth(context.captures.back());
-      }
-      const sim::BasePose pose = world.base_pose();
-      const tasks::StepVerdict verdict =
-          judge.Observe(step.index, {pose.x_m, pose.y_m, pose.yaw_deg}, truth ? &*truth : nullptr);
-      step.achieved = verdict.achieved;
-      if (step.index == 1) {
-        step.achieved.insert(step.achieved.begin(), start_achieved.begin(), start_achieved.end());
-      }
-      agent::Observation observation;
-      observation.status = step.status;
-      observation.text = result.text;
-      // Tip photographs are always encoded: the store keeps them with their ground truth.
-      if (result.image && (options.encode_images || step.capture)) {
-        const bool png = options.encode_images && options.image_format == ImageFormat::kPng;
-        agent::Image image;
-        image.mime = png ? "image/png" : "image/jpeg";
-        image.width = result.image->width;
-        image.height = result.image->height;
-        image.bytes = perception::EncodeView(
-            *result.image, png ? perception::ImageFormat::kPng : perception::ImageFormat::kJpeg,
-            options.jpeg_quality);
-        if (options.encode_images) observation.image = image;
-        step.image = std::move(image);
-      }
-      try {
-        agent->Observe(turn.call, observation);
-      } catch (const std::exception& e) {
-        step.pose = pose;
-        step.traveled_m = context.traveled_m;
-        step.tool_ms = MsSince(t_tool);
-        if (sink) sink->OnStep(step);
-        return finish(Termination::kInfraError, std::string("the agent failed: ") + e.what());
-      }
-      calls_since_progress = verdict.achieved.empty() ? calls_since_progress + 1 : 0;
-    }
-    step.pose = world.base_pose();
-    step.traveled_m = context.traveled_m;
-    // The early stop: too many calls without progress skip the current subgoal.
-    if (options.early_stop_calls > 0 && calls_since_progress >= options.early_stop_calls) {
-      if (auto current = judge.Current()) {
-        judge.Skip(*current, step.index);
-        step.skipped = *current;
-        calls_since_progress = 0;
-        if (!judge.AllResolved()) {
-          try {
-            agent->Notify(SkipMessage(tasks::Describe(task, judge.order()[*current])));
-          } catch (const std::exception& e) {
-            step.tool_ms = MsSince(t_tool);
-            if (sink) sink->OnStep(step);
-            return finish(Termination::kInfraError, std::string("the agent failed: ") + e.what());
-          }
-        }
-      }
-    }
-    step.tool_ms = MsSince(t_tool);
-    if (sink) sink->OnStep(step);
-  }
+  PlaceRobot(task, bench);
+  EpisodeLoop loop(task, bench, options, sink, t_episode);
+  return loop.Run(make_agent, seed, repeat);
 }
 
 }  // namespace horti::episode

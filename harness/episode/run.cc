@@ -41,19 +41,39 @@ uint64_t EpisodeSeed(uint64_t run_seed, const std::string& task_id, int repeat) 
   return Rng::Derive(run_seed, task_id + "/" + std::to_string(repeat)).NextU64();
 }
 
-perception::SemanticMap LoadRunMap(const RunSpec& spec, const scenes::Scene& scene) {
-  if (spec.map == "gt") return perception::BuildGroundTruthMap(scene);
+// What `--map` names: a map kind, with the file of a noisy map other than the env's shipped one.
+struct RunMap {
+  MapKind kind = MapKind::kGroundTruth;
+  std::string file;  // empty: the env's shipped map (noisy) or the scene's (gt)
+};
+
+// Reads RunSpec::map. Throws InputError naming --map for a value that is neither a map kind nor
+// an existing file.
+RunMap ResolveRunMap(const RunSpec& spec) {
+  for (MapKind kind : {MapKind::kGroundTruth, MapKind::kNoisy}) {
+    if (spec.map == ToString(kind)) return {kind, ""};
+  }
+  if (!std::filesystem::exists(spec.map)) {
+    throw InputError("--map", "", "'" + spec.map + "' is neither gt, noisy nor an existing file");
+  }
+  return {MapKind::kNoisy, spec.map};
+}
+
+perception::SemanticMap LoadRunMap(const RunSpec& spec, const RunMap& map,
+                                   const scenes::Scene& scene) {
+  if (map.kind == MapKind::kGroundTruth) return perception::BuildGroundTruthMap(scene);
   const std::string path =
-      spec.map == "noisy" ? DataDir() + "/maps/" + spec.env + "_noisy.json" : spec.map;
+      map.file.empty() ? DataDir() + "/maps/" + spec.env + "_noisy.json" : map.file;
   return perception::LoadSemanticMap(path, scene);
 }
 
-std::string MapLabel(const RunSpec& spec) {
-  if (spec.map == "gt" || spec.map == "noisy") return spec.map;
-  return "file:" + std::filesystem::path(spec.map).filename().string();
+// The map in the run's configuration: the kind, or the map file's name.
+std::string MapLabel(const RunMap& map) {
+  if (map.file.empty()) return ToString(map.kind);
+  return "file:" + std::filesystem::path(map.file).filename().string();
 }
 
-store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
+store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tasks::Suite& suite,
                                const std::string& suite_hash) {
   store::RunRecord r;
   r.agent = ToString(spec.agent);
@@ -61,7 +81,7 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
   r.prompt_pack = spec.prompt_pack;
   r.prompt_pack_hash = spec.prompt_pack_hash;
   r.mode = ToString(spec.runner.mode);
-  r.map = spec.map == "gt" ? "gt" : "noisy";
+  r.map = ToString(map.kind);
   r.few_shot = spec.few_shot;
   r.envs = {suite.env};
   r.suite_hash = suite_hash;
@@ -69,7 +89,7 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const tasks::Suite& suite,
   nlohmann::ordered_json config;
   config["env"] = spec.env;
   config["suite"] = suite.name;
-  config["map"] = MapLabel(spec);
+  config["map"] = MapLabel(map);
   // The selection (--category, --episodes, --repeats) is not part of the run: a later invocation
   // with --resume may extend it.
   config["early_stop_calls"] = spec.runner.early_stop_calls;
@@ -92,26 +112,39 @@ struct Claims {
   std::atomic<bool> stop{false};  // set when the run's spending cap is reached
 };
 
+// What a run's episodes are run with; the same in every worker.
+struct RunPlan {
+  const RunSpec& spec;
+  const tasks::Suite& suite;
+  std::string suite_hash;
+  RunMap map;
+  int64_t run_id = 0;
+  std::vector<Planned> todo;  // the episodes this invocation runs, in order
+};
+
+// Receives each finished episode.
+using ReportFn = std::function<void(const Planned&, const EpisodeOutcome&)>;
+
 // One worker: its own world, renderer, map and database connection; claims episodes from
 // `claims` until none is left or the run is stopped. Reports each finished episode through
 // `report`.
-
-void Work(const RunSpec& spec, const tasks::Suite& suite, const std::string& suite_hash,
-          int64_t run_id, const std::vector<Planned>& todo, Claims& claims,
-          const AgentFactoryMaker& make_factory,
-          const std::function<void(const Planned&, const EpisodeOutcome&)>& report) {
+void Work(const RunPlan& plan, Claims& claims, const AgentFactoryMaker& make_factory,
+          const ReportFn& report) {
+  const RunSpec& spec = plan.spec;
+  const tasks::Suite& suite = plan.suite;
+  const std::vector<Planned>& todo = plan.todo;
   sim::World world(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env)));
   sim::Renderer renderer(world);
-  const perception::SemanticMap map = LoadRunMap(spec, world.scene());
+  const perception::SemanticMap map = LoadRunMap(spec, plan.map, world.scene());
   store::Store db = store::Store::Open(spec.db);
-  const AgentFactory factory = make_factory(run_id);
+  const AgentFactory factory = make_factory(plan.run_id);
   Workbench bench{world, renderer, map};
   while (!claims.stop.load()) {
     const int i = claims.next.fetch_add(1);
     if (i >= static_cast<int>(todo.size())) return;
     const tasks::Task& task = suite.tasks[todo[i].task];
     const uint64_t seed = EpisodeSeed(spec.seed, task.id, todo[i].repeat);
-    StoreSink sink(db, run_id, task, todo[i].repeat, seed, suite_hash);
+    StoreSink sink(db, plan.run_id, task, todo[i].repeat, seed, plan.suite_hash);
     EpisodeOutcome outcome;
     try {
       outcome = RunEpisode(task, bench, factory, spec.runner, &sink, seed, todo[i].repeat);
@@ -125,6 +158,143 @@ void Work(const RunSpec& spec, const tasks::Suite& suite, const std::string& sui
     if (outcome.termination == Termination::kCostCap) claims.stop.store(true);
     report(todo[i], outcome);
   }
+}
+
+// The episodes `spec` selects from the suite, in order: --category, then the first --episodes
+// tasks, each --repeats times. Throws InputError when it selects none.
+std::vector<Planned> SelectEpisodes(const RunSpec& spec, const tasks::Suite& suite) {
+  std::vector<Planned> selected;
+  for (size_t t = 0; t < suite.tasks.size(); ++t) {
+    if (spec.category && static_cast<int>(suite.tasks[t].category) != *spec.category) continue;
+    for (int r = 0; r < spec.repeats; ++r) selected.push_back({t, r});
+    if (spec.episodes > 0 && static_cast<int>(selected.size()) >= spec.episodes * spec.repeats) {
+      break;
+    }
+  }
+  if (selected.empty()) throw InputError("--category", "", "selects no task of the suite");
+  return selected;
+}
+
+// Finds or creates the run in the database and sets plan.run_id and plan.todo: the selected
+// episodes that are not finished with a scored outcome. Counts the others in `summary`. Throws
+// InputError when the run already has finished episodes and --resume was not given.
+void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& summary) {
+  const RunSpec& spec = plan.spec;
+  // The parent's connection is closed before any worker forks.
+  store::Store db = store::Store::Open(spec.db);
+  const store::RunHandle run =
+      db.FindOrCreateRun(MakeRunRecord(spec, plan.map, plan.suite, plan.suite_hash));
+  plan.run_id = run.run.id;
+  summary.run_id = run.run.id;
+  const std::vector<store::EpisodeKey> finished = db.FinishedEpisodeKeys(run.run.id);
+  if (!run.created && !finished.empty() && !spec.resume) {
+    throw InputError("--db", "",
+                     spec.db + " already holds run " + std::to_string(run.run.id) + " with " +
+                         std::to_string(finished.size()) +
+                         " finished episodes of this configuration; add --resume to continue it "
+                         "or give another --db");
+  }
+  // An episode without a scored outcome (the model server was down, the simulator failed, the
+  // spending cap cut it) is not done: resuming runs it again (BeginEpisode keeps the record of
+  // the attempt).
+  const std::vector<store::EpisodeKey> unscored = db.UnscoredEpisodeKeys(run.run.id);
+  const std::set<store::EpisodeKey> retry(unscored.begin(), unscored.end());
+  std::set<store::EpisodeKey> done(finished.begin(), finished.end());
+  for (const store::EpisodeKey& key : unscored) done.erase(key);
+  for (const Planned& p : selected) {
+    const store::EpisodeKey key{plan.suite.tasks[p.task].id, p.repeat};
+    if (done.count(key)) {
+      ++summary.already_done;
+    } else {
+      if (retry.count(key)) ++summary.retried;
+      plan.todo.push_back(p);
+    }
+  }
+}
+
+// How many episodes were claimed when the spending cap stopped the run (all of them otherwise).
+int Claimed(const Claims& claims, int total) {
+  return claims.stop.load() ? std::min(claims.next.load(), total) : total;
+}
+
+// Runs the plan's episodes in this process. Returns how many were claimed.
+int RunHere(const RunPlan& plan, const AgentFactoryMaker& make_factory, const ReportFn& report) {
+  Claims claims;
+  Work(plan, claims, make_factory, report);
+  return Claimed(claims, static_cast<int>(plan.todo.size()));
+}
+
+// Runs the plan's episodes in `jobs` worker processes and reports the finished ones as the
+// workers announce them. Counts the workers that failed in `failed_workers`. Returns how many
+// episodes were claimed.
+int RunInWorkers(const RunPlan& plan, int jobs, const AgentFactoryMaker& make_factory,
+                 const ReportFn& report, int& failed_workers) {
+  const std::vector<Planned>& todo = plan.todo;
+  // Workers are processes (OMPL's seed and MuJoCo's error hooks are process-wide; each needs its
+  // own GL context). They claim episodes through a counter in shared memory and report finished
+  // ones on a pipe as "<todo index> <termination> <tool calls>".
+  void* shared =
+      mmap(nullptr, sizeof(Claims), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (shared == MAP_FAILED) throw InternalError("mmap failed for the work counter");
+  auto* claims = new (shared) Claims();
+  int fds[2];
+  if (pipe(fds) != 0) throw InternalError("pipe failed");
+  std::fflush(nullptr);
+  std::vector<pid_t> pids;
+  for (int w = 0; w < jobs; ++w) {
+    const pid_t pid = fork();
+    if (pid < 0) throw InternalError("fork failed");
+    if (pid == 0) {
+      close(fds[0]);
+      // One software-rendering thread per worker: the workers already fill the cores.
+      setenv("LP_NUM_THREADS", "1", 1);
+      int code = 0;
+      try {
+        Work(plan, *claims, make_factory, [&](const Planned& p, const EpisodeOutcome& o) {
+          size_t index = 0;
+          while (todo[index].task != p.task || todo[index].repeat != p.repeat) ++index;
+          const std::string line = std::to_string(index) + " " + ToString(o.termination) + " " +
+                                   std::to_string(o.tool_calls) + "\n";
+          if (write(fds[1], line.data(), line.size()) < 0) code = 3;
+        });
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "worker %d: %s\n", w, e.what());
+        code = 1;
+      }
+      close(fds[1]);
+      _exit(code);
+    }
+    pids.push_back(pid);
+  }
+  close(fds[1]);
+  FILE* in = fdopen(fds[0], "r");
+  char line[256];
+  while (in && std::fgets(line, sizeof(line), in)) {
+    size_t index = 0;
+    char termination[64] = {0};
+    int calls = 0;
+    if (std::sscanf(line, "%zu %63s %d", &index, termination, &calls) != 3 ||
+        index >= todo.size()) {
+      continue;
+    }
+    EpisodeOutcome o;
+    try {
+      o.termination = ParseTermination(termination, "worker report");
+    } catch (const InputError&) {
+      o.termination = Termination::kSimError;  // a garbled report: the worker is at fault
+    }
+    o.tool_calls = calls;
+    report(todo[index], o);
+  }
+  if (in) std::fclose(in);
+  for (pid_t pid : pids) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed_workers;
+  }
+  const int claimed = Claimed(*claims, static_cast<int>(todo.size()));
+  munmap(shared, sizeof(Claims));
+  return claimed;
 }
 
 }  // namespace
@@ -171,53 +341,12 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
   spec.Validate();
   const auto t0 = Clock::now();
   const tasks::Suite suite = LoadRunSuite(spec);
-  const std::string suite_hash = Sha256Hex(tasks::SuiteToJson(suite));
-  std::vector<Planned> selected;
-  for (size_t t = 0; t < suite.tasks.size(); ++t) {
-    if (spec.category && static_cast<int>(suite.tasks[t].category) != *spec.category) continue;
-    for (int r = 0; r < spec.repeats; ++r) selected.push_back({t, r});
-    if (spec.episodes > 0 && static_cast<int>(selected.size()) >= spec.episodes * spec.repeats) {
-      break;
-    }
-  }
-  if (selected.empty()) throw InputError("--category", "", "selects no task of the suite");
-  if (spec.map != "gt" && spec.map != "noisy" && !std::filesystem::exists(spec.map)) {
-    throw InputError("--map", "", "'" + spec.map + "' is neither gt, noisy nor an existing file");
-  }
+  const std::vector<Planned> selected = SelectEpisodes(spec, suite);
+  RunPlan plan{spec, suite, Sha256Hex(tasks::SuiteToJson(suite)), ResolveRunMap(spec)};
   RunSummary summary;
   summary.selected = static_cast<int>(selected.size());
-  std::vector<Planned> todo;
-  {
-    // The parent's connection is closed before any worker forks.
-    store::Store db = store::Store::Open(spec.db);
-    const store::RunHandle run = db.FindOrCreateRun(MakeRunRecord(spec, suite, suite_hash));
-    summary.run_id = run.run.id;
-    const std::vector<store::EpisodeKey> finished = db.FinishedEpisodeKeys(run.run.id);
-    if (!run.created && !finished.empty() && !spec.resume) {
-      throw InputError("--db", "",
-                       spec.db + " already holds run " + std::to_string(run.run.id) + " with " +
-                           std::to_string(finished.size()) +
-                           " finished episodes of this configuration; add --resume to continue it "
-                           "or give another --db");
-    }
-    // An episode without a scored outcome (the model server was down, the simulator failed, the
-    // spending cap cut it) is not done: resuming runs it again (BeginEpisode keeps the record of
-    // the attempt).
-    const std::vector<store::EpisodeKey> unscored = db.UnscoredEpisodeKeys(run.run.id);
-    const std::set<store::EpisodeKey> retry(unscored.begin(), unscored.end());
-    std::set<store::EpisodeKey> done(finished.begin(), finished.end());
-    for (const store::EpisodeKey& key : unscored) done.erase(key);
-    for (const Planned& p : selected) {
-      const store::EpisodeKey key{suite.tasks[p.task].id, p.repeat};
-      if (done.count(key)) {
-        ++summary.already_done;
-      } else {
-        if (retry.count(key)) ++summary.retried;
-        todo.push_back(p);
-      }
-    }
-  }
-  const int total = static_cast<int>(todo.size());
+  PlanRun(plan, selected, summary);
+  const int total = static_cast<int>(plan.todo.size());
   int reported = 0;
   auto on_finished = [&](const Planned& p, const EpisodeOutcome& o) {
     ++reported;
@@ -236,76 +365,9 @@ RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory
   const int jobs = std::min(spec.jobs, std::max(1, total));
   int claimed = total;  // what was claimed when the spending cap stopped the run
   if (total > 0 && jobs == 1) {
-    Claims claims;
-    Work(spec, suite, suite_hash, summary.run_id, todo, claims, make_factory, on_finished);
-    if (claims.stop.load()) claimed = std::min(claims.next.load(), total);
+    claimed = RunHere(plan, make_factory, on_finished);
   } else if (total > 0) {
-    // Workers are processes (OMPL's seed and MuJoCo's error hooks are process-wide; each needs its
-    // own GL context). They claim episodes through a counter in shared memory and report finished
-    // ones on a pipe as "<todo index> <termination> <tool calls>".
-    void* shared =
-        mmap(nullptr, sizeof(Claims), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-    if (shared == MAP_FAILED) throw InternalError("mmap failed for the work counter");
-    auto* claims = new (shared) Claims();
-    int fds[2];
-    if (pipe(fds) != 0) throw InternalError("pipe failed");
-    std::fflush(nullptr);
-    std::vector<pid_t> pids;
-    for (int w = 0; w < jobs; ++w) {
-      const pid_t pid = fork();
-      if (pid < 0) throw InternalError("fork failed");
-      if (pid == 0) {
-        close(fds[0]);
-        // One software-rendering thread per worker: the workers already fill the cores.
-        setenv("LP_NUM_THREADS", "1", 1);
-        int code = 0;
-        try {
-          Work(spec, suite, suite_hash, summary.run_id, todo, *claims, make_factory,
-               [&](const Planned& p, const EpisodeOutcome& o) {
-                 size_t index = 0;
-                 while (todo[index].task != p.task || todo[index].repeat != p.repeat) ++index;
-                 const std::string line = std::to_string(index) + " " +
-                                          ToString(o.termination) + " " +
-                                          std::to_string(o.tool_calls) + "\n";
-                 if (write(fds[1], line.data(), line.size()) < 0) code = 3;
-               });
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "worker %d: %s\n", w, e.what());
-          code = 1;
-        }
-        close(fds[1]);
-        _exit(code);
-      }
-      pids.push_back(pid);
-    }
-    close(fds[1]);
-    FILE* in = fdopen(fds[0], "r");
-    char line[256];
-    while (in && std::fgets(line, sizeof(line), in)) {
-      size_t index = 0;
-      char termination[64] = {0};
-      int calls = 0;
-      if (std::sscanf(line, "%zu %63s %d", &index, termination, &calls) != 3 ||
-          index >= todo.size()) {
-        continue;
-      }
-      EpisodeOutcome o;
-      try {
-        o.termination = ParseTermination(termination, "worker report");
-      } catch (const InputError&) {
-        o.termination = Termination::kSimError;  // a garbled report: the worker is at fault
-      }
-      o.tool_calls = calls;
-      on_finished(todo[index], o);
-    }
-    if (in) std::fclose(in);
-    for (pid_t pid : pids) {
-      int status = 0;
-      waitpid(pid, &status, 0);
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++summary.failed_workers;
-    }
-    if (claims->stop.load()) claimed = std::min(claims->next.load(), total);
-    munmap(shared, sizeof(Claims));
+    claimed = RunInWorkers(plan, jobs, make_factory, on_finished, summary.failed_workers);
   }
   summary.ran = reported;
   summary.not_begun = total - claimed;
