@@ -16,6 +16,7 @@
 #include "agent/expert/internal/site.h"
 #include "agent/expert/internal/targets.h"
 #include "core/error.h"
+#include "core/vocabulary.h"
 #include "harness/control/arm_controller.h"
 #include "harness/control/motion.h"
 #include "harness/control/planning_grid.h"
@@ -71,7 +72,7 @@ class ExpertAgent : public agent::Agent {
 
   void Observe(const agent::ToolCall& call, const agent::Observation& observation) override {
     workspace_->Resync();
-    const bool ok = observation.status == "ok";
+    const bool ok = observation.status == StepStatus::kOk;
     frame_fresh_ = call.name == "capture_tip_camera_image" && ok;
     if (drive_ && call.name == "navigate_to_map_point") {
       ++drive_->nav_calls;
