@@ -2,9 +2,9 @@ horti_library(NAME control
   SRCS arm_controller.cc internal/arm_collision.cc internal/joint_planner.cc motion.cc navigation.cc
        planning_grid.cc
   DEPS core scenes sim perception
-  PRIVATE_DEPS mujoco::mujoco fcl ompl::ompl octomap::octomap)
+  PRIVATE_DEPS fcl ompl::ompl octomap::octomap)
 
-horti_test(NAME arm_controller_test SRCS test/arm_controller_test.cc DEPS control mujoco::mujoco)
+horti_test(NAME arm_controller_test SRCS test/arm_controller_test.cc DEPS control)
 horti_test(NAME navigation_test SRCS test/navigation_test.cc DEPS control)
-horti_test(NAME arm_collision_test SRCS test/arm_collision_test.cc DEPS control mujoco::mujoco fcl
+horti_test(NAME arm_collision_test SRCS test/arm_collision_test.cc DEPS control fcl
            octomap::octomap)

@@ -1,7 +1,5 @@
 #include "harness/control/arm_controller.h"
 
-#include <mujoco/mujoco.h>
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
@@ -44,26 +42,20 @@ std::optional<TipDirection> ParseTipDirection(const std::string& name) {
 
 struct ArmController::Impl {
   sim::World& world;
-  const mjModel* m;
-  mjData* d;
   ArmOptions options;
   int site = -1;
   int tip_camera = -1;
-  std::array<int, 6> dof{};
   Joints lower{}, upper{};
   internal::ArmCollisionChecker checker;
 
   Impl(sim::World& w, const ArmObstacles& obstacles, const ArmOptions& o)
-      : world(w), m(w.model()), d(w.data()), options(o), checker(w, obstacles) {
-    site = mj_name2id(m, mjOBJ_SITE, "tip_camera");
+      : world(w), options(o), checker(w, obstacles) {
+    site = world.SiteId("tip_camera");
     tip_camera = world.CameraId("tip");
     HORTI_CHECK(site >= 0 && tip_camera >= 0, "robot model without tip camera");
-    for (int i = 0; i < 6; ++i) {
-      const int joint = mj_name2id(m, mjOBJ_JOINT, scenes::kArmJointNames[i]);
-      dof[i] = m->jnt_dofadr[joint];
-      lower[i] = m->jnt_range[2 * joint];
-      upper[i] = m->jnt_range[2 * joint + 1];
-    }
+    const sim::ArmJointLimits limits = world.arm_joint_limits();
+    lower = limits.lower;
+    upper = limits.upper;
   }
 
   Joints Current() const { return world.arm_joints(); }
@@ -214,22 +206,14 @@ struct ArmController::Impl {
     return path;
   }
 
-  Eigen::Vector3d SitePos() const {
-    return {d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]};
-  }
-  Eigen::Matrix3d SiteRot() const {
-    Eigen::Matrix3d r;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) r(i, j) = d->site_xmat[9 * site + 3 * i + j];
-    return r;
-  }
+  Eigen::Vector3d SitePos() const { return world.SitePosition(site); }
+  Eigen::Matrix3d SiteRot() const { return world.SiteRotation(site); }
 
   // Damped least squares towards (p_target, R_target) from the current joints. On success the world
   // is left at the solution; returns false (world restored) when it does not converge.
   bool SolveIk(const Eigen::Vector3d& p_target, const Eigen::Matrix3d& R_target, Joints& out) {
     const Joints start = Current();
     Joints q = start;
-    std::vector<double> jacp(3 * m->nv), jacr(3 * m->nv);
     for (int iter = 0; iter < 200; ++iter) {
       const Eigen::Vector3d e_p = p_target - SitePos();
       const Eigen::Matrix3d R = SiteRot();
@@ -239,14 +223,7 @@ struct ArmController::Impl {
         out = q;
         return true;
       }
-      mj_jacSite(m, d, jacp.data(), jacr.data(), site);
-      Eigen::Matrix<double, 6, 6> J;
-      for (int i = 0; i < 6; ++i) {
-        for (int r = 0; r < 3; ++r) {
-          J(r, i) = jacp[r * m->nv + dof[i]];
-          J(3 + r, i) = jacr[r * m->nv + dof[i]];
-        }
-      }
+      const Eigen::Matrix<double, 6, 6> J = world.ArmSiteJacobian(site);
       Eigen::Matrix<double, 6, 1> e;
       e << e_p, e_r;
       const double lambda = 0.03;

@@ -3,7 +3,7 @@ horti_library(NAME perception
        semantic_map.cc tracker.cc
        views.cc
   DEPS core scenes sim
-  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp octomap::octomap mujoco::mujoco opencv::opencv)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp octomap::octomap opencv::opencv)
 
 horti_test(NAME semantic_map_test SRCS test/semantic_map_test.cc DEPS perception)
 horti_test(NAME map_builder_test SRCS test/map_builder_test.cc DEPS perception)

@@ -1,6 +1,5 @@
 #include "harness/perception/map_builder.h"
 
-#include <mujoco/mujoco.h>
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -57,20 +56,15 @@ void FillDisc(OccupancyGrid& g, const Eigen::Vector2d& c, double radius) {
 
 // Points of geom g, in its own frame, no farther than `step` from their neighbours: a lattice
 // over solid primitives (endpoints included, so thin ones are covered), the surface of meshes.
-std::vector<Eigen::Vector3d> GeomSamples(const mjModel* m, int g, double step) {
+std::vector<Eigen::Vector3d> GeomSamples(const sim::World& world, int g, double step) {
   std::vector<Eigen::Vector3d> out;
-  const double* s = m->geom_size + 3 * g;
-  const int type = m->geom_type[g];
-  if (type == mjGEOM_MESH) {
-    const int mesh = m->geom_dataid[g];
-    const float* vert = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
-    const int* face = m->mesh_face + 3 * m->mesh_faceadr[mesh];
-    auto vertex = [&](int i) {
-      return Eigen::Vector3d(vert[3 * i], vert[3 * i + 1], vert[3 * i + 2]);
-    };
-    for (int f = 0; f < m->mesh_facenum[mesh]; ++f) {
-      const Eigen::Vector3d a = vertex(face[3 * f]), b = vertex(face[3 * f + 1]),
-                            c = vertex(face[3 * f + 2]);
+  const Eigen::Vector3d s = world.GeomSize(g);
+  const sim::GeomShape type = world.geom_shape(g);
+  if (type == sim::GeomShape::kMesh) {
+    const sim::MeshTriangles mesh = world.GeomMesh(g);
+    for (const std::array<int, 3>& face : mesh.faces) {
+      const Eigen::Vector3d a = mesh.vertices[face[0]], b = mesh.vertices[face[1]],
+                            c = mesh.vertices[face[2]];
       const double longest = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
       const int n = std::max(1, static_cast<int>(std::ceil(longest / step)));
       for (int i = 0; i <= n; ++i)
@@ -82,21 +76,21 @@ std::vector<Eigen::Vector3d> GeomSamples(const mjModel* m, int g, double step) {
   Eigen::Vector3d half;
   std::function<bool(const Eigen::Vector3d&)> inside;
   switch (type) {
-    case mjGEOM_SPHERE:
-    case mjGEOM_ELLIPSOID: {
-      const Eigen::Vector3d r = type == mjGEOM_SPHERE ? Eigen::Vector3d(s[0], s[0], s[0])
-                                                      : Eigen::Vector3d(s[0], s[1], s[2]);
+    case sim::GeomShape::kSphere:
+    case sim::GeomShape::kEllipsoid: {
+      const Eigen::Vector3d r = type == sim::GeomShape::kSphere ? Eigen::Vector3d(s[0], s[0], s[0])
+                                                                : Eigen::Vector3d(s[0], s[1], s[2]);
       half = r;
       inside = [r](const Eigen::Vector3d& p) {
         return p.cwiseQuotient(r).squaredNorm() <= 1 + 1e-9;
       };
       break;
     }
-    case mjGEOM_CYLINDER:
+    case sim::GeomShape::kCylinder:
       half = {s[0], s[0], s[1]};
       inside = [r = s[0]](const Eigen::Vector3d& p) { return p.head<2>().norm() <= r + 1e-9; };
       break;
-    case mjGEOM_CAPSULE:
+    case sim::GeomShape::kCapsule:
       half = {s[0], s[0], s[1] + s[0]};
       inside = [r = s[0], h = s[1]](const Eigen::Vector3d& p) {
         return Eigen::Vector3d(p.x(), p.y(), std::max(0.0, std::abs(p.z()) - h)).norm() <= r + 1e-9;
@@ -151,23 +145,17 @@ void BoxVoxelCentres(double res, const Eigen::Vector3d& p_WG, const Eigen::Matri
 // non-robot geom (plants, table legs), is occupied, and so is the layer of voxels just below the
 // floor over the walls' extent. Only occupied voxels are known: for the arm, unknown space is free.
 OccupancyOctree GroundTruthOctree(const sim::World& world, const scenes::Scene& scene, double res) {
-  const mjModel* m = world.model();
-  const mjData* d = world.data();
   std::vector<Eigen::Vector3d> points;
-  for (int g = 0; g < m->ngeom; ++g) {
+  for (int g = 0; g < world.geom_count(); ++g) {
     const scenes::Part part = world.GeomSemantics(g).part;
     if (part == scenes::Part::kFloor || part == scenes::Part::kRobot) continue;
-    Eigen::Matrix3d R_WG;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) R_WG(i, j) = d->geom_xmat[9 * g + 3 * i + j];
-    const Eigen::Vector3d p_WG(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
-                               d->geom_xpos[3 * g + 2]);
-    if (m->geom_type[g] == mjGEOM_BOX) {
-      const double* s = m->geom_size + 3 * g;
-      BoxVoxelCentres(res, p_WG, R_WG, {s[0], s[1], s[2]}, points);
+    const Eigen::Matrix3d R_WG = world.GeomRotation(g);
+    const Eigen::Vector3d p_WG = world.GeomPosition(g);
+    if (world.geom_shape(g) == sim::GeomShape::kBox) {
+      BoxVoxelCentres(res, p_WG, R_WG, world.GeomSize(g), points);
       continue;
     }
-    for (const Eigen::Vector3d& p_G : GeomSamples(m, g, res / 2))
+    for (const Eigen::Vector3d& p_G : GeomSamples(world, g, res / 2))
       points.push_back(p_WG + R_WG * p_G);
   }
   const scenes::Bounds& b = scene.metadata.bounds;
@@ -195,28 +183,26 @@ std::vector<MapObject> GroundTruthObjects(const scenes::Scene& scene) {
 
 SemanticMap BuildGroundTruthMap(const scenes::Scene& scene, const MapBuildOptions& opt) {
   const sim::World world(scene);
-  const mjModel* m = world.model();
-  const mjData* d = world.data();
   SemanticMap map;
   map.scene = scene.spec.name;
   map.scene_hash = SceneHash(scene);
   map.mode = "gt";
   map.inflation_radius_m = opt.inflation_radius_m;
   map.grid = SceneGrid(scene, opt.resolution_m, Cell::kFree);
-  for (int g = 0; g < m->ngeom; ++g) {
+  for (int g = 0; g < world.geom_count(); ++g) {
     const scenes::GeomInfo& info = world.GeomSemantics(g);
     if (info.part == scenes::Part::kFloor || info.part == scenes::Part::kRobot) continue;
-    const double* pos = d->geom_xpos + 3 * g;
-    const double* mat = d->geom_xmat + 9 * g;
-    if (m->geom_type[g] == mjGEOM_BOX && std::abs(mat[8]) > 0.999) {
+    const Eigen::Vector3d pos = world.GeomPosition(g);
+    const Eigen::Matrix3d mat = world.GeomRotation(g);
+    if (world.geom_shape(g) == sim::GeomShape::kBox && std::abs(mat(2, 2)) > 0.999) {
       // Upright boxes (walls, table tops): their exact footprint.
-      const double* s = m->geom_size + 3 * g;
+      const Eigen::Vector3d s = world.GeomSize(g);
       if (pos[2] + s[2] < opt.band_min_z_m || pos[2] - s[2] > opt.band_max_z_m) continue;
-      FillRect(map.grid, {pos[0], pos[1]}, s[0], s[1], std::atan2(mat[3], mat[0]));
+      FillRect(map.grid, {pos[0], pos[1]}, s[0], s[1], std::atan2(mat(1, 0), mat(0, 0)));
       continue;
     }
     // Everything else by its bounding sphere (stems, leaves, fruit, table legs).
-    const double r = m->geom_rbound[g];
+    const double r = world.GeomBoundingRadius(g);
     if (pos[2] + r < opt.band_min_z_m || pos[2] - r > opt.band_max_z_m) continue;
     FillDisc(map.grid, {pos[0], pos[1]}, r);
   }

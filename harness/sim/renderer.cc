@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "harness/sim/internal/mujoco_guard.h"
+#include "harness/sim/internal/raw_access.h"
 
 namespace horti::sim {
 namespace {
@@ -90,7 +91,7 @@ struct Renderer::Impl {
 
   // Renders into the scratch buffers (bottom row first, raw depth). Returns the viewport.
   mjrRect DrawRaw(const World& world, const RenderRequest& req, bool segment, bool want_depth) {
-    HORTI_CHECK(world.model() == model, "renderer used with a different world");
+    HORTI_CHECK(internal::RawAccess::Model(world) == model, "renderer used with a different world");
     if (req.width < 16 || req.height < 16 || req.width > con.offWidth ||
         req.height > con.offHeight) {
       throw InputError("--width/--height", "",
@@ -105,7 +106,7 @@ struct Renderer::Impl {
     rgb_scratch.resize(3 * n);
     depth_scratch.resize(n);
     DrawArgs args{model,
-                  world.data(),
+                  internal::RawAccess::Data(world),
                   &opt,
                   &cam,
                   &scn,
@@ -130,7 +131,7 @@ struct Renderer::Impl {
 Renderer::Renderer(const World& world, RenderSettings settings) : impl_(std::make_unique<Impl>()) {
   internal::InstallMujocoHooks();
   Impl& s = *impl_;
-  s.model = world.model();
+  s.model = internal::RawAccess::Model(world);
   s.settings = settings;
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
@@ -185,7 +186,7 @@ CameraIntrinsics Renderer::Intrinsics(const World& world, const std::string& cam
   k.fx = k.fy;  // MuJoCo derives the horizontal field of view from the aspect ratio: square pixels
   k.cx = 0.5 * (width - 1);
   k.cy = 0.5 * (height - 1);
-  const mjModel* m = world.model();
+  const mjModel* m = internal::RawAccess::Model(world);
   k.znear_m = m->vis.map.znear * m->stat.extent;
   k.zfar_m = m->vis.map.zfar * m->stat.extent;
   return k;

@@ -63,7 +63,7 @@ class Renderer {
 
   // Renders the world in its current state. Throws InputError for an unknown camera or a size
   // outside 16x16 .. the scene's off-screen buffer (1280x960 by default). `world` must be the one
-  // the renderer was made for.
+  // the renderer was made for or share its model (a scratch copy of it, World::MakeScratch).
   Frame Render(const World& world, const RenderRequest& request);
 
   // The raw cost baseline: MuJoCo's mjv_updateScene + mjr_render + mjr_readPixels (RGB and raw

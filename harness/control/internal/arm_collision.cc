@@ -20,34 +20,26 @@
 namespace horti::control::internal {
 namespace {
 
-std::shared_ptr<fcl::CollisionGeometryd> ShapeOf(const mjModel* m, int g) {
-  const double* s = m->geom_size + 3 * g;
-  switch (m->geom_type[g]) {
-    case mjGEOM_SPHERE:
+std::shared_ptr<fcl::CollisionGeometryd> ShapeOf(const sim::World& world, int g) {
+  const Eigen::Vector3d s = world.GeomSize(g);
+  switch (world.geom_shape(g)) {
+    case sim::GeomShape::kSphere:
       return std::make_shared<fcl::Sphered>(s[0]);
-    case mjGEOM_CAPSULE:
+    case sim::GeomShape::kCapsule:
       return std::make_shared<fcl::Capsuled>(s[0], 2 * s[1]);
-    case mjGEOM_CYLINDER:
+    case sim::GeomShape::kCylinder:
       return std::make_shared<fcl::Cylinderd>(s[0], 2 * s[1]);
-    case mjGEOM_BOX:
+    case sim::GeomShape::kBox:
       return std::make_shared<fcl::Boxd>(2 * s[0], 2 * s[1], 2 * s[2]);
-    case mjGEOM_ELLIPSOID:
+    case sim::GeomShape::kEllipsoid:
       return std::make_shared<fcl::Ellipsoidd>(s[0], s[1], s[2]);
     default:
       return nullptr;
   }
 }
 
-fcl::Transform3d PoseOf(const mjData* d, int g) {
-  fcl::Transform3d tf = fcl::Transform3d::Identity();
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = d->geom_xmat[9 * g + 3 * i + j];
-  tf.linear() = r;
-  tf.translation() =
-      Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-  return tf;
-}
+// fcl::Transform3d is Eigen::Isometry3d.
+fcl::Transform3d PoseOf(const sim::World& world, int g) { return world.GeomPose(g); }
 
 struct BroadphaseQuery {
   fcl::CollisionRequestd request;
@@ -67,7 +59,8 @@ bool OnBroadphaseCollision(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, v
 
 // Half extents of the axis-aligned box around a MuJoCo primitive of the given size rotated by R
 // (FCL's own boxes for rotated shapes bound the whole bounding sphere).
-Eigen::Vector3d HalfExtents(int type, const double* s, const Eigen::Matrix3d& R) {
+Eigen::Vector3d HalfExtents(sim::GeomShape type, const Eigen::Vector3d& s,
+                            const Eigen::Matrix3d& R) {
   const Eigen::Vector3d axis = R.col(2);
   auto round_part = [&](double r) {
     Eigen::Vector3d e;
@@ -75,13 +68,13 @@ Eigen::Vector3d HalfExtents(int type, const double* s, const Eigen::Matrix3d& R)
     return e;
   };
   switch (type) {
-    case mjGEOM_SPHERE:
+    case sim::GeomShape::kSphere:
       return Eigen::Vector3d::Constant(s[0]);
-    case mjGEOM_CAPSULE:
+    case sim::GeomShape::kCapsule:
       return s[1] * axis.cwiseAbs() + Eigen::Vector3d::Constant(s[0]);
-    case mjGEOM_CYLINDER:
+    case sim::GeomShape::kCylinder:
       return s[1] * axis.cwiseAbs() + round_part(s[0]);
-    case mjGEOM_ELLIPSOID:
+    case sim::GeomShape::kEllipsoid:
       return (R * Eigen::Vector3d(s[0], s[1], s[2]).asDiagonal()).rowwise().norm();
     default:  // boxes, and the bounding box of anything else
       return R.cwiseAbs() * Eigen::Vector3d(s[0], s[1], s[2]);
@@ -97,34 +90,35 @@ std::string Point3(const Eigen::Vector3d& p) {
 
 ArmCollisionChecker::ArmCollisionChecker(sim::World& world, const ArmObstacles& obstacles,
                                          bool coarse_filter)
-    : world_(world), m_(world.model()), d_(world.data()), obstacles_(obstacles) {
+    : world_(world), obstacles_(obstacles) {
   const bool octree = obstacles.kind == ArmObstacles::Kind::kOctree;
   HORTI_CHECK(!octree || obstacles.octree != nullptr, "octree obstacles without an octree");
   std::map<int, int> chain_of_body;
   const char* arm_bodies[] = {"arm_base",   "arm_upper",  "arm_fore",
                               "arm_wrist1", "arm_wrist2", "arm_tip"};
-  for (int i = 0; i < 6; ++i) chain_of_body[mj_name2id(m_, mjOBJ_BODY, arm_bodies[i])] = i + 1;
-  const int robot_body = mj_name2id(m_, mjOBJ_BODY, "robot");
-  for (int g = 0; g < m_->ngeom; ++g) {
+  for (int i = 0; i < 6; ++i) chain_of_body[world.BodyId(arm_bodies[i])] = i + 1;
+  const int robot_body = world.BodyId("robot");
+  for (int g = 0; g < world.geom_count(); ++g) {
     const scenes::GeomInfo& info = world.GeomSemantics(g);
     if (info.part == scenes::Part::kRobot) {
-      const int body = m_->geom_bodyid[g];
+      const int body = world.GeomBodyId(g);
       const int chain = body == robot_body          ? 0
                         : chain_of_body.count(body) ? chain_of_body[body]
                                                     : -1;
-      auto shape = ShapeOf(m_, g);
+      auto shape = ShapeOf(world, g);
       if (chain < 0 || !shape) continue;
       links_.push_back({g, chain, std::make_unique<fcl::CollisionObjectd>(shape)});
       continue;
     }
     if (octree) continue;
     // Rigid scene parts only: leaves, flowers and thin (mesh) stems give way to the arm.
-    const bool rigid = info.part == scenes::Part::kFruit || info.part == scenes::Part::kWall ||
-                       info.part == scenes::Part::kTable ||
-                       (info.part == scenes::Part::kStem && m_->geom_type[g] == mjGEOM_CAPSULE);
-    auto shape = rigid ? ShapeOf(m_, g) : nullptr;
+    const bool rigid =
+        info.part == scenes::Part::kFruit || info.part == scenes::Part::kWall ||
+        info.part == scenes::Part::kTable ||
+        (info.part == scenes::Part::kStem && world.geom_shape(g) == sim::GeomShape::kCapsule);
+    auto shape = rigid ? ShapeOf(world, g) : nullptr;
     if (!shape) continue;
-    auto object = std::make_unique<fcl::CollisionObjectd>(shape, PoseOf(d_, g));
+    auto object = std::make_unique<fcl::CollisionObjectd>(shape, PoseOf(world, g));
     object->setUserData(reinterpret_cast<void*>(static_cast<intptr_t>(g + 1)));
     object->computeAABB();
     scene_objects_.push_back(std::move(object));
@@ -222,20 +216,13 @@ ArmCollisionChecker::~ArmCollisionChecker() = default;
 void ArmCollisionChecker::MeasureBodyBox() {
   const std::array<double, 6> joints = world_.arm_joints();
   world_.SetArmConfiguration("home");
-  const int robot_body = mj_name2id(m_, mjOBJ_BODY, "robot");
-  fcl::Transform3d X_WB = fcl::Transform3d::Identity();
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = d_->xmat[9 * robot_body + 3 * i + j];
-  X_WB.linear() = r;
-  X_WB.translation() = Eigen::Vector3d(d_->xpos[3 * robot_body], d_->xpos[3 * robot_body + 1],
-                                       d_->xpos[3 * robot_body + 2]);
+  const fcl::Transform3d X_WB = world_.BodyPose(world_.BodyId("robot"));
   bool first = true;
-  for (int g = 0; g < m_->ngeom; ++g) {
+  for (int g = 0; g < world_.geom_count(); ++g) {
     if (world_.GeomSemantics(g).part != scenes::Part::kRobot) continue;
-    const fcl::Transform3d X_BG = X_WB.inverse() * PoseOf(d_, g);
+    const fcl::Transform3d X_BG = X_WB.inverse() * PoseOf(world_, g);
     const Eigen::Vector3d half =
-        HalfExtents(m_->geom_type[g], m_->geom_size + 3 * g, X_BG.linear());
+        HalfExtents(world_.geom_shape(g), world_.GeomSize(g), X_BG.linear());
     const Eigen::Vector3d lo = X_BG.translation() - half, hi = X_BG.translation() + half;
     body_min_B_ = first ? lo : body_min_B_.cwiseMin(lo);
     body_max_B_ = first ? hi : body_max_B_.cwiseMax(hi);
@@ -301,7 +288,7 @@ void ArmCollisionChecker::UpdateOctreeForBase() {
 
 void ArmCollisionChecker::UpdateLinks() {
   for (Link& l : links_) {
-    l.object->setTransform(PoseOf(d_, l.geom));
+    l.object->setTransform(PoseOf(world_, l.geom));
     l.object->computeAABB();
   }
 }
@@ -354,12 +341,12 @@ std::optional<ArmCollisionChecker::Hit> ArmCollisionChecker::FirstHit() {
 }
 
 std::string ArmCollisionChecker::Describe(const Hit& hit) {
-  const std::string link = mj_id2name(m_, mjOBJ_GEOM, hit.link->geom);
+  const std::string link = world_.GeomName(hit.link->geom);
   switch (hit.kind) {
     case HitKind::kScene:
       return link + " would hit " + world_.GeomSemantics(hit.other).name;
     case HitKind::kSelf:
-      return link + " would hit the robot's own " + mj_id2name(m_, mjOBJ_GEOM, hit.other);
+      return link + " would hit the robot's own " + world_.GeomName(hit.other);
     case HitKind::kOctree:
       break;
   }

@@ -3,7 +3,6 @@
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/octree/octree.h>
 #include <fcl/narrowphase/collision_object.h>
-#include <mujoco/mujoco.h>
 
 #include <array>
 #include <cstdint>
@@ -66,8 +65,6 @@ class ArmCollisionChecker {
   void UpdateOctreeForBase();
 
   sim::World& world_;
-  const mjModel* m_;
-  mjData* d_;
   ArmObstacles obstacles_;
   std::vector<Link> links_;
 

@@ -4,6 +4,7 @@
 
 #include <csetjmp>
 #include <cstring>
+#include <iterator>
 #include <mutex>
 
 #include "core/error.h"
@@ -52,6 +53,16 @@ void GuardedMujocoCall(void (*fn)(void*), void* arg, const char* what) {
 std::vector<std::string> TakeThreadWarnings() {
   std::vector<std::string> out;
   out.swap(t_warnings);
+  return out;
+}
+
+size_t ThreadWarningCount() { return t_warnings.size(); }
+
+std::vector<std::string> TakeThreadWarningsAfter(size_t count) {
+  if (count >= t_warnings.size()) return {};
+  std::vector<std::string> out(std::make_move_iterator(t_warnings.begin() + count),
+                               std::make_move_iterator(t_warnings.end()));
+  t_warnings.resize(count);
   return out;
 }
 

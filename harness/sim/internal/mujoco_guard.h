@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -17,5 +18,10 @@ void InstallMujocoHooks();
 
 // Warnings raised on this thread since the last call.
 std::vector<std::string> TakeThreadWarnings();
+
+// How many warnings this thread holds, and those after the first `count` of them (taken; the first
+// `count` stay): so that a caller can claim the warnings one call raised.
+size_t ThreadWarningCount();
+std::vector<std::string> TakeThreadWarningsAfter(size_t count);
 
 }  // namespace horti::sim::internal

@@ -4,11 +4,14 @@
 #include <mujoco/mujoco.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "core/error.h"
 #include "harness/sim/internal/mujoco_guard.h"
+#include "harness/sim/internal/raw_access.h"
 #include "scenes/builtin_scenes.h"
 
 namespace horti::sim {
@@ -29,9 +32,9 @@ class WorldTest : public ::testing::Test {
 };
 
 Eigen::Vector3d SitePos(const World& world, const char* name) {
-  const int id = mj_name2id(world.model(), mjOBJ_SITE, name);
+  const int id = mj_name2id(internal::RawAccess::Model(world), mjOBJ_SITE, name);
   EXPECT_GE(id, 0);
-  const double* p = world.data()->site_xpos + 3 * id;
+  const double* p = internal::RawAccess::Data(world)->site_xpos + 3 * id;
   return {p[0], p[1], p[2]};
 }
 
@@ -40,15 +43,16 @@ TEST_F(WorldTest, EveryBuiltinCompilesAndEveryGeomHasMetadata) {
     World world(Build(env));
     EXPECT_EQ(world.geom_count(), static_cast<int>(world.scene().metadata.geoms.size())) << env;
     for (int g = 0; g < world.geom_count(); ++g) {
-      EXPECT_STREQ(mj_id2name(world.model(), mjOBJ_GEOM, g), world.GeomSemantics(g).name.c_str());
+      EXPECT_STREQ(mj_id2name(internal::RawAccess::Model(world), mjOBJ_GEOM, g),
+                   world.GeomSemantics(g).name.c_str());
     }
     EXPECT_GE(world.CameraId("front"), 0);
     EXPECT_GE(world.CameraId("tip"), 0);
     EXPECT_GE(world.CameraId("overview"), 0);
     // No contacts: plants never enter MuJoCo's collision pipeline.
-    for (int g = 0; g < world.model()->ngeom; ++g) {
-      EXPECT_EQ(world.model()->geom_contype[g], 0);
-      EXPECT_EQ(world.model()->geom_conaffinity[g], 0);
+    for (int g = 0; g < internal::RawAccess::Model(world)->ngeom; ++g) {
+      EXPECT_EQ(internal::RawAccess::Model(world)->geom_contype[g], 0);
+      EXPECT_EQ(internal::RawAccess::Model(world)->geom_conaffinity[g], 0);
     }
   }
 }
@@ -175,7 +179,7 @@ TEST_F(WorldTest, RobotOnlyKinematicsEqualFullKinematicsBitForBit) {
   for (const std::string& env : scenes::BuiltinSceneNames()) {
     World world(Build(env));
     ASSERT_TRUE(world.robot_only_kinematics()) << env;
-    const mjModel* m = world.model();
+    const mjModel* m = internal::RawAccess::Model(world);
     mjData* full = mj_makeData(m);
     const std::array<BasePose, 3> poses = {{{0.4, -1.2, 37}, {-2.0, 1.5, -120}, {0, 0, 90}}};
     const std::array<std::array<double, 6>, 3> arms = {
@@ -183,11 +187,11 @@ TEST_F(WorldTest, RobotOnlyKinematicsEqualFullKinematicsBitForBit) {
     for (size_t k = 0; k < poses.size(); ++k) {
       world.SetBasePose(poses[k]);
       world.SetArmJoints(arms[k]);
-      mj_copyData(full, m, world.data());
+      mj_copyData(full, m, internal::RawAccess::Data(world));
       mj_kinematics(m, full);
       mj_comPos(m, full);
       mj_camlight(m, full);
-      const mjData* d = world.data();
+      const mjData* d = internal::RawAccess::Data(world);
       auto same = [&](const mjtNum* a, const mjtNum* b, int n, const char* what) {
         EXPECT_EQ(std::memcmp(a, b, sizeof(mjtNum) * n), 0) << env << " pose " << k << ": " << what;
       };
@@ -212,6 +216,242 @@ TEST_F(WorldTest, RobotOnlyKinematicsEqualFullKinematicsBitForBit) {
       same(d->cdof, full->cdof, 6 * m->nv, "cdof");
     }
     mj_deleteData(full);
+  }
+}
+
+// The mutable state two worlds of one model must agree on bit for bit: joints, every pose that
+// kinematics computes, camera poses.
+void ExpectSameState(const World& a, const World& b, const std::string& what) {
+  const mjModel* m = internal::RawAccess::Model(a);
+  ASSERT_EQ(m, internal::RawAccess::Model(b)) << what;
+  const mjData* da = internal::RawAccess::Data(a);
+  const mjData* db = internal::RawAccess::Data(b);
+  auto same = [&](const mjtNum* x, const mjtNum* y, int n, const char* field) {
+    EXPECT_EQ(std::memcmp(x, y, sizeof(mjtNum) * n), 0) << what << ": " << field;
+  };
+  same(da->qpos, db->qpos, m->nq, "qpos");
+  same(da->xpos, db->xpos, 3 * m->nbody, "xpos");
+  same(da->xquat, db->xquat, 4 * m->nbody, "xquat");
+  same(da->xmat, db->xmat, 9 * m->nbody, "xmat");
+  same(da->geom_xpos, db->geom_xpos, 3 * m->ngeom, "geom_xpos");
+  same(da->geom_xmat, db->geom_xmat, 9 * m->ngeom, "geom_xmat");
+  same(da->site_xpos, db->site_xpos, 3 * m->nsite, "site_xpos");
+  same(da->site_xmat, db->site_xmat, 9 * m->nsite, "site_xmat");
+  same(da->cam_xpos, db->cam_xpos, 3 * m->ncam, "cam_xpos");
+  same(da->cam_xmat, db->cam_xmat, 9 * m->ncam, "cam_xmat");
+  same(da->cdof, db->cdof, 6 * m->nv, "cdof");
+}
+
+TEST_F(WorldTest, ScratchCopyHasTheSourceStateAndSharesTheModel) {
+  World world(Build("complex_poly"));
+  world.SetBasePose({0.4, -1.2, 37});
+  world.SetArmJoints({0.3, -0.8, 1.9, 0.2, -0.7, 1.1});
+  // Creation and resync times, printed for the record (not asserted: machines differ).
+  using Clock = std::chrono::steady_clock;
+  auto ms_since = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  Clock::time_point t = Clock::now();
+  World scratch = world.MakeScratch();
+  const double scratch_ms = ms_since(t);
+  t = Clock::now();
+  for (int i = 0; i < 10; ++i) scratch.CopyStateFrom(world);
+  const double resync_ms = ms_since(t) / 10;
+  const scenes::Scene scene = world.scene();
+  t = Clock::now();
+  World built(scene);
+  const double build_ms = ms_since(t);
+  std::printf(
+      "complex_poly: MakeScratch %.2f ms, CopyStateFrom %.3f ms, World(scene) %.1f ms, "
+      "mjData buffer %d + stack %d bytes\n",
+      scratch_ms, resync_ms, build_ms, internal::RawAccess::Model(world)->nbuffer,
+      internal::RawAccess::Model(world)->nstack * static_cast<int>(sizeof(mjtNum)));
+  EXPECT_TRUE(scratch.SharesModelWith(world));
+  EXPECT_FALSE(built.SharesModelWith(world));
+  EXPECT_EQ(&scratch.scene(), &world.scene());
+  EXPECT_EQ(scratch.robot_only_kinematics(), world.robot_only_kinematics());
+  ExpectSameState(world, scratch, "fresh copy");
+  // Derived answers are equal too.
+  const int front = world.CameraId("front");
+  EXPECT_TRUE(scratch.CameraPose(front).isApprox(world.CameraPose(front), 0));
+  const int tip = world.SiteId("tip_camera");
+  EXPECT_EQ(scratch.ArmSiteJacobian(tip), world.ArmSiteJacobian(tip));
+
+  // Both go on from the same state the same way (the robot-only kinematics state was copied).
+  world.SetArmJoints({-2.5, 1.1, -2.0, 3.0, 1.8, -3.0});
+  scratch.SetArmJoints({-2.5, 1.1, -2.0, 3.0, 1.8, -3.0});
+  ExpectSameState(world, scratch, "after the same move");
+}
+
+TEST_F(WorldTest, MovingAScratchCopyLeavesTheSourceUnchanged) {
+  World world(Build("mono"));
+  world.SetBasePose({0.5, 0.2, 15});
+  World before = world.MakeScratch();
+  World scratch = world.MakeScratch();
+  scratch.SetBasePose({-2.0, 1.5, -120});
+  scratch.SetArmConfiguration("scanning");
+  EXPECT_NE(scratch.base_pose().x_m, world.base_pose().x_m);
+  ExpectSameState(world, before, "source after moving the copy");
+  // The copy outlives nothing it needs: destroying the source keeps the shared model alive.
+  World survivor = world.MakeScratch();
+  world = World(Build("mono"));
+  survivor.SetArmConfiguration("home");
+  EXPECT_GT(survivor.geom_count(), 0);
+}
+
+TEST_F(WorldTest, CopyStateFromResyncsAScratchCopy) {
+  World world(Build("simple_poly"));
+  World scratch = world.MakeScratch();
+  scratch.SetBasePose({1.0, 1.0, 45});
+  scratch.SetArmJoints({0.3, -0.8, 1.9, 0.2, -0.7, 1.1});
+  world.SetBasePose({-1.0, 0.5, -30});
+  scratch.CopyStateFrom(world);
+  ExpectSameState(world, scratch, "after CopyStateFrom");
+  world.SetArmConfiguration("scanning");
+  scratch.SetArmConfiguration("scanning");
+  ExpectSameState(world, scratch, "after CopyStateFrom and the same move");
+  World other(Build("simple_poly"));
+  EXPECT_DEATH(other.CopyStateFrom(world), "sharing this world's compiled model");
+}
+
+// The geom, body, site and ray queries return exactly what MuJoCo's arrays and functions give.
+TEST_F(WorldTest, QueriesEqualTheRawMujocoValues) {
+  World world(Build("complex_poly"));
+  world.SetBasePose({0.4, -1.2, 37});
+  const mjModel* m = internal::RawAccess::Model(world);
+  const mjData* d = internal::RawAccess::Data(world);
+  int meshes = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(world.GeomPosition(g)[k], d->geom_xpos[3 * g + k]);
+      EXPECT_EQ(world.GeomSize(g)[k], m->geom_size[3 * g + k]);
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_EQ(world.GeomRotation(g)(k, j), d->geom_xmat[9 * g + 3 * k + j]);
+        EXPECT_EQ(world.GeomPose(g).linear()(k, j), d->geom_xmat[9 * g + 3 * k + j]);
+      }
+      EXPECT_EQ(world.GeomPose(g).translation()[k], d->geom_xpos[3 * g + k]);
+    }
+    EXPECT_EQ(world.GeomBoundingRadius(g), m->geom_rbound[g]);
+    EXPECT_EQ(world.GeomGroup(g), m->geom_group[g]);
+    EXPECT_EQ(world.GeomAlpha(g), m->geom_rgba[4 * g + 3]);
+    EXPECT_EQ(world.GeomBodyId(g), m->geom_bodyid[g]);
+    EXPECT_EQ(world.GeomName(g), mj_id2name(m, mjOBJ_GEOM, g));
+    const GeomShape shape = world.geom_shape(g);
+    switch (m->geom_type[g]) {
+      case mjGEOM_PLANE:
+        EXPECT_EQ(shape, GeomShape::kPlane);
+        break;
+      case mjGEOM_SPHERE:
+        EXPECT_EQ(shape, GeomShape::kSphere);
+        break;
+      case mjGEOM_ELLIPSOID:
+        EXPECT_EQ(shape, GeomShape::kEllipsoid);
+        break;
+      case mjGEOM_CAPSULE:
+        EXPECT_EQ(shape, GeomShape::kCapsule);
+        break;
+      case mjGEOM_CYLINDER:
+        EXPECT_EQ(shape, GeomShape::kCylinder);
+        break;
+      case mjGEOM_BOX:
+        EXPECT_EQ(shape, GeomShape::kBox);
+        break;
+      case mjGEOM_MESH:
+        EXPECT_EQ(shape, GeomShape::kMesh);
+        break;
+      default:
+        EXPECT_EQ(shape, GeomShape::kOther);
+    }
+    if (shape != GeomShape::kMesh) continue;
+    ++meshes;
+    const int mesh = m->geom_dataid[g];
+    const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+    const MeshTriangles tri = world.GeomMesh(g);
+    ASSERT_EQ(static_cast<int>(tri.vertices.size()), m->mesh_vertnum[mesh]);
+    ASSERT_EQ(static_cast<int>(tri.faces.size()), m->mesh_facenum[mesh]);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+    for (int i = 0; i < m->mesh_vertnum[mesh]; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(tri.vertices[i][k], static_cast<double>(v[3 * i + k]));
+        lo[k] = std::min(lo[k], static_cast<double>(v[3 * i + k]));
+        hi[k] = std::max(hi[k], static_cast<double>(v[3 * i + k]));
+      }
+    }
+    const int* f = m->mesh_face + 3 * m->mesh_faceadr[mesh];
+    for (int i = 0; i < m->mesh_facenum[mesh]; ++i)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(tri.faces[i][k], f[3 * i + k]);
+    EXPECT_EQ(world.GeomMeshBox(g).lo, lo);
+    EXPECT_EQ(world.GeomMeshBox(g).hi, hi);
+  }
+  EXPECT_GT(meshes, 0);
+
+  const int robot = world.BodyId("robot");
+  ASSERT_GE(robot, 0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(world.BodyPose(robot).translation()[k], d->xpos[3 * robot + k]);
+    for (int j = 0; j < 3; ++j)
+      EXPECT_EQ(world.BodyPose(robot).linear()(k, j), d->xmat[9 * robot + 3 * k + j]);
+  }
+  const int site = world.SiteId("tip_camera");
+  ASSERT_GE(site, 0);
+  EXPECT_EQ(world.SitePosition(site), SitePos(world, "tip_camera"));
+  std::vector<mjtNum> jacp(3 * m->nv), jacr(3 * m->nv);
+  mj_jacSite(m, d, jacp.data(), jacr.data(), site);
+  const Eigen::Matrix<double, 6, 6> J = world.ArmSiteJacobian(site);
+  const ArmJointLimits limits = world.arm_joint_limits();
+  for (int i = 0; i < 6; ++i) {
+    const int joint = mj_name2id(m, mjOBJ_JOINT, scenes::kArmJointNames[i]);
+    const int dof = m->jnt_dofadr[joint];
+    EXPECT_EQ(limits.lower[i], m->jnt_range[2 * joint]);
+    EXPECT_EQ(limits.upper[i], m->jnt_range[2 * joint + 1]);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_EQ(J(r, i), jacp[r * m->nv + dof]);
+      EXPECT_EQ(J(3 + r, i), jacr[r * m->nv + dof]);
+    }
+  }
+
+  // Rays from the front camera over a fan of directions: the scene cast and the per-geom distance.
+  const Eigen::Vector3d from = world.CameraPose(world.CameraId("front")).translation();
+  int hits = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Vector3d dir(std::cos(0.157 * i), std::sin(0.157 * i), -0.2);
+    const mjtNum pnt[3] = {from.x(), from.y(), from.z()};
+    const mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
+    int geom = -1;
+    const mjtNum dist = mj_ray(m, d, pnt, vec, nullptr, 1, -1, &geom);
+    const std::optional<RayHit> hit = world.CastRay(from, dir);
+    if (dist < 0 || geom < 0) {
+      EXPECT_FALSE(hit.has_value());
+      continue;
+    }
+    ++hits;
+    ASSERT_TRUE(hit.has_value());
+    EXPECT_EQ(hit->distance, dist);
+    EXPECT_EQ(hit->geom_id, geom);
+    const mjtNum to_geom = m->geom_type[geom] == mjGEOM_MESH
+                               ? mj_rayMesh(m, d, geom, pnt, vec)
+                               : mju_rayGeom(d->geom_xpos + 3 * geom, d->geom_xmat + 9 * geom,
+                                             m->geom_size + 3 * geom, pnt, vec, m->geom_type[geom]);
+    const std::optional<double> one = world.RayDistanceToGeom(geom, from, dir);
+    ASSERT_EQ(one.has_value(), to_geom >= 0);
+    if (one) {
+      EXPECT_EQ(*one, to_geom);
+    }
+  }
+  EXPECT_GT(hits, 0);
+  // A mesh geom by itself, hit or missed.
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_type[g] != mjGEOM_MESH) continue;
+    const Eigen::Vector3d p = world.GeomPosition(g), dir = p - from;
+    const mjtNum pnt[3] = {from.x(), from.y(), from.z()};
+    const mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
+    const mjtNum to_geom = mj_rayMesh(m, d, g, pnt, vec);
+    const std::optional<double> one = world.RayDistanceToGeom(g, from, dir);
+    ASSERT_EQ(one.has_value(), to_geom >= 0);
+    if (one) {
+      EXPECT_EQ(*one, to_geom);
+    }
+    break;
   }
 }
 
