@@ -21,6 +21,21 @@ endif()
 
 include(cmake/horti.cmake)
 
+# The module table (cmake/modules.table) is a fact, not a wish: configuration fails on an include or
+# a DEPS entry it forbids, and every build re-checks when a source or CMakeLists.txt changed (the
+# libraries wait for the check). See docs/architecture.md.
+include(cmake/module_graph.cmake)
+horti_check_module_graph(${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/cmake/modules.table)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS cmake/modules.table)
+set(module_graph_stamp ${CMAKE_BINARY_DIR}/module_graph.stamp)
+add_custom_command(
+  OUTPUT ${module_graph_stamp}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DSTAMP=${module_graph_stamp}
+          -P ${PROJECT_SOURCE_DIR}/cmake/module_graph.cmake
+  DEPENDS ${HORTI_MODULE_GRAPH_INPUTS} cmake/modules.table cmake/module_graph.cmake
+  COMMENT "Checking the module graph against cmake/modules.table")
+add_custom_target(horti_module_graph ALL DEPENDS ${module_graph_stamp})
+
 # Debian's mujoco CMake package lists an include directory of a package it does not depend on
 # (libqhull_r), which breaks every target linking it; so find the library and header directly.
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
@@ -69,6 +84,10 @@ find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 if(HORTI_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  # The check holds the real tree and fires on each kind of forbidden dependency.
+  add_test(NAME module_graph_test
+    COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_BINARY_DIR}/module_graph_test
+            -P ${PROJECT_SOURCE_DIR}/cmake/test/module_graph_test.cmake)
 endif()
 
 add_subdirectory(core)
