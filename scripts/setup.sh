@@ -48,8 +48,18 @@ if [[ "${SANITIZE:-0}" == "1" ]]; then
   BUILD_TYPE=Debug
   EXTRA+=(-DHORTI_SANITIZE=ON)
 fi
-JOBS=${JOBS:-$(nproc)}
-if ((JOBS > 2)); then JOBS=2; fi  # our machines have 2 cores and the link steps are memory-hungry
+# As many compile jobs as the machine has cores, but no more than its free memory holds (about
+# 1.5 GiB for the largest translation unit or link step); JOBS overrides.
+if [[ -z "${JOBS:-}" ]]; then
+  JOBS=$(nproc)
+  mem_kib=$(awk '/^MemAvailable:/ {print $2}' /proc/meminfo 2>/dev/null || true)
+  if [[ -n "$mem_kib" ]]; then
+    by_memory=$((mem_kib / (1536 * 1024)))
+    if ((by_memory < 1)); then by_memory=1; fi
+    if ((by_memory < JOBS)); then JOBS=$by_memory; fi
+  fi
+fi
+echo "setup: building with $JOBS jobs"
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "${EXTRA[@]}" >/dev/null
 cmake --build "$BUILD_DIR" -j"$JOBS"
