@@ -31,8 +31,9 @@ set(module_graph_stamp ${CMAKE_BINARY_DIR}/module_graph.stamp)
 add_custom_command(
   OUTPUT ${module_graph_stamp}
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DSTAMP=${module_graph_stamp}
-          -P ${PROJECT_SOURCE_DIR}/cmake/module_graph.cmake
-  DEPENDS ${HORTI_MODULE_GRAPH_INPUTS} cmake/modules.table cmake/module_graph.cmake
+          -DDEPFILE=${module_graph_stamp}.d -P ${PROJECT_SOURCE_DIR}/cmake/module_graph.cmake
+  DEPENDS cmake/modules.table cmake/module_graph.cmake
+  DEPFILE ${module_graph_stamp}.d
   COMMENT "Checking the module graph against cmake/modules.table")
 add_custom_target(horti_module_graph ALL DEPENDS ${module_graph_stamp})
 

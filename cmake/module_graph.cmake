@@ -6,7 +6,8 @@
 # Configure time: the top-level CMakeLists.txt includes this file and calls
 #   horti_check_module_graph(${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/cmake/modules.table)
 # Script mode (the build-time re-check and the test):
-#   cmake -DROOT=<tree> [-DTABLE=<table>] [-DSTAMP=<file written on success>] -P module_graph.cmake
+#   cmake -DROOT=<tree> [-DTABLE=<table>] [-DSTAMP=<file written on success> [-DDEPFILE=<file>]]
+#         -P module_graph.cmake
 
 if(CMAKE_SCRIPT_MODE_FILE STREQUAL CMAKE_CURRENT_LIST_FILE)
   cmake_minimum_required(VERSION 3.22)  # the policies the functions below are defined under
@@ -116,15 +117,17 @@ endfunction()
 function(_mg_describe module out)
   set(uses "${_mg_uses_${module}}")
   set(sealed "${_mg_sealed_${module}}")
+  list(JOIN uses ", " uses)
+  list(JOIN sealed ", " sealed)
   if(uses STREQUAL "")
     set(uses "no other module")
   endif()
   if(sealed STREQUAL "")
-    set(sealed "none")
+    set(sealed "no sealed library")
+  else()
+    set(sealed "the sealed libraries ${sealed}")
   endif()
-  string(REPLACE ";" ", " uses "${uses}")
-  string(REPLACE ";" ", " sealed "${sealed}")
-  set(${out} "${module} may use ${uses}, and of the sealed libraries ${sealed}" PARENT_SCOPE)
+  set(${out} "${module} may use ${uses} and ${sealed}" PARENT_SCOPE)
 endfunction()
 
 # The 1-based line of `file` holding the first occurrence of `text`.
@@ -324,5 +327,15 @@ if(CMAKE_SCRIPT_MODE_FILE STREQUAL CMAKE_CURRENT_LIST_FILE)
   horti_check_module_graph("${ROOT}" "${TABLE}")
   if(DEFINED STAMP)
     file(TOUCH "${STAMP}")
+    # What the check read, as a depfile: the build re-runs it when one of them changes, and a
+    # deleted header only makes it re-run (a DEPENDS list would stop the build until reconfigured).
+    if(DEFINED DEPFILE)
+      set(deps)
+      foreach(input IN LISTS HORTI_MODULE_GRAPH_INPUTS)
+        string(REPLACE " " "\\ " input "${input}")
+        string(APPEND deps " \\\n  ${input}")
+      endforeach()
+      file(WRITE "${DEPFILE}" "${STAMP}:${deps}\n")
+    endif()
   endif()
 endif()
