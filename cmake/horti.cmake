@@ -11,6 +11,53 @@
 # (GCC bug 105329). -Wno-missing-field-initializers: aggregate initialisation with defaults is intended.
 set(HORTI_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers -Wno-restrict)
 
+# Precompiled headers (opt-in). Nearly every translation unit parses the standard library, Eigen (our
+# math vocabulary, in public headers) and nlohmann/json; -DHORTI_PCH=ON precompiles them once for
+# every library (and once, with GoogleTest, for every test). Measured on a loaded 2-core machine
+# (CPU seconds, two alternating runs): tool_registry.cc 13.6/11.9 without, 11.1/9.6 with; a light
+# unit such as rng.cc 0.7/0.4 without, 1.5/1.7 with (it loads a 150 MB header image it does not
+# need), plus about 30 s to build the two headers. That is a few percent on a full build, not
+# proven, so it is off by default. Not with ccache unless ccache is configured for it
+# (sloppiness=pch_defines,time_macros): it would cache none of these compiles.
+option(HORTI_PCH "Precompile the standard library, Eigen and nlohmann/json headers" OFF)
+set(HORTI_PCH_HEADERS
+  <algorithm> <array> <cmath> <cstdint> <functional> <map> <memory> <optional> <set> <sstream>
+  <string> <string_view> <unordered_map> <utility> <vector>
+  <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp>)
+
+# The shared precompiled header of `kind` (lib or test), made on first use (the packages it needs are
+# found after this file is included). Every target that reuses it links the header-only libraries
+# it holds, so that a compile for which GCC rejects the precompiled copy still finds the headers.
+function(_horti_use_pch target kind)
+  if(NOT HORTI_PCH)
+    return()
+  endif()
+  set(pch horti_pch_${kind})
+  if(NOT TARGET ${pch})
+    set(anchor ${CMAKE_BINARY_DIR}/${pch}.cc)
+    if(NOT EXISTS ${anchor})
+      file(WRITE ${anchor} "// Anchor of the shared precompiled header (cmake/horti.cmake).\n")
+    endif()
+    add_library(${pch} STATIC ${anchor})
+    target_compile_options(${pch} PRIVATE ${HORTI_WARNINGS})
+    target_link_libraries(${pch} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+    set(headers ${HORTI_PCH_HEADERS})
+    if(kind STREQUAL "test")
+      target_link_libraries(${pch} PUBLIC GTest::gtest)
+      list(APPEND headers <gtest/gtest.h>)
+      target_compile_definitions(${pch} PRIVATE
+        HORTI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        HORTI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    endif()
+    target_precompile_headers(${pch} PRIVATE ${headers})
+  endif()
+  target_link_libraries(${target} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+  if(kind STREQUAL "test")
+    target_link_libraries(${target} PRIVATE GTest::gtest)
+  endif()
+  target_precompile_headers(${target} REUSE_FROM ${pch})
+endfunction()
+
 function(_horti_resolve_deps out)
   set(resolved)
   foreach(dep IN LISTS ARGN)
@@ -34,6 +81,7 @@ function(horti_library)
   if(TARGET horti_module_graph)
     add_dependencies(horti_${ARG_NAME} horti_module_graph)
   endif()
+  _horti_use_pch(horti_${ARG_NAME} lib)
 endfunction()
 
 function(horti_test)
@@ -48,6 +96,7 @@ function(horti_test)
   target_compile_definitions(${ARG_NAME} PRIVATE
     HORTI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HORTI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  _horti_use_pch(${ARG_NAME} test)
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
   set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT 600 ENVIRONMENT "${HORTI_TEST_ENV}")
 endfunction()
