@@ -1,7 +1,5 @@
 #include "agent/expert/internal/arm_planner.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -99,8 +97,6 @@ Prediction ArmPlanner::Predict(const Target& t) {
   // A coarse grid of pixels, each a ray against the geoms near the camera's view: the tip
   // camera's segmentation without rendering it (a software render costs ~50 ms).
   constexpr int kW = 64, kH = 48;
-  const mjModel* m = world_.model();
-  const mjData* d = world_.data();
   const Eigen::Isometry3d X_WC = Camera();
   const Eigen::Matrix3d R = X_WC.linear();
   const Eigen::Vector3d c = X_WC.translation();
@@ -110,20 +106,19 @@ Prediction ArmPlanner::Predict(const Target& t) {
   double far = 0;
   for (int g : t.geoms) {
     mask[g] = 1;
-    const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-    far = std::max(far, (p - c).dot(R.col(2)) + m->geom_rbound[g]);
+    far = std::max(far, (world_.GeomPosition(g) - c).dot(R.col(2)) + world_.GeomBoundingRadius(g));
   }
   // Half-angles of the view, widened by each geom's bounding sphere below.
   const double tan_x = (0.5 * k.width + 1) / k.fx, tan_y = (0.5 * k.height + 1) / k.fy;
   std::vector<int>& near = near_geoms_;
   near.clear();
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_type[g] == mjGEOM_PLANE || m->geom_group[g] > 2 || m->geom_rgba[4 * g + 3] == 0) {
+  for (int g = 0; g < world_.geom_count(); ++g) {
+    if (world_.geom_shape(g) == sim::GeomShape::kPlane || world_.GeomGroup(g) > 2 ||
+        world_.GeomAlpha(g) == 0) {
       continue;
     }
-    const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-    const Eigen::Vector3d q = R.transpose() * (p - c);
-    const double r = m->geom_rbound[g];
+    const Eigen::Vector3d q = R.transpose() * (world_.GeomPosition(g) - c);
+    const double r = world_.GeomBoundingRadius(g);
     if (q.z() + r <= 0 || q.z() - r > far) continue;
     const double zc = std::max(q.z(), 0.0);
     if (std::abs(q.x()) - r > tan_x * zc + r || std::abs(q.y()) - r > tan_y * zc + r) continue;
@@ -131,30 +126,23 @@ Prediction ArmPlanner::Predict(const Target& t) {
   }
   double su = 0, sv = 0;
   int n = 0;
-  const mjtNum pnt[3] = {c.x(), c.y(), c.z()};
   for (int j = 0; j < kH; ++j) {
     for (int i = 0; i < kW; ++i) {
       const double u = (i + 0.5) * k.width / kW - 0.5, v = (j + 0.5) * k.height / kH - 0.5;
       const Eigen::Vector3d dir = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
-      const mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
       const double len2 = dir.squaredNorm();
       double best = 1e18;
       int hit = -1;
       for (int g : near) {
-        const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
-                                d->geom_xpos[3 * g + 2]);
         // Bounding-sphere test first: the ray's closest approach to the geom's centre.
-        const Eigen::Vector3d w = p - c;
+        const Eigen::Vector3d w = world_.GeomPosition(g) - c;
         const double along = w.dot(dir) / len2;
-        const double r = m->geom_rbound[g];
+        const double r = world_.GeomBoundingRadius(g);
         if ((w - along * dir).squaredNorm() > r * r) continue;
         if (along - r / std::sqrt(len2) > best) continue;
-        const double dist = m->geom_type[g] == mjGEOM_MESH
-                                ? mj_rayMesh(m, d, g, pnt, vec)
-                                : mju_rayGeom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g,
-                                              m->geom_size + 3 * g, pnt, vec, m->geom_type[g]);
-        if (dist >= 0 && dist < best) {
-          best = dist;
+        const std::optional<double> dist = world_.RayDistanceToGeom(g, c, dir);
+        if (dist && *dist < best) {
+          best = *dist;
           hit = g;
         }
       }

@@ -1,7 +1,5 @@
 #include "agent/expert/internal/site.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -69,22 +67,17 @@ double Site::StandoffFor(const Target& t) const {
 
 double Site::Visibility(const Target& t, const Eigen::Vector3d& from,
                         const Eigen::Matrix3d& R) const {
-  const mjModel* m = world_.model();
-  const mjData* d = world_.data();
   int hits = 0, rays = 0;
   const double r = 0.5 * t.radius_m;
   const double offsets[5][2] = {{0, 0}, {r, 0}, {-r, 0}, {0, r}, {0, -r}};
   for (const auto& o : offsets) {
     const Eigen::Vector3d to = t.p_W + o[0] * R.col(0) + o[1] * R.col(1);
     const Eigen::Vector3d dir = to - from;
-    mjtNum pnt[3] = {from.x(), from.y(), from.z()};
-    mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
-    int geom = -1;
-    const mjtNum dist = mj_ray(m, d, pnt, vec, nullptr, 1, -1, &geom);
+    const std::optional<sim::RayHit> hit = world_.CastRay(from, dir);
     ++rays;
-    if (dist < 0 || geom < 0) continue;
-    if (world_.GeomSemantics(geom).part == scenes::Part::kRobot ||
-        std::find(t.geoms.begin(), t.geoms.end(), geom) != t.geoms.end()) {
+    if (!hit) continue;
+    if (world_.GeomSemantics(hit->geom_id).part == scenes::Part::kRobot ||
+        std::find(t.geoms.begin(), t.geoms.end(), hit->geom_id) != t.geoms.end()) {
       ++hits;
     }
   }

@@ -1,7 +1,5 @@
 #include "agent/expert/internal/targets.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
 #include <array>
 #include <map>
@@ -13,18 +11,11 @@
 namespace horti::expert::internal {
 namespace {
 
-// Sorted half-extents of a mesh's vertices (in the mesh's own frame).
-std::array<double, 3> MeshExtents(const mjModel* m, int mesh) {
-  std::array<double, 3> lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
-  const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
-  for (int i = 0; i < m->mesh_vertnum[mesh]; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], static_cast<double>(v[3 * i + k]));
-      hi[k] = std::max(hi[k], static_cast<double>(v[3 * i + k]));
-    }
-  }
+// Sorted half-extents of a mesh geom's vertices (in the mesh's own frame).
+std::array<double, 3> MeshExtents(const sim::World& world, int geom) {
+  const sim::MeshBox box = world.GeomMeshBox(geom);
   std::array<double, 3> e{};
-  for (int k = 0; k < 3; ++k) e[k] = 0.5 * (hi[k] - lo[k]);
+  for (int k = 0; k < 3; ++k) e[k] = 0.5 * (box.hi[k] - box.lo[k]);
   std::sort(e.begin(), e.end());
   return e;
 }
@@ -32,37 +23,34 @@ std::array<double, 3> MeshExtents(const mjModel* m, int mesh) {
 }  // namespace
 
 double GeomPixels(const sim::World& world, int g, double z_m, double f_px, double height_px) {
-  const mjModel* m = world.model();
-  const double* s = m->geom_size + 3 * g;
+  const Eigen::Vector3d s = world.GeomSize(g);
   const double k = f_px / z_m;
   auto rod = [&](double r, double half_length) {
     return 2 * r * k * std::min(2 * half_length * k, height_px) + kPi * r * r * k * k;
   };
-  switch (m->geom_type[g]) {
-    case mjGEOM_SPHERE:
+  switch (world.geom_shape(g)) {
+    case sim::GeomShape::kSphere:
       return kPi * s[0] * s[0] * k * k;
-    case mjGEOM_ELLIPSOID: {
+    case sim::GeomShape::kEllipsoid: {
       double a[3] = {s[0], s[1], s[2]};
       std::sort(a, a + 3);
       return 0.7 * kPi * a[1] * a[2] * k * k;
     }
-    case mjGEOM_CAPSULE:
-    case mjGEOM_CYLINDER:
+    case sim::GeomShape::kCapsule:
+    case sim::GeomShape::kCylinder:
       return rod(s[0], s[1]);
-    case mjGEOM_MESH: {
-      const std::array<double, 3> e = MeshExtents(m, m->geom_dataid[g]);
+    case sim::GeomShape::kMesh: {
+      const std::array<double, 3> e = MeshExtents(world, g);
       if (e[0] > 0.5 * e[1]) return rod(e[1], e[2]);  // round section: a rod
       return 0.5 * kPi * e[1] * e[2] * k * k;         // a flat blade
     }
     default:
-      return kPi * m->geom_rbound[g] * m->geom_rbound[g] * k * k;
+      return kPi * world.GeomBoundingRadius(g) * world.GeomBoundingRadius(g) * k * k;
   }
 }
 
 std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::string& part,
                               const std::string& attribute) {
-  const mjModel* m = world.model();
-  const mjData* d = world.data();
   struct Object {
     std::vector<int> geoms;
     int main = -1;
@@ -84,8 +72,8 @@ std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::
       o.ripeness = info.ripeness;
     }
   }
-  auto pos = [d](int g) {
-    return Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+  auto pos = [&world](int g) {
+    return world.GeomPosition(g);
   };
   std::vector<Target> out;
   if (tasks::IsUnionPart(part)) {
@@ -128,7 +116,7 @@ std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::
     out.push_back({tasks::ObjectTargetKey(id),
                    o.geoms,
                    pos(o.main),
-                   std::min(0.05, m->geom_rbound[o.main]),
+                   std::min(0.05, world.GeomBoundingRadius(o.main)),
                    {o.main}});
   }
   return out;
