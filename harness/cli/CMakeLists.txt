@@ -20,3 +20,9 @@ if(HORTI_BUILD_TESTS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/tasks_run_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
   set_tests_properties(tasks_run_cli_test PROPERTIES TIMEOUT 1800 COST 900 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()
+
+if(HORTI_BUILD_TESTS)
+  # Runs every ```sh block of README.md, CONTRIBUTING.md and docs/*.md (convention in CONTRIBUTING.md).
+  add_test(NAME docs_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/docs_test.sh $<TARGET_FILE:horti-bench>)
+  set_tests_properties(docs_test PROPERTIES TIMEOUT 900 COST 300 ENVIRONMENT "${HORTI_TEST_ENV}")
+endif()
