@@ -131,7 +131,9 @@ for md in "${files[@]}"; do
       echo "ok   $rel:$line (${took} s)"
       ran=$((ran + 1))
     else
-      echo "FAIL $rel:$line: the block exited with $rc after ${took} s; its last output:"
+      why="exited with $rc"
+      [[ $rc -eq 124 ]] && why="ran past ${BLOCK_TIMEOUT_S} s"
+      echo "FAIL $rel:$line: the block $why after ${took} s; its last output:"
       tail -20 "$TMP/out" | sed 's/^/    /'
       failed=$((failed + 1))
     fi
