@@ -10,18 +10,6 @@ namespace horti::tasks {
 
 using Status = SubgoalState::Status;
 
-const char* SubgoalStatusName(SubgoalState::Status status) {
-  switch (status) {
-    case Status::kPending:
-      return "pending";
-    case Status::kAchieved:
-      return "achieved";
-    case Status::kSkipped:
-      return "skipped";
-  }
-  HORTI_UNREACHABLE("bad subgoal status");
-}
-
 Judge::Judge(Task task, const scenes::SceneMetadata& metadata, JudgeOptions options)
     : task_(std::move(task)), metadata_(metadata), options_(options) {
   order_ = SubgoalOrder(task_);

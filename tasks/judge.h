@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vocabulary.h"
 #include "scenes/scene.h"
 #include "tasks/judge_rules.h"
 #include "tasks/task.h"
@@ -11,13 +12,12 @@
 namespace horti::tasks {
 
 struct SubgoalState {
-  enum class Status { kPending, kAchieved, kSkipped };
+  using Status = SubgoalStatus;  // one name for the concept: core/vocabulary.h
   Status status = Status::kPending;
   int step = -1;       // the step that achieved or skipped it
   int plant_id = -1;   // navigation: the bound plant; inspection: the plant photographed
   std::string target;  // inspection: the object that achieved it ("object 412", "cluster 17")
 };
-const char* SubgoalStatusName(SubgoalState::Status status);
 
 // What one step changed.
 struct StepVerdict {

@@ -100,7 +100,7 @@ int Run(int argc, char** argv) {
     max_agent_ms = std::max(max_agent_ms, timing.max);
     std::string detail;
     for (size_t i = 0; i < out.subgoals.size(); ++i) {
-      detail += " " + std::string(tasks::SubgoalStatusName(out.subgoals[i].status)).substr(0, 3);
+      detail += " " + std::string(ToString(out.subgoals[i].status)).substr(0, 3);
     }
     std::printf("%-22s cat %d %-8s calls %2d path %5.2f m agent %6.1f s %s%s%s\n", task.id.c_str(),
                 static_cast<int>(task.category), out.success ? "ok" : "FAIL", out.tool_calls,
