@@ -18,6 +18,7 @@ PACKAGES=(
   libcurl4-openssl-dev libcpp-httplib-dev libssl-dev
   libgtest-dev libgmock-dev
   libsqlite3-dev libssl-dev sqlite3
+  python3  # scripts/arm_pose.py, which a docs block (docs_test) runs
 )
 
 missing=()
