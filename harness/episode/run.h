@@ -24,8 +24,8 @@ struct RunSpec {
   // ToString(MapKind::kGroundTruth), ToString(MapKind::kNoisy) (the env's shipped map) or a map
   // file (a noisy map), as for `run --map`.
   std::string map = "gt";
-  std::optional<int> category;           // only this category
-  int episodes = 0;                      // the first N episodes of the selection; 0: all
+  std::optional<int> category;  // only this category
+  int episodes = 0;             // the first N episodes of the selection; 0: all
   int repeats = 1;
   int jobs = 1;
   uint64_t seed = 1;

@@ -105,7 +105,6 @@ class World {
   // Sets the robot's joints exactly (no clamping) and recomputes kinematics.
   void SetRobotState(const RobotState& state);
 
-
   // Semantics of a MuJoCo geom id (every geom has some). Precondition: 0 <= geom_id < geom_count().
   const scenes::GeomInfo& GeomSemantics(int geom_id) const;
   int geom_count() const;

@@ -41,11 +41,11 @@ struct RunRecord {
   // and ToString(MapKind).
   std::string mode;
   std::string map;
-  bool few_shot = false;               // the prompt includes demonstrations
-  std::vector<std::string> envs;       // env names in the run, e.g. {"complex_poly", "mono"}
-  std::string suite_hash;              // SHA-256 hex of the task suite
-  uint64_t seed = 0;                   // the run's base seed
-  std::string config_json = "{}";      // the complete run configuration, canonical JSON
+  bool few_shot = false;           // the prompt includes demonstrations
+  std::vector<std::string> envs;   // env names in the run, e.g. {"complex_poly", "mono"}
+  std::string suite_hash;          // SHA-256 hex of the task suite
+  uint64_t seed = 0;               // the run's base seed
+  std::string config_json = "{}";  // the complete run configuration, canonical JSON
   // Provenance, recorded when the run is created and not part of its key.
   std::string git_commit;
   std::string mujoco_version;

@@ -72,9 +72,7 @@ std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::
       o.ripeness = info.ripeness;
     }
   }
-  auto pos = [&world](int g) {
-    return world.GeomPosition(g);
-  };
+  auto pos = [&world](int g) { return world.GeomPosition(g); };
   std::vector<Target> out;
   if (tasks::IsUnionPart(part)) {
     struct Union {

@@ -221,8 +221,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
     }
     if (!out.success) {
       std::string states;
-      for (const auto& s : out.subgoals)
-        states += std::string(" ") + ToString(s.status);
+      for (const auto& s : out.subgoals) states += std::string(" ") + ToString(s.status);
       failures += "  " + task.id + ": " + ToString(out.termination) + ";" + states +
                   (out.message.empty() ? "" : "; " + out.message) + "\n";
     }
