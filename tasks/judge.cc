@@ -73,25 +73,24 @@ std::string Judge::Assess(const CaptureTruth& capture, int inspection, int plant
   std::string part = insp.part;
   std::replace(part.begin(), part.end(), '_', ' ');
   if (targets.empty()) return "no " + part + " of plant " + std::to_string(plant_id) + " in view";
-  const double image_px = static_cast<double>(capture.width) * capture.height;
   std::string reason;
   for (const CaptureTarget& t : targets) {
-    switch (AssessTarget(t, insp.attribute, capture.width, capture.height, options_)) {
-      case TargetFault::kAttribute:
-        if (reason.empty()) {
-          reason = "the " + part + " in view is " + (t.color.empty() ? "?" : t.color) + "/" +
-                   (t.ripeness.empty() ? "?" : t.ripeness) + ", not " + insp.attribute;
-        }
-        continue;
-      case TargetFault::kTooSmall:
-        return "the " + part + " covers " + FormatNumber(100 * (t.pixels / image_px), 1) +
-               "% of the image (needs " + FormatNumber(100 * options_.min_area_fraction, 1) + "%)";
-      case TargetFault::kOffCentre:
-        return "the " + part + " is off-centre (centroid " + FormatNumber(t.dx, 0) + ", " +
-               FormatNumber(t.dy, 0) + " px from the centre)";
-      case TargetFault::kNone:
-        return "";
+    const TargetFault fault =
+        AssessTarget(t, insp.attribute, capture.width, capture.height, options_);
+    if (fault == TargetFault::kNone) return "";
+    if (fault == TargetFault::kAttribute) {
+      if (reason.empty()) {
+        reason = "the " + part + " in view is " + (t.color.empty() ? "?" : t.color) + "/" +
+                 (t.ripeness.empty() ? "?" : t.ripeness) + ", not " + insp.attribute;
+      }
+      continue;
     }
+    const Framing f = FramingOf(t, capture.width, capture.height);
+    return "the " + part + " is " + TargetFaultText(fault) + " (" +
+           FormatNumber(100 * f.in_frame, 0) + "% of it in the frame, " +
+           FormatNumber(100 * f.unoccluded, 0) + "% of that unhidden, " +
+           FormatNumber(100 * f.extent, 0) + "% of the image's side, centroid " +
+           FormatNumber(t.dx, 0) + ", " + FormatNumber(t.dy, 0) + " px from the centre)";
   }
   return reason;
 }

@@ -31,9 +31,12 @@ struct StepVerdict {
 //   front; the nearest such plant binds. At most one navigation subgoal binds per step (the first
 //   pending one in order that has a candidate).
 // - inspection subgoal: achieved by a tip capture, taken while its plant is bound, in which a
-//   target of the required part and attribute on that plant covers at least min_area_fraction of
-//   the image with its centroid in the central region. Fruit, leaves and stems are single objects;
-//   a fruit cluster is the union of its fruits, a lettuce head the union of its core and leaves.
+//   target of the required part and attribute on that plant is the photo's subject by the
+//   framing rule of its part (JudgeOptions::framing, AssessTarget): drawn alone from the same
+//   pose, enough of it lies inside the image and is not hidden, it spans enough of the image
+//   without filling it, and its centroid lies in the central region. Fruit, leaves and stems are
+//   single objects; a fruit cluster is the union of its fruits, a lettuce head the union of its
+//   core and leaves.
 //   A target counts once, and a capture achieves at most one inspection (the current subgoal
 //   first, then in order). The inspections of a skipped navigation subgoal can still be achieved
 //   on any plant that subgoal would have accepted; that plant then binds to it.

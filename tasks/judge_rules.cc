@@ -10,8 +10,28 @@
 
 namespace horti::tasks {
 
+std::map<std::string, FramingRule> DefaultFraming() {
+  std::map<std::string, FramingRule> f;
+  f["fruit"] = {0.85, 0.6, 0.12, 0.45};
+  f["fruit_cluster"] = {0.75, 0.5, 0.2, 0.8};
+  f["leaf"] = {0.7, 0.5, 0.2, 0.8};
+  f["stem"] = {0.0, 0.6, 0.3, 1.0};
+  f["lettuce_head"] = {0.7, 0.5, 0.3, 0.95};
+  return f;
+}
+
+JudgeOptions::JudgeOptions() : framing(DefaultFraming()) {}
+
+const FramingRule& JudgeOptions::FramingFor(const std::string& part) const {
+  auto it = framing.find(part);
+  if (it != framing.end()) return it->second;
+  it = framing.find("fruit");
+  HORTI_CHECK(it != framing.end(), "judge options without a fruit framing rule");
+  return it->second;
+}
+
 void JudgeOptions::Validate(const std::string& source) const {
-  auto check = [&](bool ok, const char* field, double value, const char* range) {
+  auto check = [&](bool ok, const std::string& field, double value, const char* range) {
     if (!ok) {
       throw InputError(source, field,
                        std::string("must be ") + range + ", got " + FormatNumber(value));
@@ -20,10 +40,20 @@ void JudgeOptions::Validate(const std::string& source) const {
   check(reach_radius_m > 0 && reach_radius_m <= 5, "reach_radius_m", reach_radius_m, "in (0, 5]");
   check(front_half_angle_deg > 0 && front_half_angle_deg <= 180, "front_half_angle_deg",
         front_half_angle_deg, "in (0, 180]");
-  check(min_area_fraction >= 0 && min_area_fraction < 1, "min_area_fraction", min_area_fraction,
-        "in [0, 1)");
   check(central_fraction > 0 && central_fraction <= 1, "central_fraction", central_fraction,
         "in (0, 1]");
+  if (framing.find("fruit") == framing.end()) {
+    throw InputError(source, "framing", "needs a rule for fruit (the default for other parts)");
+  }
+  for (const auto& [part, r] : framing) {
+    const std::string at = "framing." + part + ".";
+    check(r.min_in_frame >= 0 && r.min_in_frame <= 1, at + "min_in_frame", r.min_in_frame,
+          "in [0, 1]");
+    check(r.min_unoccluded >= 0 && r.min_unoccluded <= 1, at + "min_unoccluded", r.min_unoccluded,
+          "in [0, 1]");
+    check(r.min_extent >= 0 && r.min_extent <= 1, at + "min_extent", r.min_extent, "in [0, 1]");
+    check(r.max_area > 0 && r.max_area <= 1, at + "max_area", r.max_area, "in (0, 1]");
+  }
 }
 
 double WrapDeg(double a) {
@@ -125,14 +155,18 @@ std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std
     }
     for (const auto& [id, a] : clusters) {
       if (UnionNeedsCore(part) && !a.has_core) continue;
-      out.push_back(
-          {ClusterTargetKey(id), a.pixels, a.sx / a.pixels, a.sy / a.pixels, a.color, a.ripeness});
+      Outline outline;
+      for (const CaptureCluster& c : capture.clusters) {
+        if (c.cluster_id == id) outline = c.outline;
+      }
+      out.push_back({ClusterTargetKey(id), part, a.pixels, a.sx / a.pixels, a.sy / a.pixels,
+                     a.color, a.ripeness, outline});
     }
   } else {
     for (const auto& o : capture.objects) {
       if (o.plant_id != plant_id || o.part != part) continue;
-      out.push_back({ObjectTargetKey(o.object_id), o.pixels, o.centroid_dx_px, o.centroid_dy_px,
-                     o.color, o.ripeness});
+      out.push_back({ObjectTargetKey(o.object_id), part, o.pixels, o.centroid_dx_px,
+                     o.centroid_dy_px, o.color, o.ripeness, o.outline});
     }
   }
   std::stable_sort(out.begin(), out.end(), [](const CaptureTarget& a, const CaptureTarget& b) {
@@ -141,21 +175,57 @@ std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std
   return out;
 }
 
-bool LargeEnough(double image_share, const JudgeOptions& options) {
-  return image_share >= options.min_area_fraction;
-}
-
 bool CentralEnough(double dx_px, double dy_px, int width, int height, const JudgeOptions& options) {
   const double half_w = 0.5 * options.central_fraction * width;
   const double half_h = 0.5 * options.central_fraction * height;
   return std::abs(dx_px) <= half_w && std::abs(dy_px) <= half_h;
 }
 
+const char* TargetFaultText(TargetFault fault) {
+  switch (fault) {
+    case TargetFault::kNone:
+      return "a good close-up";
+    case TargetFault::kAttribute:
+      return "not the colour or ripeness asked for";
+    case TargetFault::kCropped:
+      return "cut off by the image border";
+    case TargetFault::kHidden:
+      return "mostly hidden behind other parts";
+    case TargetFault::kTooSmall:
+      return "too small in the image";
+    case TargetFault::kTooClose:
+      return "so close that it fills the frame";
+    case TargetFault::kOffCentre:
+      return "not in the middle of the image";
+  }
+  HORTI_UNREACHABLE("target fault");
+}
+
+Framing FramingOf(const CaptureTarget& target, int width, int height) {
+  Framing f;
+  const Outline& o = target.outline;
+  if (!o.known()) return f;
+  f.in_frame = std::min(1.0, o.in_frame_px / o.full_px);
+  f.unoccluded = o.in_frame_px > 0 ? std::min(1.0, target.pixels / o.in_frame_px) : 0;
+  const double w = std::min(o.x1, width - 0.5) - std::max(o.x0, -0.5);
+  const double h = std::min(o.y1, height - 0.5) - std::max(o.y0, -0.5);
+  f.extent = std::max(0.0, std::max(w / width, h / height));
+  f.area = o.full_px / (static_cast<double>(width) * height);
+  return f;
+}
+
 TargetFault AssessTarget(const CaptureTarget& target, const std::string& attribute, int width,
                          int height, const JudgeOptions& options) {
   if (!AttributeMatches(attribute, target.color, target.ripeness)) return TargetFault::kAttribute;
-  const double image_px = static_cast<double>(width) * height;
-  if (!LargeEnough(target.pixels / image_px, options)) return TargetFault::kTooSmall;
+  if (!target.outline.known()) return TargetFault::kTooSmall;  // a speck: never drawn alone
+  const FramingRule& rule = options.FramingFor(target.part);
+  const Framing f = FramingOf(target, width, height);
+  if (rule.min_in_frame > 0 && (target.outline.clipped || f.in_frame < rule.min_in_frame)) {
+    return TargetFault::kCropped;
+  }
+  if (f.unoccluded < rule.min_unoccluded) return TargetFault::kHidden;
+  if (f.area > rule.max_area) return TargetFault::kTooClose;
+  if (f.extent < rule.min_extent) return TargetFault::kTooSmall;
   if (!CentralEnough(target.dx, target.dy, width, height, options)) {
     return TargetFault::kOffCentre;
   }

@@ -15,19 +15,48 @@
 // expert all call these, so that the rule each of them relies on is written once.
 namespace horti::tasks {
 
-// Thresholds of the automatic judge. Defaults follow the paper's notion of "a close-up photo of
-// the target": the target fills a visible share of the image near its centre.
+// What a close-up of one kind of target must show, as a person judges a photo: the target is its
+// subject, mostly visible, neither a speck nor so close that the frame cuts it off.
+struct FramingRule {
+  // Share of the target's silhouette (the target drawn alone from the same pose) inside the
+  // image; 0 for a kind that runs on past any close-up (a stem).
+  double min_in_frame = 0.85;
+  // Share of its silhouette inside the image that is seen, not hidden behind something else.
+  double min_unoccluded = 0.6;
+  // The larger side of what the image holds of it (bounding box), as a share of the image's side.
+  double min_extent = 0.12;
+  // Its whole silhouette's area as a share of the image's (a close-up, not a wall of colour).
+  double max_area = 0.45;
+};
+
+// Thresholds of the automatic judge. The framing rules per kind are calibrated against a
+// labelled set of captures (tasks/calibration/, docs/tasks.md).
 struct JudgeOptions {
   double reach_radius_m = 1.0;       // base centre to plant stem, in the floor plane
   double front_half_angle_deg = 45;  // the plant must lie within this angle of the heading
-  double min_area_fraction = 0.03;   // target pixels / image pixels
   double central_fraction = 0.6;     // the target's centroid must lie in the middle 60% (w and h)
+  // By inspected part (fruit, fruit_cluster, leaf, stem, lettuce_head); DefaultFraming().
+  std::map<std::string, FramingRule> framing;
+  JudgeOptions();
+  // The rule for `part` (the fruit's for a part without one of its own).
+  const FramingRule& FramingFor(const std::string& part) const;
   // Throws InputError naming `source` and the field for a value out of range.
   void Validate(const std::string& source) const;
 };
+std::map<std::string, FramingRule> DefaultFraming();
 
 struct BasePose {
   double x_m = 0, y_m = 0, yaw_deg = 0;
+};
+
+// A target drawn alone from a capture's pose (sim::Silhouette, in the judge's terms): areas in
+// image pixels, a bounding box in image pixel coordinates (it may reach outside the image).
+struct Outline {
+  double full_px = 0;      // the whole silhouette
+  double in_frame_px = 0;  // the part inside the image
+  double x0 = 1, y0 = 1, x1 = 0, y1 = 0;
+  bool clipped = false;  // larger than the measuring canvas: far more than the image holds
+  bool known() const { return full_px > 0; }
 };
 
 // One object seen in a tip-camera capture, from the segmentation (ground truth).
@@ -39,11 +68,20 @@ struct CaptureObject {
   int cluster_id = -1;
   int pixels = 0;
   double centroid_dx_px = 0, centroid_dy_px = 0;  // mask centroid minus image centre
+  Outline outline;                                // unknown for specks and parts not inspected
+};
+
+// A fruit cluster or lettuce head in a capture, drawn alone (all geoms of its cluster id).
+struct CaptureCluster {
+  int cluster_id = -1;
+  int plant_id = -1;
+  Outline outline;
 };
 
 struct CaptureTruth {
   int width = 0, height = 0;
   std::vector<CaptureObject> objects;
+  std::vector<CaptureCluster> clusters;
 };
 
 // An angle in degrees wrapped to [-180, 180).
@@ -93,22 +131,43 @@ std::string ClusterTargetKey(int cluster_id);
 // One photograph target of a capture: an object, or the union of a cluster's members.
 struct CaptureTarget {
   std::string key;
-  int pixels = 0;
-  double dx = 0, dy = 0;        // centroid minus image centre (px)
+  std::string part;             // the inspected part
+  int pixels = 0;               // seen (in the image, not hidden)
+  double dx = 0, dy = 0;        // centroid of what is seen minus image centre (px)
   std::string color, ripeness;  // a cluster's are those of its most visible fruit
+  Outline outline;              // the target drawn alone
 };
 // The targets of `part` on plant `plant_id` that `capture` shows, most pixels first (stable).
 std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std::string& part,
                                           int plant_id);
 
-enum class TargetFault { kNone, kAttribute, kTooSmall, kOffCentre };
+enum class TargetFault {
+  kNone,
+  kAttribute,  // not the colour or ripeness asked for
+  kCropped,    // the image border cuts off too much of it
+  kHidden,     // too much of what the image holds of it is behind something else
+  kTooSmall,   // a speck, not a close-up
+  kTooClose,   // it fills the frame
+  kOffCentre,  // not the photo's subject: its centroid is outside the middle of the image
+};
+// A short phrase for a fault ("cut off by the image border").
+const char* TargetFaultText(TargetFault fault);
+
+// The measures the framing rule looks at, for a target of a `width` x `height` capture.
+struct Framing {
+  double in_frame = 0;    // share of the silhouette inside the image
+  double unoccluded = 0;  // seen pixels / silhouette pixels inside the image
+  double extent = 0;      // larger side of the in-image bounding box / the image's side
+  double area = 0;        // whole silhouette / image area
+};
+Framing FramingOf(const CaptureTarget& target, int width, int height);
+
 // Whether a target of a `width` x `height` capture satisfies an inspection asking for
-// `attribute` (ignoring whether it was used before): the attribute, then the share of the image,
-// then the centroid's place.
+// `attribute` (ignoring whether it was used before): the attribute, then the framing rule of the
+// target's part (cropping, occlusion, size), then the centroid's place.
 TargetFault AssessTarget(const CaptureTarget& target, const std::string& attribute, int width,
                          int height, const JudgeOptions& options);
-// Whether a share of the image and a centroid offset (px) pass the judge's size and centre rules.
-bool LargeEnough(double image_share, const JudgeOptions& options);
+// Whether a centroid offset (px) passes the judge's centre rule.
 bool CentralEnough(double dx_px, double dy_px, int width, int height, const JudgeOptions& options);
 
 // --- what plants offer and inspections ask ----------------------------------------------------

@@ -553,18 +553,35 @@ class ExpertAgent : public agent::Agent {
     const auto& capture = view_.tools.captures.back();
     int pixels = 0;
     const bool cluster = shot_->pose.target.key.rfind("cluster", 0) == 0;
+    sim::Silhouette alone;
     for (const auto& o : capture.objects) {
       const std::string key = cluster ? "cluster " + std::to_string(o.cluster_id)
                                       : "object " + std::to_string(o.object_id);
-      if (key == shot_->pose.target.key) pixels += o.pixels;
+      if (key != shot_->pose.target.key) continue;
+      pixels += o.pixels;
+      if (!cluster) alone = o.silhouette;
+    }
+    for (const auto& c : capture.clusters) {
+      if (cluster && "cluster " + std::to_string(c.cluster_id) == shot_->pose.target.key) {
+        alone = c.silhouette;
+      }
     }
     if (shot_->captures >= options_.captures_per_target || pixels == 0) {
       banned_targets_.insert(shot_->pose.target.key);
       shot_.reset();
       return;
     }
-    const double share = static_cast<double>(pixels) / (capture.width * capture.height);
-    if (share < options_.judge.min_area_fraction * 1.3) {
+    // Back off when the frame cut it off or it filled the frame, come closer when it was small.
+    const tasks::FramingRule& rule = options_.judge.FramingFor(shot_->pose.target.part);
+    const double image_px = static_cast<double>(capture.width) * capture.height;
+    const double span = alone.empty() ? 0
+                                      : std::max((alone.x1 - alone.x0) / capture.width,
+                                                 (alone.y1 - alone.y0) / capture.height);
+    if (!alone.empty() && ((rule.min_in_frame > 0 && alone.in_frame_px < 0.95 * alone.full_px) ||
+                           alone.full_px > rule.max_area * image_px)) {
+      shot_->pose.standoff_m =
+          std::min(options_.max_standoff_m, shot_->pose.standoff_m + kTipStepM);
+    } else if (span < 1.3 * rule.min_extent) {
       shot_->pose.standoff_m =
           std::max(options_.min_standoff_m, shot_->pose.standoff_m - kTipStepM);
     }

@@ -27,5 +27,6 @@ void RegisterMapCommands(CLI::App& app);
 void RegisterToolsCommands(CLI::App& app);
 void RegisterNavCommands(CLI::App& app);
 void RegisterTaskCommands(CLI::App& app);
+void RegisterJudgeCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   horti::cli::RegisterToolsCommands(app);
   horti::cli::RegisterNavCommands(app);
   horti::cli::RegisterTaskCommands(app);
+  horti::cli::RegisterJudgeCommands(app);
   horti::cli::RegisterRunCommands(app);
   horti::cli::RegisterBenchCommands(app);
   horti::cli::RegisterImportCommands(app);

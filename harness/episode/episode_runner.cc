@@ -337,13 +337,25 @@ std::string SkipMessage(const std::string& subgoal_description) {
          "). Skip it and continue with the next part of the task; do not come back to it.";
 }
 
+namespace {
+
+tasks::Outline ToOutline(const sim::Silhouette& s) {
+  return {s.full_px, s.in_frame_px, s.x0, s.y0, s.x1, s.y1, s.clipped};
+}
+
+}  // namespace
+
 tasks::CaptureTruth ToCaptureTruth(const tools::TipCapture& capture) {
   tasks::CaptureTruth truth;
   truth.width = capture.width;
   truth.height = capture.height;
   for (const auto& o : capture.objects) {
     truth.objects.push_back({o.object_id, o.plant_id, o.part, o.color, o.ripeness, o.cluster_id,
-                             o.pixels, o.centroid_dx_px, o.centroid_dy_px});
+                             o.pixels, o.centroid_dx_px, o.centroid_dy_px,
+                             ToOutline(o.silhouette)});
+  }
+  for (const auto& c : capture.clusters) {
+    truth.clusters.push_back({c.cluster_id, c.plant_id, ToOutline(c.silhouette)});
   }
   return truth;
 }

@@ -94,10 +94,18 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tas
   // with --resume may extend it.
   config["early_stop_calls"] = spec.runner.early_stop_calls;
   config["step_cap"] = {spec.runner.step_cap_per_subgoal, spec.runner.step_cap_extra};
-  config["judge"] = {{"reach_radius_m", spec.runner.judge.reach_radius_m},
-                     {"front_half_angle_deg", spec.runner.judge.front_half_angle_deg},
-                     {"min_area_fraction", spec.runner.judge.min_area_fraction},
-                     {"central_fraction", spec.runner.judge.central_fraction}};
+  const tasks::JudgeOptions& judge = spec.runner.judge;
+  nlohmann::ordered_json framing;
+  for (const auto& [part, f] : judge.framing) {
+    framing[part] = {{"min_in_frame", f.min_in_frame},
+                     {"min_unoccluded", f.min_unoccluded},
+                     {"min_extent", f.min_extent},
+                     {"max_area", f.max_area}};
+  }
+  config["judge"] = {{"reach_radius_m", judge.reach_radius_m},
+                     {"front_half_angle_deg", judge.front_half_angle_deg},
+                     {"central_fraction", judge.central_fraction},
+                     {"framing", framing}};
   config["navigate_to_image_point"] = spec.runner.enable_navigate_to_image_point;
   config["agent"] = nlohmann::ordered_json::parse(spec.agent_config_json);
   r.config_json = config.dump();

@@ -9,6 +9,14 @@ namespace {
 
 double Round(double v, int decimals) { return std::stod(FormatNumber(v, decimals)); }
 
+// A target drawn alone (the judge's outline): areas and box in image pixels.
+nlohmann::ordered_json SilhouetteJson(const sim::Silhouette& s) {
+  return {{"full_px", Round(s.full_px, 1)},
+          {"in_frame_px", Round(s.in_frame_px, 1)},
+          {"box", {Round(s.x0, 1), Round(s.y0, 1), Round(s.x1, 1), Round(s.y1, 1)}},
+          {"clipped", s.clipped}};
+}
+
 }  // namespace
 
 std::string CaptureTruthJson(const tools::TipCapture& capture) {
@@ -17,6 +25,8 @@ std::string CaptureTruthJson(const tools::TipCapture& capture) {
   j["height"] = capture.height;
   j["base"] = {Round(capture.base.x_m, 4), Round(capture.base.y_m, 4),
                Round(capture.base.yaw_deg, 3)};
+  j["arm"] = nlohmann::ordered_json::array();
+  for (double q : capture.arm_joints) j["arm"].push_back(Round(q, 5));
   nlohmann::ordered_json objects = nlohmann::ordered_json::array();
   for (const auto& o : capture.objects) {
     objects.push_back({{"object_id", o.object_id},
@@ -30,8 +40,16 @@ std::string CaptureTruthJson(const tools::TipCapture& capture) {
                        {"centroid_dx_px", Round(o.centroid_dx_px, 2)},
                        {"centroid_dy_px", Round(o.centroid_dy_px, 2)},
                        {"distance_m", Round(o.distance_m, 4)}});
+    if (!o.silhouette.empty()) objects.back()["alone"] = SilhouetteJson(o.silhouette);
   }
   j["objects"] = objects;
+  nlohmann::ordered_json clusters = nlohmann::ordered_json::array();
+  for (const auto& c : capture.clusters) {
+    clusters.push_back({{"cluster_id", c.cluster_id},
+                        {"plant_id", c.plant_id},
+                        {"alone", SilhouetteJson(c.silhouette)}});
+  }
+  j["clusters"] = clusters;
   return j.dump();
 }
 

@@ -985,4 +985,43 @@ ViewImage RenderTipGrid(const sim::Frame& tip, const TipGridOptions& options) {
   return ToView(img, std::move(text));
 }
 
+ViewImage ContactSheet(const std::vector<ViewImage>& tiles,
+                       const std::vector<std::string>& captions, int columns, int tile_width) {
+  if (columns < 1) throw InputError("columns", "", "must be >= 1, got " + std::to_string(columns));
+  if (tile_width < 16) {
+    throw InputError("tile_width", "", "must be >= 16, got " + std::to_string(tile_width));
+  }
+  if (tiles.empty()) return ToView(cv::Mat(1, 1, CV_8UC3, cv::Scalar(255, 255, 255)), "");
+  constexpr int kBand = 22, kGap = 6;
+  std::vector<cv::Mat> scaled;
+  int tile_h = 0;
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    const ViewImage& t = tiles[i];
+    if (t.width <= 0 || t.height <= 0 || t.rgb.size() != 3u * t.width * t.height) {
+      throw InputError("tiles", std::to_string(i), "size does not match its pixels");
+    }
+    const cv::Mat src(t.height, t.width, CV_8UC3, const_cast<uint8_t*>(t.rgb.data()));
+    cv::Mat dst;
+    const int h = std::max(1, static_cast<int>(std::lround(1.0 * t.height * tile_width / t.width)));
+    cv::resize(src, dst, cv::Size(tile_width, h), 0, 0, cv::INTER_AREA);
+    tile_h = std::max(tile_h, h);
+    scaled.push_back(dst);
+  }
+  const int n = static_cast<int>(tiles.size());
+  const int cols = std::min(columns, n), rows = (n + cols - 1) / cols;
+  cv::Mat sheet(rows * (tile_h + kBand + kGap) + kGap, cols * (tile_width + kGap) + kGap, CV_8UC3,
+                S(kWhite));
+  TextStyle st;
+  st.scale = 0.45;
+  for (int i = 0; i < n; ++i) {
+    const int x = kGap + (i % cols) * (tile_width + kGap);
+    const int y = kGap + (i / cols) * (tile_h + kBand + kGap);
+    scaled[i].copyTo(sheet(cv::Rect(x, y + kBand, scaled[i].cols, scaled[i].rows)));
+    if (i < static_cast<int>(captions.size())) {
+      DrawText(sheet, captions[i], {x + 2.0, y + kBand / 2.0}, 0, 0.5, st);
+    }
+  }
+  return ToView(sheet, "");
+}
+
 }  // namespace horti::perception

@@ -30,6 +30,13 @@ using ImageFormat = ::horti::ImageFormat;
 // match its pixels or the quality is out of range.
 std::vector<uint8_t> EncodeView(const ViewImage& view, ImageFormat format, int jpeg_quality = 90);
 
+// Tiles in a grid of `columns`, each scaled to `tile_width` (keeping its aspect) with its caption
+// in a band above it: for looking at many images at once (the judge's labelled set). Tiles may
+// differ in size; an empty list gives a blank 1 x 1 image. Throws InputError for a tile whose size
+// does not match its pixels, columns < 1 or tile_width < 16.
+ViewImage ContactSheet(const std::vector<ViewImage>& tiles,
+                       const std::vector<std::string>& captions, int columns, int tile_width);
+
 // The colour (R, G, B) the map views draw objects of `label` in: fixed for the plant labels of
 // LabelOfCrop (tomato red, bell pepper orange, eggplant purple, strawberry pink, lettuce green), a
 // stable palette colour chosen by the label's text for any other label.

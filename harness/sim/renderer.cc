@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -54,6 +55,71 @@ void Draw(void* p) {
   mjr_readPixels(a->rgb, a->depth, a->viewport, a->con);
   a->scn->flags[mjRND_SEGMENT] = 0;
   a->scn->flags[mjRND_IDCOLOR] = 0;
+}
+
+struct UpdateArgs {
+  const mjModel* m;
+  mjData* d;
+  mjvOption* opt;
+  mjvCamera* cam;
+  mjvScene* scn;
+};
+
+void Update(void* p) {
+  auto* a = static_cast<UpdateArgs*>(p);
+  mjv_updateScene(a->m, a->d, a->opt, nullptr, a->cam, mjCAT_ALL, a->scn);
+}
+
+struct SegmentPassArgs {
+  mjvScene* scn;
+  mjrContext* con;
+  mjrRect viewport;
+  unsigned char* rgb;
+};
+
+// Renders the scene's geoms as it stands (no update) in segmentation colours.
+void SegmentPass(void* p) {
+  auto* a = static_cast<SegmentPassArgs*>(p);
+  a->scn->flags[mjRND_SEGMENT] = 1;
+  a->scn->flags[mjRND_IDCOLOR] = 1;
+  mjr_render(a->viewport, a->scn, a->con);
+  mjr_readPixels(a->rgb, nullptr, a->viewport, a->con);
+  a->scn->flags[mjRND_SEGMENT] = 0;
+  a->scn->flags[mjRND_IDCOLOR] = 0;
+}
+
+// Measures the drawn pixels of a segmentation canvas (bottom row first) in image pixels.
+// `r` is image pixels per canvas pixel along each axis.
+Silhouette Measure(const std::vector<unsigned char>& rgb, int cw, int chh, int w, int h, double r) {
+  Silhouette s;
+  const double ccx = 0.5 * (cw - 1), ccy = 0.5 * (chh - 1);
+  const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1);
+  long full = 0, in_frame = 0;
+  double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+  for (int row = 0; row < chh; ++row) {
+    const unsigned char* src = rgb.data() + 3 * static_cast<size_t>(cw) * row;
+    const int cv = chh - 1 - row;  // top row first
+    const double v = (cv - ccy) * r + cy;
+    for (int cu = 0; cu < cw; ++cu) {
+      if ((src[3 * cu] | src[3 * cu + 1] | src[3 * cu + 2]) == 0) continue;
+      const double u = (cu - ccx) * r + cx;
+      ++full;
+      if (u >= -0.5 && u < w - 0.5 && v >= -0.5 && v < h - 0.5) ++in_frame;
+      x0 = std::min(x0, u);
+      x1 = std::max(x1, u);
+      y0 = std::min(y0, v);
+      y1 = std::max(y1, v);
+      if (cu == 0 || cu == cw - 1 || row == 0 || row == chh - 1) s.clipped = true;
+    }
+  }
+  if (full == 0) return s;
+  s.full_px = full * r * r;
+  s.in_frame_px = in_frame * r * r;
+  s.x0 = x0;
+  s.y0 = y0;
+  s.x1 = x1;
+  s.y1 = y1;
+  return s;
 }
 
 }  // namespace
@@ -240,6 +306,63 @@ Frame Renderer::Render(const World& world, const RenderRequest& req) {
     }
   }
   return frame;
+}
+
+std::vector<Silhouette> Renderer::Silhouettes(const World& world, const RenderRequest& req,
+                                              const std::vector<std::vector<int>>& geom_groups,
+                                              double widen) {
+  Impl& s = *impl_;
+  if (!(widen >= 1.0) || !std::isfinite(widen)) {
+    throw InputError("widen", "", "must be a finite number >= 1, got " + std::to_string(widen));
+  }
+  HORTI_CHECK(internal::RawAccess::Model(world) == s.model, "renderer used with a different world");
+  if (req.width < 16 || req.height < 16 || req.width > s.con.offWidth ||
+      req.height > s.con.offHeight) {
+    throw InputError("--width/--height", "",
+                     "image size must be between 16x16 and " + std::to_string(s.con.offWidth) +
+                         "x" + std::to_string(s.con.offHeight) + ", got " +
+                         std::to_string(req.width) + "x" + std::to_string(req.height));
+  }
+  int cw = static_cast<int>(std::lround(req.width * widen));
+  int chh = static_cast<int>(std::lround(req.height * widen));
+  if (cw > s.con.offWidth || chh > s.con.offHeight) {
+    cw = req.width;
+    chh = req.height;
+  }
+  const double r = widen * req.height / chh;
+  s.cam.type = mjCAMERA_FIXED;
+  s.cam.fixedcamid = s.CameraOrThrow(world, req.camera);
+  s.MakeCurrent();
+  UpdateArgs update{s.model, internal::RawAccess::Data(world), &s.opt, &s.cam, &s.scn};
+  internal::GuardedMujocoCall(Update, &update, "rendering");
+  for (mjvGLCamera& c : s.scn.camera) {
+    c.frustum_center *= widen;
+    c.frustum_bottom *= widen;
+    c.frustum_top *= widen;
+  }
+  const std::vector<mjvGeom> all(s.scn.geoms, s.scn.geoms + s.scn.ngeom);
+  std::vector<unsigned char> rgb(3 * static_cast<size_t>(cw) * chh);
+  std::vector<Silhouette> out;
+  out.reserve(geom_groups.size());
+  for (const std::vector<int>& group : geom_groups) {
+    int n = 0;
+    for (const mjvGeom& g : all) {
+      if (g.objtype != mjOBJ_GEOM || g.segid < 0) continue;
+      if (std::find(group.begin(), group.end(), g.objid) == group.end()) continue;
+      s.scn.geoms[n++] = g;
+    }
+    s.scn.ngeom = n;
+    if (n == 0) {
+      out.emplace_back();
+      continue;
+    }
+    SegmentPassArgs pass{&s.scn, &s.con, {0, 0, cw, chh}, rgb.data()};
+    internal::GuardedMujocoCall(SegmentPass, &pass, "rendering");
+    out.push_back(Measure(rgb, cw, chh, req.width, req.height, r));
+  }
+  std::copy(all.begin(), all.end(), s.scn.geoms);
+  s.scn.ngeom = static_cast<int>(all.size());
+  return out;
 }
 
 void Renderer::RenderRawForBenchmark(const World& world, const RenderRequest& request) {

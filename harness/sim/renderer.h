@@ -38,6 +38,17 @@ struct Frame {
   std::vector<int32_t> geom_ids;  // MuJoCo geom id per pixel, -1 = background
 };
 
+// How a group of geoms would look with nothing in front of it (Renderer::Silhouettes). Areas are
+// in pixels of the requested image; coordinates are image pixels, and may lie outside the image.
+struct Silhouette {
+  double full_px = 0;      // the whole silhouette, inside the image or not
+  double in_frame_px = 0;  // the part of it inside the image
+  // Bounding box of the whole silhouette (pixel centres), empty (x0 > x1) when nothing is drawn.
+  double x0 = 1, y0 = 1, x1 = 0, y1 = 0;
+  bool clipped = false;  // it reaches the canvas's edge: larger than the canvas measures
+  bool empty() const { return full_px <= 0; }
+};
+
 // Scene-level render flags. Shadows and reflections are off by default (they multiply the cost of a
 // frame on a software renderer); the tessellation, multisampling and lights come from the scene's
 // visual profile (scenes::VisualProfile), fixed when the model is compiled.
@@ -74,6 +85,16 @@ class Renderer {
 
   CameraIntrinsics Intrinsics(const World& world, const std::string& camera, int width,
                               int height) const;
+
+  // The silhouette of each group of geoms drawn alone (nothing else in the scene, so nothing
+  // occludes it) by the request's camera, measured on a canvas that widens the camera's field by
+  // `widen` in each direction (same optical axis and aspect), so the part outside the image is
+  // measured too. The canvas is rendered at widen times the request's size when the off-screen
+  // buffer holds that (then one canvas pixel is one image pixel), else at the request's size.
+  // Geom ids outside the model are ignored. Throws InputError for a bad request or widen < 1.
+  std::vector<Silhouette> Silhouettes(const World& world, const RenderRequest& request,
+                                      const std::vector<std::vector<int>>& geom_groups,
+                                      double widen = 2.0);
 
  private:
   struct Impl;

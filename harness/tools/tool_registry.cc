@@ -131,6 +131,57 @@ std::vector<VisibleObject> VisibleObjects(const sim::World& world, const sim::Fr
   return out;
 }
 
+// Whether inspections photograph objects of this part (scenes::PartName; the others need no
+// silhouette).
+bool Photographed(const std::string& part) {
+  for (scenes::Part p : {scenes::Part::kFruit, scenes::Part::kLeaf, scenes::Part::kStem,
+                         scenes::Part::kLettuceHead}) {
+    if (part == scenes::PartName(p)) return true;
+  }
+  return false;
+}
+
+// Draws every photographable object seen with at least kSilhouetteMinPixels, and every cluster one
+// of them belongs to, alone from the camera's pose.
+void AddSilhouettes(ToolContext& c, const sim::Frame& f, TipCapture& capture) {
+  std::map<int, std::vector<int>> object_geoms, cluster_geoms;  // id -> geoms
+  std::map<int, int> cluster_plant;
+  for (const VisibleObject& o : capture.objects) {
+    if (o.pixels < kSilhouetteMinPixels || !Photographed(o.part)) continue;
+    object_geoms[o.object_id];
+    if (o.cluster_id >= 0) {
+      cluster_geoms[o.cluster_id];
+      cluster_plant[o.cluster_id] = o.plant_id;
+    }
+  }
+  if (object_geoms.empty()) return;
+  for (int g = 0; g < c.world.geom_count(); ++g) {
+    const scenes::GeomInfo& info = c.world.GeomSemantics(g);
+    if (info.plant_id < 0) continue;
+    if (auto it = object_geoms.find(info.object_id); it != object_geoms.end()) {
+      it->second.push_back(g);
+    }
+    if (info.cluster_id < 0) continue;
+    if (auto it = cluster_geoms.find(info.cluster_id); it != cluster_geoms.end()) {
+      it->second.push_back(g);
+    }
+  }
+  std::vector<std::vector<int>> groups;
+  for (const auto& [id, geoms] : object_geoms) groups.push_back(geoms);
+  for (const auto& [id, geoms] : cluster_geoms) groups.push_back(geoms);
+  const std::vector<sim::Silhouette> drawn =
+      c.renderer.Silhouettes(c.world, {f.camera, f.intrinsics.width, f.intrinsics.height}, groups);
+  size_t i = 0;
+  std::map<int, sim::Silhouette> by_object;
+  for (const auto& [id, geoms] : object_geoms) by_object[id] = drawn[i++];
+  for (VisibleObject& o : capture.objects) {
+    if (auto it = by_object.find(o.object_id); it != by_object.end()) o.silhouette = it->second;
+  }
+  for (const auto& [id, geoms] : cluster_geoms) {
+    capture.clusters.push_back({id, cluster_plant[id], drawn[i++]});
+  }
+}
+
 ToolResult GlobalMap(ToolContext& c, const std::string&) {
   perception::ViewImage view =
       perception::RenderGlobalMap(c.map, c.world.base_pose(), c.options.global_map);
@@ -173,6 +224,7 @@ ToolResult TipImage(ToolContext& c, const std::string&) {
   capture.width = f.intrinsics.width;
   capture.height = f.intrinsics.height;
   capture.objects = VisibleObjects(c.world, f);
+  AddSilhouettes(c, f, capture);
   c.captures.push_back(std::move(capture));
   c.last_tip_frame = std::move(f);
   const std::string text =

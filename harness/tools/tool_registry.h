@@ -59,7 +59,22 @@ struct VisibleObject {
   int pixels = 0;
   double centroid_dx_px = 0, centroid_dy_px = 0;  // mask centroid minus image centre
   double distance_m = 0;                          // median depth of its pixels
+  // The object drawn alone from the same pose (sim::Renderer::Silhouettes): how much of it the
+  // frame holds and how much is hidden. Empty for specks (under kSilhouetteMinPixels seen) and for
+  // parts no inspection photographs.
+  sim::Silhouette silhouette;
 };
+
+// A fruit cluster or lettuce head seen in a capture: all geoms that carry its cluster id, drawn
+// alone from the same pose.
+struct VisibleCluster {
+  int cluster_id = -1;
+  int plant_id = -1;
+  sim::Silhouette silhouette;
+};
+
+// Objects seen with fewer pixels than this get no silhouette (a speck satisfies no inspection).
+inline constexpr int kSilhouetteMinPixels = 200;
 
 // A photograph taken with capture_tip_camera_image.
 struct TipCapture {
@@ -67,7 +82,8 @@ struct TipCapture {
   sim::BasePose base;
   std::array<double, 6> arm_joints{};
   int width = 0, height = 0;
-  std::vector<VisibleObject> objects;  // by pixel count, largest first
+  std::vector<VisibleObject> objects;    // by pixel count, largest first
+  std::vector<VisibleCluster> clusters;  // by cluster id
 };
 
 // Image sizes and view options of the observation tools.

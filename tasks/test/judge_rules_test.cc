@@ -105,7 +105,7 @@ TEST(JudgeRulesTest, BindingTakesTheFirstPendingSubgoalAndTheNearestFreePlant) {
 }
 
 TEST(JudgeRulesTest, ClusterTargetsAreUnionsWithTheColourOfTheirMostVisibleFruit) {
-  CaptureTruth c{640, 480, {}};
+  CaptureTruth c{640, 480, {}, {}};
   c.objects.push_back({10, 1, "fruit", "red", "ripe", 100, 4000, 10, 0});
   c.objects.push_back({11, 1, "fruit", "green", "unripe", 100, 6000, -20, 0});
   c.objects.push_back({12, 1, "leaf", "", "", 100, 9000, 0, 0});
@@ -125,18 +125,72 @@ TEST(JudgeRulesTest, ClusterTargetsAreUnionsWithTheColourOfTheirMostVisibleFruit
   EXPECT_TRUE(UnionNeedsCore("lettuce_head"));
 }
 
-TEST(JudgeRulesTest, ATargetPassesOnAttributeThenSizeThenCentre) {
-  const JudgeOptions o;  // 3% of the image, centroid within the middle 60%
-  CaptureTarget t{"object 1", 10000, 0, 0, "red", "ripe"};
+TEST(JudgeRulesTest, ATargetPassesOnAttributeThenFramingThenCentre) {
+  const JudgeOptions o;
+  // A tomato 86 px across (1.9% of the image), wholly in view and unhidden: a person's close-up.
+  CaptureTarget t{"object 1", "fruit", 5800, 0, 0, "red", "ripe", {}};
+  t.outline = {5800, 5800, 276.5, 196.5, 362.5, 282.5, false};
   EXPECT_EQ(AssessTarget(t, "ripe", 640, 480, o), TargetFault::kNone);
   EXPECT_EQ(AssessTarget(t, "unripe", 640, 480, o), TargetFault::kAttribute);
-  t.pixels = 9000;  // 2.9%
+  const Framing f = FramingOf(t, 640, 480);
+  EXPECT_DOUBLE_EQ(f.in_frame, 1.0);
+  EXPECT_DOUBLE_EQ(f.unoccluded, 1.0);
+  EXPECT_NEAR(f.extent, 86.0 / 480, 1e-9);
+  // The same tomato 40% hidden: still mostly visible; 45% hidden: not.
+  t.pixels = 3500;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+  t.pixels = 3190;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kHidden);
+  t.pixels = 5800;
+  // A fifth of it beyond the border.
+  t.outline.full_px = 7250;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kCropped);
+  t.outline.full_px = 5800;
+  t.outline.clipped = true;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kCropped);
+  t.outline.clipped = false;
+  // 50 px across: a speck at 10% of the image's height.
+  t.outline = {1960, 1960, 294.5, 214.5, 344.5, 264.5, false};
+  t.pixels = 1960;
   EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kTooSmall);
-  t.pixels = 10000;
-  t.dx = 193;  // beyond 0.3 * 640 = 192
+  // Never drawn alone (fewer pixels than a silhouette is drawn for): a speck.
+  t.outline = {};
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kTooSmall);
+  // Filling half the image.
+  t.outline = {153600, 153600, 100, 20, 540, 460, false};
+  t.pixels = 153600;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kTooClose);
+  // Off centre: beyond 0.3 * 640 = 192 px.
+  t.outline = {5800, 5800, 276.5, 196.5, 362.5, 282.5, false};
+  t.pixels = 5800;
+  t.dx = 193;
   EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kOffCentre);
   t.dx = 192;
   EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+}
+
+TEST(JudgeRulesTest, AStemMayRunOnPastTheFrame) {
+  const JudgeOptions o;
+  // A stem crossing the image top to bottom, twice as long as the image holds.
+  CaptureTarget t{"object 7", "stem", 9000, 0, 0, "", "", {}};
+  t.outline = {20000, 10000, 300, -480, 340, 960, false};
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+  t.part = "fruit";
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kCropped) << "a fruit may not";
+  t.part = "stem";
+  t.pixels = 5000;  // half of what the frame holds of it hidden
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kHidden);
+}
+
+TEST(JudgeRulesTest, ACaptureTargetTakesItsOutline) {
+  CaptureTruth c{640, 480, {}, {}};
+  CaptureObject fruit{10, 1, "fruit", "red", "ripe", 100, 4000, 10, 0};
+  fruit.outline = {4100, 4100, 0, 0, 70, 70, false};
+  c.objects.push_back(fruit);
+  c.clusters.push_back({100, 1, {9000, 8000, -10, 0, 120, 90, false}});
+  EXPECT_DOUBLE_EQ(CaptureTargets(c, "fruit", 1).at(0).outline.full_px, 4100);
+  EXPECT_EQ(CaptureTargets(c, "fruit", 1).at(0).part, "fruit");
+  EXPECT_DOUBLE_EQ(CaptureTargets(c, "fruit_cluster", 1).at(0).outline.in_frame_px, 8000);
 }
 
 TEST(JudgeRulesTest, InventoryCountsDistinctTargetsAndDemandsAreMetOnlyInFull) {

@@ -45,10 +45,14 @@ class JudgeTest : public ::testing::Test {
   static CaptureTruth Capture(std::vector<CaptureObject> objects) {
     return {640, 480, std::move(objects)};
   }
+  // A round target of `pixels`, wholly in view, its centre (dx, dy) from the image's.
   static CaptureObject Sized(CaptureObject o, int pixels, double dx = 0, double dy = 0) {
     o.pixels = pixels;
     o.centroid_dx_px = dx;
     o.centroid_dy_px = dy;
+    const double r = std::sqrt(pixels / M_PI);
+    o.outline = {double(pixels), double(pixels), 319.5 + dx - r, 239.5 + dy - r,
+                 319.5 + dx + r, 239.5 + dy + r, false};
     return o;
   }
   static Task OneTomato(const std::string& attribute) {
@@ -109,14 +113,31 @@ TEST_F(JudgeTest, RejectsBackgroundOnlyTooSmallAndOffCentre) {
   const CaptureTruth background = Capture({});
   EXPECT_TRUE(judge.Observe(2, Facing(plant), &background).achieved.empty());
   EXPECT_NE(judge.Assess(background, 0, plant.id).find("no fruit"), std::string::npos);
-  // 2% of the image: a distant shot, not a close-up.
-  const auto small = Capture({Sized(Fruit(plant.id, "red"), 6144)});
+  // 0.5% of the image (a 44 px disc, 9% of the image's height): a distant shot, not a close-up.
+  const auto small = Capture({Sized(Fruit(plant.id, "red"), 1536)});
   EXPECT_TRUE(judge.Observe(3, Facing(plant), &small).achieved.empty());
-  EXPECT_NE(judge.Assess(small, 0, plant.id).find("covers 2%"), std::string::npos);
+  EXPECT_NE(judge.Assess(small, 0, plant.id).find("too small"), std::string::npos)
+      << judge.Assess(small, 0, plant.id);
   // Centroid 200 px right of centre: outside the middle 60% (+-192 px).
   const auto off = Capture({Sized(Fruit(plant.id, "red"), kCloseUp, 200, 0)});
   EXPECT_TRUE(judge.Observe(4, Facing(plant), &off).achieved.empty());
-  EXPECT_NE(judge.Assess(off, 0, plant.id).find("off-centre"), std::string::npos);
+  EXPECT_NE(judge.Assess(off, 0, plant.id).find("not in the middle"), std::string::npos);
+  // Half of it behind leaves.
+  auto hidden_fruit = Sized(Fruit(plant.id, "red"), kCloseUp);
+  hidden_fruit.pixels = kCloseUp / 2;
+  const auto hidden = Capture({hidden_fruit});
+  EXPECT_TRUE(judge.Observe(5, Facing(plant), &hidden).achieved.empty());
+  EXPECT_NE(judge.Assess(hidden, 0, plant.id).find("hidden"), std::string::npos);
+  // Its right third beyond the image border.
+  auto cut_fruit = Sized(Fruit(plant.id, "red"), kCloseUp);
+  cut_fruit.outline.full_px = 1.5 * kCloseUp;
+  const auto cut = Capture({cut_fruit});
+  EXPECT_TRUE(judge.Observe(6, Facing(plant), &cut).achieved.empty());
+  EXPECT_NE(judge.Assess(cut, 0, plant.id).find("cut off"), std::string::npos);
+  // A tomato filling half the frame.
+  const auto near = Capture({Sized(Fruit(plant.id, "red"), 160000)});
+  EXPECT_TRUE(judge.Observe(7, Facing(plant), &near).achieved.empty());
+  EXPECT_NE(judge.Assess(near, 0, plant.id).find("fills the frame"), std::string::npos);
   EXPECT_EQ(judge.Current(), 1);
 }
 
@@ -235,7 +256,15 @@ TEST_F(JudgeTest, SelectorsRestrictThePlants) {
 TEST_F(JudgeTest, OptionsAreValidated) {
   JudgeOptions o;
   EXPECT_NO_THROW(o.Validate("judge"));
-  o.min_area_fraction = 1.5;
+  o.framing["leaf"].max_area = 1.5;
+  try {
+    o.Validate("judge");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("framing.leaf.max_area"), std::string::npos) << e.what();
+  }
+  o = JudgeOptions();
+  o.framing.erase("fruit");
   EXPECT_THROW(o.Validate("judge"), InputError);
 }
 

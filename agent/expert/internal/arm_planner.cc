@@ -94,9 +94,12 @@ std::optional<Fold> ArmPlanner::FoldingMove() {
 }
 
 Prediction ArmPlanner::Predict(const Target& t) {
-  // A coarse grid of pixels, each a ray against the geoms near the camera's view: the tip
-  // camera's segmentation without rendering it (a software render costs ~50 ms).
-  constexpr int kW = 64, kH = 48;
+  // A coarse grid of rays over a canvas twice the tip camera's field each way: the segmentation
+  // and the judge's drawing of the target alone (sim::Renderer::Silhouettes) without rendering
+  // them (a software render costs ~50 ms). The judge's own rule then decides, with margins for
+  // the lower resolution.
+  constexpr int kW = 96, kH = 72;
+  constexpr double kWiden = 2.0;
   const Eigen::Isometry3d X_WC = Camera();
   const Eigen::Matrix3d R = X_WC.linear();
   const Eigen::Vector3d c = X_WC.translation();
@@ -108,8 +111,9 @@ Prediction ArmPlanner::Predict(const Target& t) {
     mask[g] = 1;
     far = std::max(far, (world_.GeomPosition(g) - c).dot(R.col(2)) + world_.GeomBoundingRadius(g));
   }
-  // Half-angles of the view, widened by each geom's bounding sphere below.
-  const double tan_x = (0.5 * k.width + 1) / k.fx, tan_y = (0.5 * k.height + 1) / k.fy;
+  // Half-angles of the canvas, widened by each geom's bounding sphere below.
+  const double tan_x = kWiden * (0.5 * k.width + 1) / k.fx;
+  const double tan_y = kWiden * (0.5 * k.height + 1) / k.fy;
   std::vector<int>& near = near_geoms_;
   near.clear();
   for (int g = 0; g < world_.geom_count(); ++g) {
@@ -124,44 +128,87 @@ Prediction ArmPlanner::Predict(const Target& t) {
     if (std::abs(q.x()) - r > tan_x * zc + r || std::abs(q.y()) - r > tan_y * zc + r) continue;
     near.push_back(g);
   }
+  // Image pixels per ray, along each axis and in area.
+  const double step_u = kWiden * k.width / kW, step_v = kWiden * k.height / kH;
+  const double cell_px = step_u * step_v;
   double su = 0, sv = 0;
-  int n = 0;
+  int seen = 0, alone = 0, alone_in_frame = 0;
+  tasks::Outline outline;
+  outline.x0 = outline.y0 = 1e18;
+  outline.x1 = outline.y1 = -1e18;
   for (int j = 0; j < kH; ++j) {
     for (int i = 0; i < kW; ++i) {
-      const double u = (i + 0.5) * k.width / kW - 0.5, v = (j + 0.5) * k.height / kH - 0.5;
+      const double u = k.cx + (i + 0.5 - 0.5 * kW) * step_u;
+      const double v = k.cy + (j + 0.5 - 0.5 * kH) * step_v;
       const Eigen::Vector3d dir = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
       const double len2 = dir.squaredNorm();
       double best = 1e18;
       int hit = -1;
+      bool hits_target = false;
       for (int g : near) {
         // Bounding-sphere test first: the ray's closest approach to the geom's centre.
         const Eigen::Vector3d w = world_.GeomPosition(g) - c;
         const double along = w.dot(dir) / len2;
         const double r = world_.GeomBoundingRadius(g);
         if ((w - along * dir).squaredNorm() > r * r) continue;
-        if (along - r / std::sqrt(len2) > best) continue;
+        // A target geom is tested even behind a nearer hit: the drawing alone counts it.
+        if (!mask[g] && along - r / std::sqrt(len2) > best) continue;
         const std::optional<double> dist = world_.RayDistanceToGeom(g, c, dir);
-        if (dist && *dist < best) {
+        if (!dist) continue;
+        if (mask[g]) hits_target = true;
+        if (*dist < best) {
           best = *dist;
           hit = g;
         }
       }
+      if (!hits_target) continue;
+      ++alone;
+      outline.x0 = std::min(outline.x0, u);
+      outline.x1 = std::max(outline.x1, u);
+      outline.y0 = std::min(outline.y0, v);
+      outline.y1 = std::max(outline.y1, v);
+      if (i == 0 || j == 0 || i == kW - 1 || j == kH - 1) outline.clipped = true;
+      const bool in_frame = u >= -0.5 && u < k.width - 0.5 && v >= -0.5 && v < k.height - 0.5;
+      if (!in_frame) continue;
+      ++alone_in_frame;
       if (hit >= 0 && mask[hit]) {
         su += u;
         sv += v;
-        ++n;
+        ++seen;
       }
     }
   }
   Prediction p;
-  p.share = static_cast<double>(n) / (kW * kH);
-  if (n == 0) return p;
-  const tasks::JudgeOptions& judge = view_.judge.options();
-  const double dx = su / n - k.cx, dy = sv / n - k.cy;
-  p.passes = p.share >= 1.3 * judge.min_area_fraction &&
-             std::abs(dx) <= 0.42 * judge.central_fraction * k.width &&
-             std::abs(dy) <= 0.42 * judge.central_fraction * k.height;
+  p.share = static_cast<double>(seen) * cell_px / (k.width * k.height);
+  if (seen == 0) return p;
+  outline.full_px = alone * cell_px;
+  outline.in_frame_px = alone_in_frame * cell_px;
+  tasks::CaptureTarget target;
+  target.key = t.key;
+  target.part = t.part;
+  target.pixels = static_cast<int>(seen * cell_px);
+  target.dx = su / seen - k.cx;
+  target.dy = sv / seen - k.cy;
+  target.outline = outline;
+  p.passes = tasks::AssessTarget(target, "", k.width, k.height, MarginedJudge()) ==
+             tasks::TargetFault::kNone;
   return p;
+}
+
+const tasks::JudgeOptions& ArmPlanner::MarginedJudge() {
+  if (!margined_judge_) {
+    // Stricter than the judge by about a ray's worth of error, so a predicted pass is a pass.
+    tasks::JudgeOptions o = view_.judge.options();
+    o.central_fraction *= 0.7;
+    for (auto& [part, r] : o.framing) {
+      if (r.min_in_frame > 0) r.min_in_frame = std::min(1.0, r.min_in_frame + 0.08);
+      r.min_unoccluded = std::min(1.0, r.min_unoccluded + 0.12);
+      r.min_extent *= 1.25;
+      r.max_area *= 0.8;
+    }
+    margined_judge_ = o;
+  }
+  return *margined_judge_;
 }
 
 const sim::CameraIntrinsics& ArmPlanner::TipIntrinsics() {

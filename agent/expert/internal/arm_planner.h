@@ -112,6 +112,9 @@ class ArmPlanner {
   int tip_camera_ = -1;
   std::array<double, 6> scanning_{};
   std::map<std::string, std::optional<ArmPlan>> plan_cache_;  // PlanTarget from scanning
+  // The judge's options made stricter for Predict's coarse rays (made on first use).
+  const tasks::JudgeOptions& MarginedJudge();
+  std::optional<tasks::JudgeOptions> margined_judge_;
   std::vector<char> target_mask_;                             // scratch of Predict, per geom
   std::vector<int> near_geoms_;                               // scratch of Predict
   std::optional<sim::CameraIntrinsics> tip_intrinsics_;

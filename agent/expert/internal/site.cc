@@ -56,11 +56,26 @@ const tasks::InspectionSubgoal& Site::InspectionAt(int order_index) const {
 
 double Site::StandoffFor(const Target& t) const {
   const double f = 0.5 * 480 / std::tan(0.5 * world_.CameraFovyDeg(world_.CameraId("tip")) * kDeg);
-  const double need = options_.standoff_margin * options_.judge.min_area_fraction * 640 * 480;
+  const tasks::FramingRule& rule = options_.judge.FramingFor(t.part);
+  // The target's size: the sphere around its shape geoms.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int g : t.shape_geoms) centre += world_.GeomPosition(g);
+  centre /= std::max<size_t>(1, t.shape_geoms.size());
+  double radius = 0;
+  for (int g : t.shape_geoms) {
+    radius =
+        std::max(radius, (world_.GeomPosition(g) - centre).norm() + world_.GeomBoundingRadius(g));
+  }
+  // As far as keeps it a close-up (its span of the image's height, with the margin), and not so
+  // near that it fills the frame.
   for (double z = options_.max_standoff_m; z > options_.min_standoff_m; z -= 0.01) {
     double px = 0;
     for (int g : t.shape_geoms) px += GeomPixels(world_, g, z, f, 480);
-    if (px >= need) return z;
+    const double extent = std::min(1.0, 2 * radius * f / z / 480);
+    if (extent >= std::min(0.9, options_.standoff_margin * rule.min_extent) &&
+        px <= rule.max_area * 640 * 480 / options_.standoff_margin) {
+      return z;
+    }
   }
   return options_.min_standoff_m;
 }

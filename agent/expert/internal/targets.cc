@@ -104,7 +104,7 @@ std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::
     for (const auto& [id, u] : unions) {
       if (tasks::UnionNeedsCore(part) && !u.has_core) continue;
       if (!u.all_match) continue;
-      out.push_back({tasks::ClusterTargetKey(id), u.geoms, u.sum / u.weight, 0.03, u.shape});
+      out.push_back({tasks::ClusterTargetKey(id), u.geoms, u.sum / u.weight, 0.03, u.shape, part});
     }
     return out;
   }
@@ -115,7 +115,8 @@ std::vector<Target> TargetsOf(const sim::World& world, int plant_id, const std::
                    o.geoms,
                    pos(o.main),
                    std::min(0.05, world.GeomBoundingRadius(o.main)),
-                   {o.main}});
+                   {o.main},
+                   part});
   }
   return out;
 }

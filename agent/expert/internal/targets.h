@@ -17,6 +17,7 @@ struct Target {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // aim point
   double radius_m = 0;                            // of the main geom's bounding sphere
   std::vector<int> shape_geoms;  // the geoms whose silhouettes count (fruit or core, no calyx)
+  std::string part;              // the inspected part (the judge's framing rule is by part)
 };
 
 // The targets of plant `plant_id` for an inspection (part and attribute), as the judge forms

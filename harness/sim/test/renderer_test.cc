@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <vector>
 
 #include "core/error.h"
 #include "harness/sim/internal/mujoco_guard.h"
@@ -167,6 +169,85 @@ TEST_F(RendererTest, BadRequestsAreInputErrors) {
   EXPECT_THROW(renderer.Render(world, {"side", 640, 480}), InputError);
   EXPECT_THROW(renderer.Render(world, {"front", 8, 8}), InputError);
   EXPECT_THROW(renderer.Render(world, {"front", 4000, 480}), InputError);
+}
+
+// The pixels of each object in a segmentation frame, by object id.
+std::map<int, int> PixelsByObject(const World& world, const Frame& f) {
+  std::map<int, int> px;
+  for (int32_t g : f.geom_ids) {
+    if (g >= 0 && world.GeomSemantics(g).plant_id >= 0) ++px[world.GeomSemantics(g).object_id];
+  }
+  return px;
+}
+
+// The geoms of one object.
+std::vector<int> GeomsOf(const World& world, int object_id) {
+  std::vector<int> geoms;
+  for (int g = 0; g < world.geom_count(); ++g) {
+    if (world.GeomSemantics(g).plant_id >= 0 && world.GeomSemantics(g).object_id == object_id) {
+      geoms.push_back(g);
+    }
+  }
+  return geoms;
+}
+
+TEST_F(RendererTest, ASilhouetteIsWhatTheCameraSeesWithNothingInFront) {
+  World world(scenes::BuildScene(SmallSpec()));
+  Renderer renderer(world);
+  world.SetBasePose({0, 0.45, 90});
+  world.SetArmConfiguration("scanning");
+  const Frame f = renderer.Render(world, {"tip", 640, 480, false, false, true});
+  const std::map<int, int> seen = PixelsByObject(world, f);
+  std::vector<std::vector<int>> groups;
+  std::vector<int> objects;
+  for (const auto& [object, px] : seen) {
+    if (px < 300) continue;
+    objects.push_back(object);
+    groups.push_back(GeomsOf(world, object));
+  }
+  ASSERT_GE(objects.size(), 3u);
+  const std::vector<Silhouette> alone = renderer.Silhouettes(world, {"tip", 640, 480}, groups);
+  ASSERT_EQ(alone.size(), groups.size());
+  int whole = 0;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const Silhouette& s = alone[i];
+    const double seen_px = seen.at(objects[i]);
+    // Nothing hides an object from itself: what is seen is at most its silhouette in the frame
+    // (a pixel or so of rasterisation along the rim aside), and the frame holds at most the whole.
+    EXPECT_LE(seen_px, s.in_frame_px * 1.02 + 20) << "object " << objects[i];
+    EXPECT_LE(s.in_frame_px, s.full_px) << "object " << objects[i];
+    EXPECT_LE(s.x0, s.x1);
+    if (s.in_frame_px == s.full_px && s.x0 > 0 && s.x1 < 639 && s.y0 > 0 && s.y1 < 479) ++whole;
+  }
+  EXPECT_GE(whole, 1) << "some object lies wholly inside the frame";
+  // Narrowing the field (widen 1) measures only the frame: the full silhouette is the in-frame
+  // part.
+  const std::vector<Silhouette> frame_only =
+      renderer.Silhouettes(world, {"tip", 640, 480}, groups, 1.0);
+  for (size_t i = 0; i < objects.size(); ++i) {
+    EXPECT_NEAR(frame_only[i].full_px, alone[i].in_frame_px, 0.02 * alone[i].in_frame_px + 20);
+  }
+  // An empty group, or one of ids the model does not have, draws nothing.
+  const auto none = renderer.Silhouettes(world, {"tip", 640, 480}, {{}, {-3, 1 << 30}});
+  EXPECT_TRUE(none[0].empty());
+  EXPECT_TRUE(none[1].empty());
+  EXPECT_THROW(renderer.Silhouettes(world, {"tip", 640, 480}, groups, 0.5), InputError);
+  // The renderer still draws the whole scene afterwards, pixel for pixel.
+  const Frame again = renderer.Render(world, {"tip", 640, 480, false, false, true});
+  EXPECT_EQ(again.geom_ids, f.geom_ids);
+}
+
+TEST_F(RendererTest, SilhouettesReachBeyondTheFrame) {
+  World world(scenes::BuildScene(SmallSpec()));
+  Renderer renderer(world);
+  // The east wall seen from the front camera fills the frame and goes on past every side.
+  world.SetBasePose({1.6, -1.0, 0});
+  const int wall = world.GeomId("wall/east");
+  ASSERT_GE(wall, 0);
+  const auto s = renderer.Silhouettes(world, {"front", 320, 240}, {{wall}}).at(0);
+  EXPECT_GT(s.full_px, s.in_frame_px);
+  EXPECT_LT(s.x0, 0);
+  EXPECT_GT(s.x1, 319);
 }
 
 }  // namespace
