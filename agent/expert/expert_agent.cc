@@ -73,7 +73,7 @@ class ExpertAgent : public agent::Agent {
   void Observe(const agent::ToolCall& call, const agent::Observation& observation) override {
     workspace_->Resync();
     const bool ok = observation.status == StepStatus::kOk;
-    frame_fresh_ = call.name == "capture_tip_camera_image" && ok;
+    frame_fresh_ = TipFrameFresh();
     if (drive_ && call.name == "navigate_to_map_point") {
       ++drive_->nav_calls;
       // A drive that could not even start (blocked turning in place) would fail the same way
@@ -157,6 +157,16 @@ class ExpertAgent : public agent::Agent {
 
   std::string PlantName(int id) const {
     return perception::LabelOfCrop(PlantOf(id).crop) + " " + std::to_string(id);
+  }
+
+  // Whether the tip frame the tools hold (a capture's, or the view a tip move or centring returned)
+  // was taken at the tip camera's current pose, so that its pixels can be pointed at.
+  bool TipFrameFresh() const {
+    const auto& frame = view_.tools.last_tip_frame;
+    if (!frame) return false;
+    const Eigen::Isometry3d X_WC = planner_.Camera();
+    return (frame->X_WC.translation() - X_WC.translation()).norm() < 1e-6 &&
+           (frame->X_WC.linear() - X_WC.linear()).norm() < 1e-6;
   }
 
   Eigen::Vector2d BaseXY() const {

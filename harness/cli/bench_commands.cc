@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/text_format.h"
 #include "harness/cli/commands.h"
 #include "harness/control/arm_controller.h"
 #include "harness/perception/map_builder.h"
@@ -16,6 +17,7 @@
 #include "harness/perception/views.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
+#include "harness/tools/tool_schema.h"
 #include "scenes/builtin_scenes.h"
 
 namespace horti::cli {
@@ -211,12 +213,13 @@ void BenchArm(int trials, const std::string& map_file) {
     control::ArmController arm(world, octree ? control::ArmObstacles::Octree(map.octree)
                                              : control::ArmObstacles::TrueScene());
     const double setup_ms = Ms(Clock::now() - t0);
-    const double move_ms = TimeMedianMs(trials,
-                                        [&] {
-                                          arm.MoveTip(control::TipDirection::kUp);
-                                          arm.MoveTip(control::TipDirection::kDown);
-                                        }) /
-                           2;
+    const double move_ms =
+        TimeMedianMs(trials,
+                     [&] {
+                       arm.MoveTip(control::TipDirection::kUp, tools::kTipStepM);
+                       arm.MoveTip(control::TipDirection::kDown, tools::kTipStepM);
+                     }) /
+        2;
     control::ArmResult centred;
     // Each trial searches afresh; a repeated plan would be remembered (timed separately below).
     const double center_ms = TimeMedianMs(trials, [&] {
@@ -267,10 +270,11 @@ void BenchArm(int trials, const std::string& map_file) {
   std::printf("set_joint_configuration around a block (planned: %s, %zu poses)  %8.2f ms\n",
               planned.planned ? "yes" : "no", planned.trajectory.size(), plan_ms);
   std::printf(
-      "setup: ArmController construction (octree parse); move: move_tip_camera, 5 cm (IK + "
+      "setup: ArmController construction (octree parse); move: move_tip_camera, %s cm (IK + "
       "collision sweep);\ncenter: center_tip_camera_on_target_point (a fresh search each trial); "
       "config: set_joint_configuration home <-> scanning;\nremembered: the same centring again, "
-      "its plan remembered. Goals: move <= 10 ms, center <= 20 ms.\n");
+      "its plan remembered. Goals: move <= 10 ms, center <= 20 ms.\n",
+      FormatNumber(tools::kTipStepM * 100).c_str());
 }
 
 void RegisterBenchCommands(CLI::App& app) {

@@ -80,8 +80,9 @@ class ArmController {
   ArmController(const ArmController&) = delete;
   ArmController& operator=(const ArmController&) = delete;
 
-  // Moves the tip camera `step_m` along `direction` keeping its orientation.
-  ArmResult MoveTip(TipDirection direction, double step_m = 0.05);
+  // Moves the tip camera `step_m` along `direction` keeping its orientation (move_tip_camera's step
+  // is tools::kTipStepM).
+  ArmResult MoveTip(TipDirection direction, double step_m);
   // Moves the tip camera so that the point seen at pixel (u, v) of `tip` (a tip-camera frame with
   // depth, taken at the current arm pose) comes to the image centre at the same distance. When
   // the straight joint-space motion to the solution collides, plans around the obstacle.

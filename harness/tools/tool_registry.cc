@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -11,6 +12,7 @@
 #include "harness/control/motion.h"
 #include "harness/control/planning_grid.h"
 #include "harness/perception/camera_geometry.h"
+#include "harness/tools/tool_schema.h"
 
 namespace horti::tools {
 
@@ -143,7 +145,9 @@ ToolResult RobotCentricMap(ToolContext& c, const std::string&) {
   return {Status::kOk, view.text, "", std::move(view)};
 }
 
-ToolResult FrontImage(ToolContext& c, const std::string&) {
+// The front camera's image as capture_front_camera_image returns it. Its frame becomes the one
+// navigate_to_image_point's pixels refer to.
+perception::ViewImage FrontView(ToolContext& c) {
   sim::Frame f = RenderCamera(c, "front", false);
   perception::ViewImage view = PlainImage(f);
   const auto& k = f.intrinsics;
@@ -151,21 +155,55 @@ ToolResult FrontImage(ToolContext& c, const std::string&) {
               ", looking forward from 0.5 m above the floor, tilted down). Pixel (0, 0) is the "
               "top-left corner.";
   c.last_front_frame = std::move(f);
-  return {Status::kOk, view.text, "", std::move(view)};
+  return view;
 }
 
-ToolResult FrontWithActions(ToolContext& c, const std::string&) {
+// The front camera's image with numbered candidate moves from the robot's pose now. Its numbers
+// become the ones execute_action_id runs.
+perception::ViewImage FrontActionsView(ToolContext& c) {
   sim::Frame f = RenderCamera(c, "front", false);
   auto actions = perception::CandidatePolarActions(c.map, c.world.base_pose(), c.options.polar);
   perception::ViewImage view = perception::RenderPolarActions(f, actions);
   c.last_polar_actions = std::move(actions);
   c.last_front_frame = std::move(f);
+  return view;
+}
+
+// The tip camera's image with its pixel grid. Its frame (with depth and segmentation) becomes the
+// one center_tip_camera_on_target_point's pixels refer to. It records no photograph.
+perception::ViewImage TipView(ToolContext& c) {
+  sim::Frame f = RenderCamera(c, "tip", true);
+  perception::ViewImage view = perception::RenderTipGrid(f, c.options.tip_grid);
+  c.last_tip_frame = std::move(f);
+  return view;
+}
+
+// A motion's result with the image of the camera it moved, as the authors' tools return it.
+ToolResult WithImage(ToolResult r, perception::ViewImage view, const std::string& what) {
+  r.text += "\n" + what + " " + view.text;
+  r.image = std::move(view);
+  return r;
+}
+
+ToolResult WithTipView(ToolContext& c, ToolResult r) {
+  return WithImage(std::move(r), TipView(c),
+                   "The tip camera's new view (a view only: the photos for the task are the "
+                   "ones taken with capture_tip_camera_image).");
+}
+
+ToolResult FrontImage(ToolContext& c, const std::string&) {
+  perception::ViewImage view = FrontView(c);
+  return {Status::kOk, view.text, "", std::move(view)};
+}
+
+ToolResult FrontWithActions(ToolContext& c, const std::string&) {
+  perception::ViewImage view = FrontActionsView(c);
   return {Status::kOk, view.text, "", std::move(view)};
 }
 
 ToolResult TipImage(ToolContext& c, const std::string&) {
-  sim::Frame f = RenderCamera(c, "tip", true);
-  perception::ViewImage view = perception::RenderTipGrid(f, c.options.tip_grid);
+  perception::ViewImage view = TipView(c);
+  const sim::Frame& f = *c.last_tip_frame;
   TipCapture capture;
   capture.call_index = c.call_index;
   capture.base = c.world.base_pose();
@@ -174,7 +212,6 @@ ToolResult TipImage(ToolContext& c, const std::string&) {
   capture.height = f.intrinsics.height;
   capture.objects = VisibleObjects(c.world, f);
   c.captures.push_back(std::move(capture));
-  c.last_tip_frame = std::move(f);
   const std::string text =
       "Photo " + std::to_string(c.captures.size()) + " taken with the tip camera. " + view.text;
   return {Status::kOk, text, "", std::move(view)};
@@ -197,22 +234,25 @@ ToolResult FromArm(const control::ArmResult& r) {
 
 ToolResult SetJointConfiguration(ToolContext& c, const std::string& arguments_json) {
   const std::string mode = nlohmann::json::parse(arguments_json).at("configuration_mode");
-  return FromArm(Arm(c).GoToConfiguration(mode == "home_position" ? "home" : "scanning"));
+  const std::array<double, 6> before = c.world.arm_joints();
+  ToolResult r = FromArm(Arm(c).GoToConfiguration(mode == "home_position" ? "home" : "scanning"));
+  // The tip camera moved: pixels of the last tip image no longer name what they showed.
+  if (c.world.arm_joints() != before) c.last_tip_frame.reset();
+  return r;
 }
 
 ToolResult MoveTipCamera(ToolContext& c, const std::string& arguments_json) {
   const std::string direction = nlohmann::json::parse(arguments_json).at("direction");
   const auto dir = control::ParseTipDirection(direction);
   HORTI_CHECK(dir.has_value(), "schema admitted direction " + direction);
-  ToolResult r = FromArm(Arm(c).MoveTip(*dir));
-  c.last_tip_frame.reset();  // pixels of the old image no longer match the camera
-  return r;
+  return WithTipView(c, FromArm(Arm(c).MoveTip(*dir, kTipStepM)));
 }
 
 ToolResult CenterTipCamera(ToolContext& c, const std::string& arguments_json) {
   if (!c.last_tip_frame) {
     return {Status::kFailed,
-            "false: there is no tip image to point at yet; call capture_tip_camera_image first.",
+            "false: there is no tip image of the camera's current pose to point at (set_joint_"
+            "configuration and base motions return none); call capture_tip_camera_image first.",
             "",
             {}};
   }
@@ -221,11 +261,11 @@ ToolResult CenterTipCamera(ToolContext& c, const std::string& arguments_json) {
   try {
     r = Arm(c).CenterOn(*c.last_tip_frame, args.at("x").get<double>(), args.at("y").get<double>());
   } catch (const InputError& e) {
-    // A pixel outside the image or without depth is the agent's mistake, reported to it.
+    // A pixel outside the image or without depth is the agent's mistake, reported to it; the arm
+    // has not moved, so the image stays the one to point at.
     return {Status::kFailed, std::string("false: ") + e.what(), "", {}};
   }
-  c.last_tip_frame.reset();
-  return FromArm(r);
+  return WithTipView(c, FromArm(r));
 }
 
 // The map's inflated grid with the building's walls and tables kept a turning radius away.
@@ -239,26 +279,42 @@ ToolResult FromMotion(ToolContext& c, const control::MotionResult& r) {
   return {r.ok() ? Status::kOk : Status::kFailed, r.message, "", {}};
 }
 
+// Runs a base motion. When the base moved, the numbered actions (relative to the old pose) and the
+// last tip image (taken from the old pose) expire.
+ToolResult MoveBase(ToolContext& c, const std::function<control::MotionResult()>& motion) {
+  const sim::BasePose before = c.world.base_pose();
+  ToolResult r = FromMotion(c, motion());
+  const sim::BasePose after = c.world.base_pose();
+  if (after.x_m != before.x_m || after.y_m != before.y_m || after.yaw_deg != before.yaw_deg) {
+    c.last_polar_actions.reset();
+    c.last_tip_frame.reset();
+  }
+  return r;
+}
+
 // Turn then drive, as one motion: stops (and reports) at the first part that does not complete.
 ToolResult TurnAndDrive(ToolContext& c, double angle_deg, double distance_m) {
-  control::MotionResult turn = control::RotateInPlace(c.world, angle_deg);
-  if (!turn.ok() || distance_m == 0) return FromMotion(c, turn);
-  control::MotionResult drive = control::DriveForward(c.world, distance_m);
-  drive.rotated_deg += turn.rotated_deg;
-  drive.message = turn.message + " " + drive.message;
-  return FromMotion(c, drive);
+  return MoveBase(c, [&] {
+    control::MotionResult turn = control::RotateInPlace(c.world, angle_deg);
+    if (!turn.ok() || distance_m == 0) return turn;
+    control::MotionResult drive = control::DriveForward(c.world, distance_m);
+    drive.rotated_deg += turn.rotated_deg;
+    drive.message = turn.message + " " + drive.message;
+    return drive;
+  });
 }
 
 ToolResult NavigateToMapPoint(ToolContext& c, const std::string& arguments_json) {
   const auto args = nlohmann::json::parse(arguments_json);
   const Eigen::Vector2d goal(args.at("x").get<double>(), args.at("y").get<double>());
-  return FromMotion(c, control::Navigate(c.world, PlanningGridOf(c), goal));
+  return MoveBase(c, [&] { return control::Navigate(c.world, PlanningGridOf(c), goal); });
 }
 
 ToolResult RotateRobot(ToolContext& c, const std::string& arguments_json) {
   const auto args = nlohmann::json::parse(arguments_json);
   const double angle = args.at("angle").get<double>();
-  return TurnAndDrive(c, args.at("direction") == "left" ? angle : -angle, 0);
+  ToolResult r = TurnAndDrive(c, args.at("direction") == "left" ? angle : -angle, 0);
+  return WithImage(std::move(r), FrontView(c), "The front camera's new view.");
 }
 
 ToolResult RotateAndMove(ToolContext& c, const std::string& arguments_json) {
@@ -282,7 +338,10 @@ ToolResult ExecuteActionId(ToolContext& c, const std::string& arguments_json) {
     if (a.id != id) continue;
     const perception::PolarAction chosen = a;  // copied: the list is dropped next
     c.last_polar_actions.reset();              // the numbers belong to the image they were drawn on
-    return TurnAndDrive(c, chosen.angle_deg, chosen.distance_m);
+    ToolResult r = TurnAndDrive(c, chosen.angle_deg, chosen.distance_m);
+    return WithImage(std::move(r), FrontActionsView(c),
+                     "The front camera's new view with the moves possible from here (their "
+                     "numbers replace the old ones).");
   }
   return {Status::kFailed,
           "false: there is no action " + std::to_string(id) + " in the last image (ids 1 to " +
@@ -305,7 +364,7 @@ ToolResult NavigateToImagePoint(ToolContext& c, const std::string& arguments_jso
     return {Status::kFailed, std::string("false: ") + e.what(), "", {}};
   }
   c.last_front_frame.reset();
-  return FromMotion(c, control::Navigate(c.world, PlanningGridOf(c), p.head<2>()));
+  return MoveBase(c, [&] { return control::Navigate(c.world, PlanningGridOf(c), p.head<2>()); });
 }
 
 }  // namespace

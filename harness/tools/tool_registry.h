@@ -91,10 +91,15 @@ struct ToolContext {
   double traveled_m = 0;                  // base translation driven by the tools so far (for SPL)
   std::optional<perception::OccupancyGrid> planning_grid;  // computed on first use
   int call_index = 0;                                      // incremented by ToolRegistry::Execute
-  // State carried between calls.
-  std::optional<std::vector<perception::PolarAction>> last_polar_actions;
-  std::optional<sim::Frame> last_front_frame;
-  std::optional<sim::Frame> last_tip_frame;
+  // State carried between calls: the images that the pixel- and number-based tools refer to,
+  // each the last one of its kind that a tool returned. The numbered actions and the tip frame
+  // expire when the base moves (and the tip frame when set_joint_configuration moves the arm):
+  // they describe moves and pixels from the old pose.
+  std::optional<std::vector<perception::PolarAction>> last_polar_actions;  // execute_action_id
+  std::optional<sim::Frame> last_front_frame;  // navigate_to_image_point
+  std::optional<sim::Frame> last_tip_frame;    // center_tip_camera_on_target_point
+  // The photographs the judge scores: one per capture_tip_camera_image call, never the views that
+  // move_tip_camera and center_tip_camera_on_target_point return.
   std::vector<TipCapture> captures;
 };
 
@@ -127,11 +132,17 @@ void RegisterObservationTools(ToolRegistry& registry);
 // Registers the base tools: navigate_to_map_point (on the map's inflated grid), rotate_robot,
 // rotate_robot_and_move_forward, execute_action_id (on the last potential-actions image) and
 // navigate_to_image_point (on the last front image). Blocked or refused motions are kFailed
-// results saying why; every one adds the distance it drove to ToolContext::traveled_m.
+// results saying why; every one adds the distance it drove to ToolContext::traveled_m. As the
+// authors' tools do, rotate_robot returns the new front camera image and execute_action_id the new
+// front camera image with its numbered actions (which execute_action_id runs next); the others
+// return text only.
 void RegisterBaseTools(ToolRegistry& registry);
 
-// Registers the arm tools: set_joint_configuration, move_tip_camera (5 cm steps) and
-// center_tip_camera_on_target_point (on the last tip image). They need ToolContext::arm.
+// Registers the arm tools: set_joint_configuration, move_tip_camera (steps of kTipStepM)
+// and center_tip_camera_on_target_point (on the last tip image). They need ToolContext::arm. As the
+// authors' tools do, move_tip_camera and center_tip_camera_on_target_point return the new tip
+// camera image (with its pixel grid, the image the next centring points at), even when the motion
+// stopped short; it is not a photograph for the judge. set_joint_configuration returns text only.
 void RegisterArmTools(ToolRegistry& registry);
 
 }  // namespace horti::tools

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/text_format.h"
 
 namespace horti::tools {
 namespace {
@@ -15,6 +16,7 @@ ParamSpec Reasoning(const std::string& example) {
 }
 
 std::vector<ToolSchema> MakeSchemas() {
+  const std::string kStep = FormatNumber(kTipStepM * 100) + " cm";
   std::vector<ToolSchema> s;
   s.push_back(
       {"get_occupancy_map_with_objects",
@@ -40,7 +42,8 @@ std::vector<ToolSchema> MakeSchemas() {
   s.push_back(
       {"navigate_to_image_point",
        "Drives the robot base to the floor point seen at a pixel of the last front-camera image. "
-       "The arm must be in home_position.",
+       "The arm must be in home_position. Returns whether it got there and the distance driven "
+       "(no image).",
        {{"x",
          Type::kNumber,
          "Pixel column in the last front-camera image (0 = left edge).",
@@ -52,7 +55,9 @@ std::vector<ToolSchema> MakeSchemas() {
   s.push_back(
       {"rotate_robot",
        "Turns the robot base in place by an angle between 20 and 180 degrees, to the left "
-       "(counter-clockwise seen from above) or to the right. The arm must be in home_position.",
+       "(counter-clockwise seen from above) or to the right. The arm must be in home_position. "
+       "Returns whether the turn completed, and the front camera's image from the new heading "
+       "(without numbered moves: capture_front_camera_with_potential_actions draws those).",
        {{"angle", Type::kNumber, "Degrees to turn, 20 to 180.", {}, 20.0, 180.0},
         {"direction", Type::kString, "Which way to turn.", {"left", "right"}},
         Reasoning("the plant is behind me on my left")},
@@ -61,7 +66,8 @@ std::vector<ToolSchema> MakeSchemas() {
       {"rotate_robot_and_move_forward",
        "Turns the robot base in place, then drives straight forward. Use the robot-centric map to "
        "choose the angle and distance; a move that would hit something stops at the last safe "
-       "position and says so. The arm must be in home_position.",
+       "position and says so. The arm must be in home_position. Returns whether the move "
+       "completed and where the robot is now (no image).",
        {{"angle", Type::kNumber, "Degrees to turn first, 0 to 180.", {}, 0.0, 180.0},
         {"direction",
          Type::kString,
@@ -82,8 +88,10 @@ std::vector<ToolSchema> MakeSchemas() {
        {Reasoning("I need to get closer to the plant ahead")},
        {"reasoning"}});
   s.push_back({"execute_action_id",
-               "Performs the move with this number from the last image of "
-               "capture_front_camera_with_potential_actions. The arm must be in home_position.",
+               "Performs the move with this number from the last image with numbered moves. The "
+               "arm must be in home_position. Returns whether the move completed, and the front "
+               "camera's image from where the robot now stands with the moves possible from there "
+               "(their numbers replace the old ones).",
                {{"action_id",
                  Type::kNumber,
                  "A number shown in the last potential-actions image.",
@@ -103,7 +111,8 @@ std::vector<ToolSchema> MakeSchemas() {
   s.push_back(
       {"set_joint_configuration",
        "Moves the arm to a stored pose: home_position (folded, tip camera down; required for "
-       "driving) or scanning_position (tip camera looking forward, ready for close-ups).",
+       "driving) or scanning_position (tip camera looking forward, ready for close-ups). Returns "
+       "whether the arm got there (no image).",
        {{"configuration_mode",
          Type::kString,
          "The stored arm pose.",
@@ -112,25 +121,32 @@ std::vector<ToolSchema> MakeSchemas() {
        {"configuration_mode", "reasoning"}});
   s.push_back(
       {"capture_tip_camera_image",
-       "Returns the image of the camera on the arm's tip with a labelled pixel grid. Every call is "
-       "kept as a photograph for the task.",
+       "Takes a photograph with the camera on the arm's tip and returns it with a labelled pixel "
+       "grid. These photographs are what the task's inspections are judged on: every call is "
+       "kept as one.",
        {Reasoning("the ripe tomato is centred in view")},
        {"reasoning"}});
   s.push_back(
       {"move_tip_camera",
-       "Moves the tip camera a small fixed step (5 cm) in its own frame: up, down, left, right, "
-       "forward (closer to what it sees) or backward. Returns false with the reason when the arm "
-       "cannot (reach, collision); it then stays as close as it can.",
+       "Moves the tip camera a fixed step of " + kStep +
+           " in its own frame: up, down, left, "
+           "right, forward (closer to what it sees) or backward. Returns false with the reason "
+           "when "
+           "the arm cannot (reach, collision); it then stays as close as it can. Returns the tip "
+           "camera's new image with its pixel grid, for the next centring; it is a view, not a "
+           "photograph for the task (capture_tip_camera_image takes those).",
        {{"direction",
          Type::kString,
-         "Direction in the tip camera's view.",
+         "Direction in the tip camera's view; each call moves " + kStep + ".",
          {"up", "down", "left", "right", "forward", "backward"}},
         Reasoning("the fruit is near the top edge of the tip image")},
        {"direction", "reasoning"}});
   s.push_back(
       {"center_tip_camera_on_target_point",
        "Moves the tip camera so that the point at this pixel of the last tip image comes to the "
-       "image centre, keeping its distance. Reports how far from the centre the point ended up.",
+       "image centre, keeping its distance. Reports how far from the centre the point ended up "
+       "and returns the tip camera's new image with its pixel grid (a view, not a photograph for "
+       "the task).",
        {{"x", Type::kNumber, "Pixel column in the last tip image (0 = left edge).", {}, 0.0},
         {"y", Type::kNumber, "Pixel row in the last tip image (0 = top edge).", {}, 0.0},
         Reasoning("the green tomato is at pixel (420, 180)")},

@@ -30,6 +30,10 @@ struct ToolSchema {
   std::vector<std::string> required;
 };
 
+// move_tip_camera's fixed step, m: the authors' tool moves the tip camera "a fixed distance
+// (~0.1m)".
+constexpr double kTipStepM = 0.10;
+
 // Every tool horti-bench offers, with the paper's names, parameters, types, enums and required
 // lists.
 const std::vector<ToolSchema>& AllToolSchemas();

@@ -85,7 +85,8 @@ std::optional<Fold> ArmPlanner::FoldingMove() {
        {std::pair{control::TipDirection::kBackward, Fold::kBackward},
         std::pair{control::TipDirection::kUp, Fold::kUp}}) {
     if (works([&, direction = direction] {
-          return arm_.MoveTip(direction).status == control::ArmResult::Status::kOk && home();
+          return arm_.MoveTip(direction, kTipStepM).status == control::ArmResult::Status::kOk &&
+                 home();
         })) {
       return fold;
     }
@@ -290,7 +291,7 @@ bool ArmPlanner::StepsToPass(ArmPlan& plan, const Target& t) {
     for (int k = 0; k <= max_steps; ++k) {
       if (k > 0) {
         push(dir);
-        const control::ArmResult r = arm_.MoveTip(TipDirectionOf(dir));
+        const control::ArmResult r = arm_.MoveTip(TipDirectionOf(dir), kTipStepM);
         if (r.status == control::ArmResult::Status::kFailed) break;
       }
       const Prediction p = Predict(t);
@@ -372,7 +373,8 @@ bool ArmPlanner::PlanStillWorks(ArmPlan& p, std::map<std::string, int>& failed_c
   for (size_t i = 1; works && i < p.actions.size(); ++i) {
     const ArmAction a = p.actions[i];
     if (a == ArmAction::kForward || a == ArmAction::kBackward) {
-      works = arm_.MoveTip(TipDirectionOf(a)).status != control::ArmResult::Status::kFailed;
+      works =
+          arm_.MoveTip(TipDirectionOf(a), kTipStepM).status != control::ArmResult::Status::kFailed;
     } else if (a == ArmAction::kCapture) {
       works = Predict(p.target).passes;
     }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/text_format.h"
+#include "harness/tools/tool_schema.h"
 
 // Geometry and robot constants the expert's plans share (the robot's arm and tools, measured).
 namespace horti::expert::internal {
@@ -13,7 +14,7 @@ namespace horti::expert::internal {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr double kTipStepM = 0.05;  // move_tip_camera's fixed step
+constexpr double kTipStepM = tools::kTipStepM;  // move_tip_camera's fixed step
 
 // The scanning configuration's tip camera, in the base frame: this far ahead of the base centre,
 // looking along the heading (measured on the robot model; refreshed whenever the arm is seen in

@@ -91,7 +91,7 @@ check "tools bad mode" 2 "unknown mode 'v3' \(known: polar, robot_centric\)" -- 
 check "tool map" 0 "status: ok" -- "$BIN" tool --env complex_poly get_occupancy_map_with_objects '{"reasoning": "look"}' --out "$TMP/tool_map.png"
 check "tool image written" 0 "PNG image data" -- file "$TMP/tool_map.png"
 check "tool tip capture" 0 "Photo 1 taken" -- "$BIN" tool --env complex_poly --pose -2,-0.27,90 --arm scanning capture_tip_camera_image '{"reasoning": "photo"}'
-check "tool move tip" 0 "move_tip_camera: done, the tip camera moved 5 cm" -- "$BIN" tool --arm scanning move_tip_camera '{"direction": "up", "reasoning": "r"}'
+check "tool move tip" 0 "move_tip_camera: done, the tip camera moved 10 cm" -- "$BIN" tool --arm scanning move_tip_camera '{"direction": "up", "reasoning": "r"}'
 check "tool rotate" 0 "turned 60 deg right; now at \(0, 0\), heading 30 deg" -- "$BIN" tool --pose 0,0,90 rotate_robot '{"angle": 60, "direction": "right", "reasoning": "r"}'
 check "tool navigate" 0 "status: ok" -- "$BIN" tool --pose 0,0,90 navigate_to_map_point '{"x": 0, "y": -1.75, "object_name": "", "reasoning": "r"}'
 check "tool drive with arm out" 0 "status: failed" -- "$BIN" tool --arm scanning rotate_robot '{"angle": 60, "direction": "left", "reasoning": "r"}'

@@ -13,6 +13,9 @@
 namespace horti::control {
 namespace {
 
+// The controller's step in these tests (the tool's is tools::kTipStepM, tested with the tools).
+constexpr double kStepM = 0.05;
+
 using Joints = std::array<double, 6>;
 
 const scenes::Scene& Complex() {
@@ -73,7 +76,7 @@ TEST_P(ArmControllerTest, MoveTipStepsFiveCentimetresInTheCameraFrame) {
     const int axis = (dir == TipDirection::kUp || dir == TipDirection::kDown)      ? 1
                      : (dir == TipDirection::kLeft || dir == TipDirection::kRight) ? 0
                                                                                    : 2;
-    const ArmResult r = arm.MoveTip(dir);
+    const ArmResult r = arm.MoveTip(dir, kStepM);
     ASSERT_TRUE(r.ok()) << r.message;
     const Eigen::Isometry3d after = world_.CameraPose(world_.CameraId("tip"));
     const Eigen::Vector3d moved_C =
@@ -88,7 +91,7 @@ TEST_P(ArmControllerTest, MoveTipStepsFiveCentimetresInTheCameraFrame) {
 ArmResult ForwardUntilRefused(ArmController& arm) {
   ArmResult r;
   for (int steps = 0; steps < 40; ++steps) {
-    r = arm.MoveTip(TipDirection::kForward);
+    r = arm.MoveTip(TipDirection::kForward, kStepM);
     if (!r.ok()) break;
   }
   return r;
@@ -159,8 +162,9 @@ TEST_P(ArmControllerTest, SameInputsGiveTheSameTrajectory) {
     world_.SetArmConfiguration("home");
     ArmController arm(world_, Obstacles());
     std::vector<Joints> all;
-    for (const ArmResult& r : {arm.GoToConfiguration("scanning"), arm.MoveTip(TipDirection::kLeft),
-                               arm.MoveTip(TipDirection::kForward)}) {
+    for (const ArmResult& r :
+         {arm.GoToConfiguration("scanning"), arm.MoveTip(TipDirection::kLeft, kStepM),
+          arm.MoveTip(TipDirection::kForward, kStepM)}) {
       all.insert(all.end(), r.trajectory.begin(), r.trajectory.end());
     }
     runs.push_back(all);
@@ -192,7 +196,7 @@ std::vector<Eigen::Vector3d> Block(const Eigen::Vector3d& lo, const Eigen::Vecto
 // pass between the 2.5 cm voxels of its leaves).
 void ToTrussHeight(sim::World& world, ArmController& arm) {
   world.SetArmConfiguration("scanning");
-  for (int k = 0; k < 7; ++k) arm.MoveTip(TipDirection::kDown);
+  for (int k = 0; k < 7; ++k) arm.MoveTip(TipDirection::kDown, kStepM);
 }
 
 TEST_F(ArmOctreeTest, RefusesAMoveIntoAPlantThatTheTrueSceneLetsThrough) {
