@@ -26,7 +26,12 @@ class FunctionAgent : public agent::Agent {
   }
   agent::Turn Next() override { return script_(++step_, view_); }
   void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
-    if (notes_) notes_->push_back("observe " + call.name + " " + ToString(o.status));
+    if (notes_) {
+      notes_->push_back("observe " + call.name + " " + ToString(o.status) +
+                        (o.image ? " image " + std::to_string(o.image->width) + "x" +
+                                       std::to_string(o.image->height)
+                                 : ""));
+    }
   }
   void Notify(const std::string& message) override {
     if (notes_) notes_->push_back("notify " + message);
@@ -237,6 +242,44 @@ TEST_F(EpisodeRunnerTest, ImagesAreEncodedOnlyWhenAsked) {
   EXPECT_EQ(sink_.steps[0].image->mime, "image/jpeg");
   EXPECT_GT(sink_.steps[0].image->bytes.size(), 1000u);
   ASSERT_TRUE(sink_.steps[0].capture.has_value());
+}
+
+TEST_F(EpisodeRunnerTest, ImagesOfMotionsReachTheAgentAndTheStepButAreNoCaptures) {
+  RunnerOptions options;
+  options.encode_images = true;
+  auto script = [](int step, const EpisodeView&) -> agent::Turn {
+    switch (step) {
+      case 1:
+        return Call("rotate_robot", R"({"angle": 30, "direction": "left", "reasoning": "turn"})");
+      case 2:
+        return Call("set_joint_configuration",
+                    R"({"configuration_mode": "scanning_position", "reasoning": "arm out"})");
+      case 3:
+        return Call("move_tip_camera", R"({"direction": "backward", "reasoning": "step back"})");
+      case 4:
+        return Call("capture_tip_camera_image", R"({"reasoning": "photo"})");
+      default: {
+        agent::Turn t;
+        t.kind = agent::Turn::Kind::kDone;
+        return t;
+      }
+    }
+  };
+  std::vector<std::string> notes;
+  Run(OneTomato(), script, options, &notes);
+  ASSERT_EQ(sink_.steps.size(), 4u);
+  const std::vector<std::string> observed(notes.begin() + 1, notes.begin() + 5);
+  EXPECT_EQ(observed,
+            (std::vector<std::string>{"observe rotate_robot ok image 640x480",
+                                      "observe set_joint_configuration ok",
+                                      "observe move_tip_camera ok image 640x480",
+                                      "observe capture_tip_camera_image ok image 640x480"}));
+  EXPECT_TRUE(sink_.steps[0].image.has_value());
+  EXPECT_FALSE(sink_.steps[1].image.has_value());
+  EXPECT_TRUE(sink_.steps[2].image.has_value());
+  EXPECT_FALSE(sink_.steps[0].capture.has_value()) << "a front view is no photograph";
+  EXPECT_FALSE(sink_.steps[2].capture.has_value()) << "nor is the view a tip move returns";
+  EXPECT_TRUE(sink_.steps[3].capture.has_value()) << "only the capture is";
 }
 
 TEST_F(EpisodeRunnerTest, RejectsAStartPoseTheRobotCannotTake) {
