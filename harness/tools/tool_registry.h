@@ -127,6 +127,8 @@ class ToolRegistry {
 // Registers the perception tools: get_occupancy_map_with_objects,
 // get_robot_centric_map_with_objects, capture_front_camera_image,
 // capture_front_camera_with_potential_actions, capture_tip_camera_image, and ask_or_notify_human.
+// Each capture_tip_camera_image call appends a TipCapture to ToolContext::captures: the photographs
+// the judge scores.
 void RegisterObservationTools(ToolRegistry& registry);
 
 // Registers the base tools: navigate_to_map_point (on the map's inflated grid), rotate_robot,
