@@ -69,7 +69,8 @@ struct EpisodeStart {
   std::string task_id;
   std::string env;
   std::string task_prompt;
-  Mode mode = Mode::kPolar;
+  Mode mode = Mode::kRobotCentric;
+  MapKind map = MapKind::kGroundTruth;   // the semantic map the tools draw on
   std::vector<tools::ToolSchema> tools;  // the mode's tools, in the order served
   uint64_t seed = 0;                     // for agents with their own randomness
 };

@@ -50,6 +50,11 @@ constexpr Names<AgentKind, 4> kAgentKinds = {{
     {AgentKind::kHuman, "human"},
 }};
 
+constexpr Names<SupervisorKind, 2> kSupervisorKinds = {{
+    {SupervisorKind::kJudge, "judge"},
+    {SupervisorKind::kAcknowledge, "acknowledge"},
+}};
+
 constexpr Names<Termination, 9> kTerminations = {{
     {Termination::kSuccess, "success"},
     {Termination::kAgentDeclaredDone, "agent_declared_done"},
@@ -97,6 +102,12 @@ MapKind ParseMapKind(std::string_view text, std::string_view source, std::string
 const char* ToString(AgentKind kind) { return NameIn(kAgentKinds, kind); }
 AgentKind ParseAgentKind(std::string_view text, std::string_view source, std::string_view field) {
   return ParseIn(kAgentKinds, "agent", text, source, field);
+}
+
+const char* ToString(SupervisorKind kind) { return NameIn(kSupervisorKinds, kind); }
+SupervisorKind ParseSupervisorKind(std::string_view text, std::string_view source,
+                                   std::string_view field) {
+  return ParseIn(kSupervisorKinds, "supervisor", text, source, field);
 }
 
 const char* ToString(Termination termination) { return NameIn(kTerminations, termination); }

@@ -1,9 +1,9 @@
 #pragma once
 
-// The benchmark's closed sets of names: agent modes, map kinds, agent kinds, how an episode ends,
-// a step's status, a subgoal's status and image formats. Each has one enum and one print/parse
-// pair. The printed names are the ones the results database stores, the command line takes and
-// every report prints; they never change.
+// The benchmark's closed sets of names: agent modes, map kinds, agent kinds, supervisors, how an
+// episode ends, a step's status, a subgoal's status and image formats. Each has one enum and one
+// print/parse pair. The printed names are the ones the results database stores, the command line
+// takes and every report prints; they never change.
 //
 // Every Parse* throws InputError "<source>: <field>: unknown <what> '<text>' (known: a, b, ...)"
 // for a name outside the set (field omitted when empty), e.g.
@@ -39,6 +39,15 @@ enum class AgentKind {
 const char* ToString(AgentKind kind);
 AgentKind ParseAgentKind(std::string_view text, std::string_view source,
                          std::string_view field = "");
+
+// Who answers the agent's ask_or_notify_human calls.
+enum class SupervisorKind {
+  kJudge,        // "judge": answers from the judge's state, as the paper's human supervisors did
+  kAcknowledge,  // "acknowledge": acknowledges every message and says to go on
+};
+const char* ToString(SupervisorKind kind);
+SupervisorKind ParseSupervisorKind(std::string_view text, std::string_view source,
+                                   std::string_view field = "");
 
 // How an episode ended. kInfraError and kSimError are failures of the harness rather than of
 // the agent, and kCostCap is the user's spending cap: metrics exclude those three from the scored

@@ -29,6 +29,9 @@ TEST(VocabularyTest, EveryValueRoundTripsThroughItsStoredName) {
                                {AgentKind::kVlm, "vlm"},
                                {AgentKind::kHuman, "human"}},
                               ParseAgentKind);
+  ExpectRoundTrips<SupervisorKind>(
+      {{SupervisorKind::kJudge, "judge"}, {SupervisorKind::kAcknowledge, "acknowledge"}},
+      ParseSupervisorKind);
   ExpectRoundTrips<Termination>({{Termination::kSuccess, "success"},
                                  {Termination::kAgentDeclaredDone, "agent_declared_done"},
                                  {Termination::kStepCap, "step_cap"},

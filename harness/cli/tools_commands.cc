@@ -71,7 +71,7 @@ void RunTool(const ToolArgs& a) {
 }  // namespace
 
 void RegisterToolsCommands(CLI::App& app) {
-  auto mode = std::make_shared<std::string>(ToString(Mode::kPolar));
+  auto mode = std::make_shared<std::string>(ToString(Mode::kRobotCentric));
   CLI::App* tools = app.add_subcommand(
       "tools", "print the tool schemas of an agent mode (OpenAI function format)");
   tools

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "harness/control/arm_controller.h"
+#include "harness/episode/supervisor.h"
 #include "harness/tools/tool_schema.h"
 
 namespace horti::episode {
@@ -95,10 +96,13 @@ class EpisodeLoop {
         sink_(sink),
         t_episode_(t_episode),
         world_(bench.world),
-        context_{bench.world, bench.renderer, bench.map, supervisor_, options.tools},
+        map_kind_(bench.map.mode == ToString(MapKind::kNoisy) ? MapKind::kNoisy
+                                                              : MapKind::kGroundTruth),
+        judge_(task, bench.world.scene().metadata, options.judge),
+        answering_(judge_, MapPlantNames(bench.world.scene().metadata, bench.map)),
+        context_{bench.world, bench.renderer, bench.map, ChosenSupervisor(), options.tools},
         registry_(MakeRegistry()),
         served_(ServedTools(options)),
-        judge_(task, bench.world.scene().metadata, options.judge),
         step_cap_(options.step_cap_per_subgoal * static_cast<int>(judge_.order().size()) +
                   options.step_cap_extra) {
     context_.arm = bench.arm.get();
@@ -151,6 +155,7 @@ class EpisodeLoop {
     start.env = task_.env;
     start.task_prompt = task_.prompt;
     start.mode = options_.mode;
+    start.map = map_kind_;
     for (const auto& name : served_) start.tools.push_back(*tools::FindToolSchema(name));
     start.seed = seed;
     agent_->Begin(start);
@@ -229,6 +234,7 @@ class EpisodeLoop {
     const tasks::StepVerdict verdict =
         judge_.Observe(step.index, {pose.x_m, pose.y_m, pose.yaw_deg}, truth ? &*truth : nullptr);
     step.achieved = verdict.achieved;
+    if (truth) answering_.OnPhoto({*truth, PhotoAchieved(verdict.achieved)});
     if (step.index == 1) {
       step.achieved.insert(step.achieved.begin(), start_achieved_.begin(), start_achieved_.end());
     }
@@ -285,12 +291,27 @@ class EpisodeLoop {
     calls_since_progress_ = 0;
     if (judge_.AllResolved()) return std::nullopt;
     try {
-      agent_->Notify(SkipMessage(tasks::Describe(task_, judge_.order()[*current])));
+      agent_->Notify(SkipMessage(options_.early_stop_calls, judge_, *current, answering_.names()));
     } catch (const std::exception& e) {
       Report(step, t_tool);
       return Finish(Termination::kInfraError, AgentFailed(e));
     }
     return std::nullopt;
+  }
+
+  // The supervisor the options ask for (the members it reads are constructed before it is used).
+  tools::Supervisor& ChosenSupervisor() {
+    if (options_.supervisor == SupervisorKind::kAcknowledge) return acknowledging_;
+    return answering_;
+  }
+
+  // Of the subgoals a step achieved, the inspections (the ones a photo achieves).
+  std::vector<int> PhotoAchieved(const std::vector<int>& achieved) const {
+    std::vector<int> out;
+    for (int i : achieved) {
+      if (judge_.order()[i].kind == tasks::SubgoalRef::Kind::kInspection) out.push_back(i);
+    }
+    return out;
   }
 
   // Stamps the harness time of the step and hands it to the sink.
@@ -304,11 +325,13 @@ class EpisodeLoop {
   EpisodeSink* sink_;
   const Clock::time_point t_episode_;
   sim::World& world_;
-  tools::ScriptedSupervisor supervisor_;
+  const MapKind map_kind_;
+  tasks::Judge judge_;
+  tools::ScriptedSupervisor acknowledging_;  // --supervisor acknowledge
+  JudgeSupervisor answering_;                // --supervisor judge; told of every photo either way
   tools::ToolContext context_;
   const tools::ToolRegistry registry_;
   const std::vector<std::string> served_;
-  tasks::Judge judge_;
   const int step_cap_;
   std::unique_ptr<agent::Agent> agent_;
   std::vector<int> start_achieved_;  // subgoals achieved at the start pose
@@ -329,12 +352,6 @@ void RunnerOptions::Validate() const {
     throw InputError("jpeg_quality", "", "must be 1..100, got " + std::to_string(jpeg_quality));
   }
   judge.Validate("judge");
-}
-
-std::string SkipMessage(const std::string& subgoal_description) {
-  return "Nine tool calls have passed without completing the current subgoal (" +
-         subgoal_description +
-         "). Skip it and continue with the next part of the task; do not come back to it.";
 }
 
 tasks::CaptureTruth ToCaptureTruth(const tools::TipCapture& capture) {

@@ -22,7 +22,12 @@ namespace horti::episode {
 // failure: metrics exclude them and count them separately.
 
 struct RunnerOptions {
-  Mode mode = Mode::kPolar;  // the tool set served
+  // The tool set served. The paper's main setting (noiseless, zero-shot, ground-truth map) uses
+  // the robot-centric map for local navigation; polar actions appear only in its noisy-map study.
+  Mode mode = Mode::kRobotCentric;
+  // Who answers ask_or_notify_human (harness/episode/supervisor.h). kJudge is the closest to the
+  // paper's human supervisors; kAcknowledge says "Message received. Continue..." to everything.
+  SupervisorKind supervisor = SupervisorKind::kJudge;
   bool enable_navigate_to_image_point = false;
   // The paper's early stop: after this many tool calls without a completed subgoal the agent is
   // told to skip the current one. 0 disables it.
@@ -40,9 +45,6 @@ struct RunnerOptions {
   // Throws InputError naming the field for a bad value.
   void Validate() const;
 };
-
-// The message an agent receives when the early stop skips a subgoal.
-std::string SkipMessage(const std::string& subgoal_description);
 
 // One step of an episode, as it happened (the store keeps it as a store::StepRow).
 struct StepRecord {

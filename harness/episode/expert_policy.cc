@@ -221,13 +221,12 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
     history.push_back(
         {f.value("name", ""), args.is_string() ? args.get<std::string>() : args.dump()});
   }
+  // The mode is the one whose own tools the request serves (the runner's default without tools).
   RunnerOptions options;
-  options.mode = Mode::kPolar;
   for (const auto& tool : request.value("tools", json::array())) {
-    if (tool.value("function", json::object()).value("name", "") ==
-        "get_robot_centric_map_with_objects") {
-      options.mode = Mode::kRobotCentric;
-    }
+    const std::string name = tool.value("function", json::object()).value("name", "");
+    if (name == "get_robot_centric_map_with_objects") options.mode = Mode::kRobotCentric;
+    if (name == "execute_action_id") options.mode = Mode::kPolar;
   }
   auto& sessions = impl_->sessions;
   auto live = std::find_if(sessions.begin(), sessions.end(), [&](const auto& session) {

@@ -45,7 +45,7 @@ int Run(int argc, char** argv) {
                  "usage: expert_run SUITE.json [--task ID] [--steps] [--full] [--mode MODE]\n");
     return 2;
   }
-  std::string task_id, mode = "polar";
+  std::string task_id, mode = "robot_centric";
   bool steps = false, full = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];

@@ -114,11 +114,52 @@ TEST_F(EpisodeRunnerTest, EarlyStopFiresExactlyAtTheNinthCallWithoutProgress) {
   EXPECT_DOUBLE_EQ(out.completion, 0.0);
   // The agent heard about the first skip (the second leaves nothing to do).
   int notified = 0;
-  for (const auto& n : notes) notified += n.rfind("notify Nine tool calls", 0) == 0;
+  for (const auto& n : notes) {
+    notified += n ==
+                "notify 9 tool calls have passed without completing the current part of the "
+                "task (go to a tomato plant). Skip it and continue with the next part of the "
+                "task; do not come back to it.";
+  }
   EXPECT_EQ(notified, 1);
-  EXPECT_EQ(notes.front(), "begin polar 10");
+  EXPECT_EQ(notes.front(), "begin robot_centric 10");  // the paper's main setting
   ASSERT_EQ(sink_.finished.size(), 1u);
   EXPECT_EQ(sink_.finished[0].termination, Termination::kAllSkipped);
+}
+
+TEST_F(EpisodeRunnerTest, TheSkipMessageSaysTheConfiguredCount) {
+  RunnerOptions options;
+  options.early_stop_calls = 4;
+  std::vector<std::string> notes;
+  Run(OneTomato(), LookAtMap, options, &notes);
+  ASSERT_FALSE(sink_.steps.empty());
+  EXPECT_EQ(*sink_.steps[3].skipped, 0);
+  int notified = 0;
+  for (const auto& n : notes) notified += n.rfind("notify 4 tool calls have passed", 0) == 0;
+  EXPECT_EQ(notified, 1);
+}
+
+// ask_or_notify_human is answered by the supervisor the options name: by default one that
+// answers from the judge's state, or today's plain acknowledgement.
+TEST_F(EpisodeRunnerTest, TheSupervisorAnswersFromTheJudgesState) {
+  auto ask = [](int, const EpisodeView&) {
+    return Call("ask_or_notify_human", R"({"message": "Where do I go?", "reasoning": "ask"})");
+  };
+  RunnerOptions options;
+  options.early_stop_calls = 0;
+  options.step_cap_extra = 0;
+  options.step_cap_per_subgoal = 1;
+  Run(OneTomato(), ask, options);
+  ASSERT_FALSE(sink_.steps.empty());
+  EXPECT_EQ(sink_.steps[0].result_text,
+            "The operator replied: Done: 0 of 2 parts of the task. Now: go to a tomato plant. Not "
+            "reached yet: the robot has to stand close to such a plant, facing it.");
+  sink_.steps.clear();
+  options.supervisor = SupervisorKind::kAcknowledge;
+  Run(OneTomato(), ask, options);
+  ASSERT_FALSE(sink_.steps.empty());
+  EXPECT_EQ(sink_.steps[0].result_text,
+            "The operator replied: Message received. Continue with the task; if it is complete, "
+            "no further action is needed.");
 }
 
 TEST_F(EpisodeRunnerTest, StepCapIsNineTimesSubgoalsPlusNine) {
@@ -148,7 +189,9 @@ TEST_F(EpisodeRunnerTest, ProgressResetsTheCountAndSuccessStopsTheEpisode) {
     }
     return LookAtMap(step, view);
   };
-  const EpisodeOutcome out = Run(OneTomato(), script);
+  RunnerOptions polar;  // rotate_robot is a polar-mode tool
+  polar.mode = Mode::kPolar;
+  const EpisodeOutcome out = Run(OneTomato(), script, polar);
   ASSERT_GE(sink_.steps.size(), 2u);
   int nav_step = -1;
   for (const auto& s : sink_.steps) {
@@ -177,7 +220,9 @@ TEST_F(EpisodeRunnerTest, UnknownToolsAndBadArgumentsAreToolCallsWithErrorResult
     done.message = "finished";
     return done;
   };
-  const EpisodeOutcome out = Run(OneTomato(), script);
+  RunnerOptions polar;
+  polar.mode = Mode::kPolar;
+  const EpisodeOutcome out = Run(OneTomato(), script, polar);
   ASSERT_EQ(sink_.steps.size(), 3u);
   EXPECT_EQ(sink_.steps[0].status, StepStatus::kUnknownTool);
   EXPECT_EQ(sink_.steps[1].status, StepStatus::kInvalidArguments);
