@@ -1,10 +1,11 @@
 # The few-shot prompt pack: the zero-shot context plus text-only reasoning demonstrations of the
 # situations where the zero-shot planner goes wrong most often. Format: agent/prompts/README.md.
 name: few_shot
-version: 1
+version: 2
 base: zero_shot
 demonstrations:
   - title: The navigation target is a false positive
+    maps: [noisy]
     text: |
       Task: photograph a ripe tomato on the tomato plant nearest the east wall.
       The map shows "tomato plant 7" near the east wall. I drive to the free floor west of it and
@@ -31,12 +32,22 @@ demonstrations:
       the arm fails because of reach or collision, I return it to home_position, move the base
       closer, and start the close-up again.
   - title: A plant is ahead but out of the arm's reach
+    modes: [robot_centric]
     text: |
       The front camera shows the target pepper plant straight ahead, but it fills only a small
       part of the image and the local map puts it about 1.8 m away.
       Reasoning: the arm reaches well under a metre, so scanning from here would only show leaves
       or nothing. I keep the arm in home_position, drive forward until the plant is about half a
       metre away and straight ahead, and only then switch to scanning_position.
+  - title: A plant is ahead but out of the arm's reach
+    modes: [polar]
+    text: |
+      The front camera image with potential actions shows the target pepper plant straight ahead,
+      small in the image, and the marker just in front of it is a move of 1.5 m forward.
+      Reasoning: the arm reaches well under a metre, so scanning from here would only show leaves
+      or nothing. I keep the arm in home_position, run the marker that stops just short of the
+      plant, check that the plant is then about half a metre away and straight ahead, and only
+      then switch to scanning_position.
   - title: The target is partly out of view
     text: |
       The tip camera shows the red strawberry I am asked to photograph, but half of it is cut off

@@ -17,6 +17,27 @@ namespace horti::agent::vlm {
 namespace {
 
 const std::vector<std::string> kModes = {"polar", "robot_centric"};
+const std::vector<std::string> kMaps = {"gt", "noisy"};
+
+// The names of a list of `known` values under `node`, e.g. a demonstration's modes.
+std::vector<std::string> ReadNames(const YamlNode& node, const std::vector<std::string>& known,
+                                   const std::string& what) {
+  std::vector<std::string> names;
+  for (const YamlNode& item : node.Items()) {
+    const std::string name = item.As<std::string>();
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      node.Fail("unknown " + what + " '" + name + "' (known: " + list + ")");
+    }
+    names.push_back(name);
+  }
+  return names;
+}
+
+bool Applies(const std::vector<std::string>& only, const std::string& value) {
+  return only.empty() || std::find(only.begin(), only.end(), value) != only.end();
+}
 
 PromptPack ParseNode(const YamlNode& root, int depth);
 
@@ -37,26 +58,19 @@ PromptPack LoadBase(const std::string& base, const std::string& source, int dept
 }
 
 Demonstration ReadDemonstration(const YamlNode& node) {
-  node.ForbidUnknownKeys({"title", "modes", "text"});
+  node.ForbidUnknownKeys({"title", "modes", "maps", "text"});
   Demonstration demo;
   demo.title = node.Get<std::string>("title");
   demo.text = node.Get<std::string>("text");
-  if (const auto modes = node.Find("modes")) {
-    for (const YamlNode& m : modes->Items()) {
-      const std::string mode = m.As<std::string>();
-      if (std::find(kModes.begin(), kModes.end(), mode) == kModes.end()) {
-        modes->Fail("unknown mode '" + mode + "' (known: polar, robot_centric)");
-      }
-      demo.modes.push_back(mode);
-    }
-  }
+  if (const auto modes = node.Find("modes")) demo.modes = ReadNames(*modes, kModes, "mode");
+  if (const auto maps = node.Find("maps")) demo.maps = ReadNames(*maps, kMaps, "map");
   return demo;
 }
 
 PromptPack ParseNode(const YamlNode& root, int depth) {
   const std::string& source = root.source();
   if (!root.IsMap()) root.Fail("a prompt pack must be a YAML mapping");
-  root.ForbidUnknownKeys({"name", "version", "base", "completion_marker", "system", "modes",
+  root.ForbidUnknownKeys({"name", "version", "base", "completion_marker", "system", "maps", "modes",
                           "task_template", "skip_message", "nudge_message", "demonstrations"});
   PromptPack pack;
   const bool has_base = root.Has("base");
@@ -73,6 +87,11 @@ PromptPack ParseNode(const YamlNode& root, int depth) {
   take("skip_message", pack.skip_message);
   take("nudge_message", pack.nudge_message);
   pack.task_template = root.Get<std::string>("task_template", pack.task_template);
+  // Optional even without a base (packs written before the map texts existed have none).
+  if (const auto maps = root.Find("maps")) {
+    maps->ForbidUnknownKeys(kMaps);
+    for (const std::string& m : kMaps) pack.maps[m] = maps->Get<std::string>(m);
+  }
   if (const auto modes = has_base ? root.Find("modes") : root.At("modes")) {
     modes->ForbidUnknownKeys(kModes);
     for (const std::string& m : kModes) pack.modes[m] = modes->Get<std::string>(m);
@@ -111,15 +130,18 @@ std::string PromptPack::CanonicalJson() const {
   j["version"] = version;
   j["completion_marker"] = completion_marker;
   j["system"] = system;
+  nlohmann::ordered_json k = nlohmann::ordered_json::object();
+  for (const auto& [map, text] : maps) k[map] = text;  // std::map: sorted
+  j["maps"] = k;
   nlohmann::ordered_json m = nlohmann::ordered_json::object();
-  for (const auto& [mode, text] : modes) m[mode] = text;  // std::map: sorted
+  for (const auto& [mode, text] : modes) m[mode] = text;
   j["modes"] = m;
   j["task_template"] = task_template;
   j["skip_message"] = skip_message;
   j["nudge_message"] = nudge_message;
   nlohmann::ordered_json demos = nlohmann::ordered_json::array();
   for (const Demonstration& d : demonstrations) {
-    demos.push_back({{"title", d.title}, {"modes", d.modes}, {"text", d.text}});
+    demos.push_back({{"title", d.title}, {"modes", d.modes}, {"maps", d.maps}, {"text", d.text}});
   }
   j["demonstrations"] = demos;
   return j.dump();
@@ -127,16 +149,18 @@ std::string PromptPack::CanonicalJson() const {
 
 std::string PromptPack::Hash() const { return Sha256Hex(CanonicalJson()); }
 
-std::string PromptPack::SystemMessage(const std::string& mode) const {
+std::string PromptPack::SystemMessage(const std::string& mode, const std::string& map) const {
   std::string out = TrimEnd(system);
-  auto it = modes.find(mode);
-  if (it != modes.end() && !TrimEnd(it->second).empty()) out += "\n\n" + TrimEnd(it->second);
+  auto add = [&out](const std::map<std::string, std::string>& texts, const std::string& key) {
+    const auto it = texts.find(key);
+    if (it != texts.end() && !TrimEnd(it->second).empty()) out += "\n\n" + TrimEnd(it->second);
+  };
+  add(maps, map);
+  add(modes, mode);
   std::string examples;
   int n = 0;
   for (const Demonstration& d : demonstrations) {
-    if (!d.modes.empty() && std::find(d.modes.begin(), d.modes.end(), mode) == d.modes.end()) {
-      continue;
-    }
+    if (!Applies(d.modes, mode) || !Applies(d.maps, map)) continue;
     examples += "\n\nExample " + std::to_string(++n) + ": " + d.title + "\n" + TrimEnd(d.text);
   }
   if (!examples.empty()) out += "\n\nExamples" + examples;

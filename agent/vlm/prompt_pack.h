@@ -10,6 +10,7 @@ namespace horti::agent::vlm {
 struct Demonstration {
   std::string title;
   std::vector<std::string> modes;  // empty = every mode
+  std::vector<std::string> maps;   // "gt", "noisy"; empty = every map
   std::string text;
 };
 
@@ -19,6 +20,7 @@ struct PromptPack {
   int version = 0;
   std::string completion_marker;
   std::string system;
+  std::map<std::string, std::string> maps;   // "gt", "noisy" -> addition (may be empty)
   std::map<std::string, std::string> modes;  // "polar", "robot_centric" -> addition
   std::string task_template = "{task}";
   std::string skip_message;
@@ -30,8 +32,9 @@ struct PromptPack {
   std::string CanonicalJson() const;
   // SHA-256 (hex) of CanonicalJson.
   std::string Hash() const;
-  // The system message for `mode`: system, the mode's addition, then its demonstrations.
-  std::string SystemMessage(const std::string& mode) const;
+  // The system message for `mode` on map kind `map` ("gt", "noisy"): system, the map's addition,
+  // the mode's addition, then the demonstrations of that mode and map.
+  std::string SystemMessage(const std::string& mode, const std::string& map) const;
   // The first user message: task_template with `task_prompt` in place of {task}.
   std::string TaskMessage(const std::string& task_prompt) const;
 };

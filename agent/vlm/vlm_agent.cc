@@ -138,7 +138,7 @@ void VlmAgent::Begin(const EpisodeStart& start) {
   messages_.clear();
   ChatMessage system;
   system.role = ChatMessage::Role::kSystem;
-  system.content = pack_.SystemMessage(mode);
+  system.content = pack_.SystemMessage(mode, ToString(start.map));
   messages_.push_back(std::move(system));
   messages_.push_back(UserMessage(pack_.TaskMessage(start.task_prompt)));
   pending_.reset();

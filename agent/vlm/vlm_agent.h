@@ -69,13 +69,13 @@ struct VlmAgentHooks {
 };
 
 // The paper's planner. Per episode the context is: the system message (the pack's context, the
-// mode's addition and any demonstrations), the mode's tools, then the task as the first user
-// message. Each Next() makes one model call and returns its first tool call; Observe() answers it
-// with a tool message ("status: <status>\n<text>") and, for a tool that returned an image, a user
-// message holding the image. Only the most recent image is kept: earlier image messages become
-// "[image from step N omitted]". Extra tool calls in one reply are answered with a synthetic
-// "not executed" result, and a call still unanswered when Next() is called (the runner cut in) with
-// an "interrupted" one, so every call id has its answer.
+// additions of the episode's map kind and mode, and their demonstrations), the mode's tools, then
+// the task as the first user message. Each Next() makes one model call and returns its first tool
+// call; Observe() answers it with a tool message ("status: <status>\n<text>") and, for a tool that
+// returned an image, a user message holding the image. Only the most recent image is kept:
+// earlier image messages become "[image from step N omitted]". Extra tool calls in one reply are
+// answered with a synthetic "not executed" result, and a call still unanswered when Next() is
+// called (the runner cut in) with an "interrupted" one, so every call id has its answer.
 //
 // Completion: the model finishes by calling ask_or_notify_human with a message that starts with
 // the pack's completion_marker ("TASK COMPLETE"); that call is a normal tool call (executed and

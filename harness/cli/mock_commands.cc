@@ -69,17 +69,19 @@ void RunMock(const MockArgs& a) {
 
 struct PromptArgs {
   std::string prompt = "zero_shot";
-  std::string mode = ToString(Mode::kPolar);
+  std::string mode = ToString(Mode::kRobotCentric);
+  std::string map = ToString(MapKind::kGroundTruth);
   std::string task = "{task}";
 };
 
 void ShowPrompt(const PromptArgs& a) {
   const Mode mode = ParseMode(a.mode, "--mode");
+  const MapKind map = ParseMapKind(a.map, "--map");
   const agent::vlm::PromptPack pack = agent::vlm::LoadPromptPack(a.prompt);
   std::printf(
       "name: %s\nversion: %d\nsource: %s\nsha256: %s\n\n--- system ---\n%s\n\n--- user ---\n%s\n",
       pack.name.c_str(), pack.version, pack.source.c_str(), pack.Hash().c_str(),
-      pack.SystemMessage(ToString(mode)).c_str(), pack.TaskMessage(a.task).c_str());
+      pack.SystemMessage(ToString(mode), ToString(map)).c_str(), pack.TaskMessage(a.task).c_str());
 }
 
 }  // namespace
@@ -115,6 +117,9 @@ void RegisterPromptCommands(CLI::App& app) {
   cmd->add_option("--prompt", a->prompt, "zero_shot | few_shot | PATH to a pack file")
       ->capture_default_str();
   cmd->add_option("--mode", a->mode, "polar | robot_centric")->capture_default_str();
+  cmd->add_option("--map", a->map,
+                  "gt | noisy: the map kind the episode runs on (`run --map`; a map file is noisy)")
+      ->capture_default_str();
   cmd->add_option("--task", a->task, "task prompt to show in the first user message");
   cmd->final_callback([a] { ShowPrompt(*a); });
 }

@@ -40,7 +40,7 @@ TEST(PromptPack, BuiltinPacksLoadFromTheBinary) {
   const PromptPack few = LoadPromptPack("few_shot");
   EXPECT_EQ(few.name, "few_shot");
   EXPECT_EQ(few.system, zero.system);  // from its base
-  EXPECT_EQ(few.demonstrations.size(), 5u);
+  EXPECT_EQ(few.demonstrations.size(), 6u);
   EXPECT_NE(zero.Hash(), few.Hash());
   EXPECT_EQ(zero.Hash().size(), 64u);
   EXPECT_EQ(zero.Hash(), LoadPromptPack("zero_shot").Hash());
@@ -48,14 +48,49 @@ TEST(PromptPack, BuiltinPacksLoadFromTheBinary) {
 
 TEST(PromptPack, SystemMessageHoldsTheModeAndItsExamples) {
   const PromptPack few = LoadPromptPack("few_shot");
-  const std::string polar = few.SystemMessage("polar");
-  const std::string centric = few.SystemMessage("robot_centric");
+  const std::string polar = few.SystemMessage("polar", "noisy");
+  const std::string centric = few.SystemMessage("robot_centric", "noisy");
   EXPECT_NE(polar.find("execute_action_id"), std::string::npos);
   EXPECT_EQ(polar.find("rotate_robot_and_move_forward"), std::string::npos);
   EXPECT_NE(centric.find("rotate_robot_and_move_forward"), std::string::npos);
   EXPECT_NE(polar.find("Example 5: The target is partly out of view"), std::string::npos);
-  EXPECT_EQ(LoadPromptPack("zero_shot").SystemMessage("polar").find("Examples"), std::string::npos);
+  EXPECT_EQ(LoadPromptPack("zero_shot").SystemMessage("polar", "gt").find("Examples"),
+            std::string::npos);
   EXPECT_EQ(few.TaskMessage("Photograph the eggplant."), "Task: Photograph the eggplant.");
+}
+
+// Polar mode serves no robot-centric map, so no example of the pack may lean on one.
+TEST(PromptPack, PolarExamplesNeverReferToTheLocalMap) {
+  const PromptPack few = LoadPromptPack("few_shot");
+  for (const char* map : {"gt", "noisy"}) {
+    const std::string polar = few.SystemMessage("polar", map);
+    const std::string centric = few.SystemMessage("robot_centric", map);
+    const std::string examples = polar.substr(polar.find("Examples"));
+    for (const char* word : {"local map", "robot-centric", "robot centric"}) {
+      EXPECT_EQ(examples.find(word), std::string::npos) << map << ": " << word;
+    }
+    EXPECT_NE(centric.find("the local map puts it about 1.8 m away"), std::string::npos) << map;
+    EXPECT_NE(polar.find("A plant is ahead but out of the arm's reach"), std::string::npos) << map;
+  }
+}
+
+// The ground-truth map is exact: its prompt warns of no detector errors, the noisy map's does.
+TEST(PromptPack, SystemMessageDependsOnTheMap) {
+  const PromptPack zero = LoadPromptPack("zero_shot");
+  for (const char* mode : {"polar", "robot_centric"}) {
+    const std::string gt = zero.SystemMessage(mode, "gt");
+    const std::string noisy = zero.SystemMessage(mode, "noisy");
+    for (const char* warning :
+         {"mislabelled", "missing", "may not exist", "the map may be wrong"}) {
+      EXPECT_EQ(gt.find(warning), std::string::npos) << mode << ": " << warning;
+      EXPECT_NE(noisy.find(warning), std::string::npos) << mode << ": " << warning;
+    }
+    EXPECT_NE(gt.find("true position and with its true label"), std::string::npos) << mode;
+  }
+  // The false-positive example is a noisy map's.
+  const PromptPack few = LoadPromptPack("few_shot");
+  EXPECT_EQ(few.SystemMessage("polar", "gt").find("false positive"), std::string::npos);
+  EXPECT_NE(few.SystemMessage("polar", "noisy").find("false positive"), std::string::npos);
 }
 
 TEST(PromptPack, HashIgnoresLayoutAndComments) {
@@ -73,8 +108,32 @@ demonstrations:
   - {title: Only polar, modes: [polar], text: "x"}
 )",
                                        "p.yaml");
-  EXPECT_NE(p.SystemMessage("polar").find("Only polar"), std::string::npos);
-  EXPECT_EQ(p.SystemMessage("robot_centric").find("Only polar"), std::string::npos);
+  EXPECT_NE(p.SystemMessage("polar", "gt").find("Only polar"), std::string::npos);
+  EXPECT_EQ(p.SystemMessage("robot_centric", "gt").find("Only polar"), std::string::npos);
+}
+
+TEST(PromptPack, MapTextsAndExamplesAreOptionalAndFollowTheMap) {
+  const PromptPack plain = ParsePromptPack(kMinimal, "plain.yaml");
+  EXPECT_EQ(plain.SystemMessage("polar", "gt"), plain.SystemMessage("polar", "noisy"));
+  const PromptPack p = ParsePromptPack(std::string(kMinimal) + R"(
+maps: {gt: "The map is exact.", noisy: "The map may be wrong."}
+demonstrations:
+  - {title: Only noisy, maps: [noisy], text: "x"}
+)",
+                                       "p.yaml");
+  const std::string gt = p.SystemMessage("polar", "gt");
+  const std::string noisy = p.SystemMessage("polar", "noisy");
+  EXPECT_EQ(gt, "Call tools. Say ALL DONE at the end.\n\nThe map is exact.\n\nUse markers.");
+  EXPECT_NE(noisy.find("The map may be wrong.\n\nUse markers."), std::string::npos) << noisy;
+  EXPECT_NE(noisy.find("Example 1: Only noisy"), std::string::npos) << noisy;
+  EXPECT_NE(plain.Hash(), p.Hash());
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "maps: {gt: a, noisy: b, fuzzy: c}\n")
+                .find("maps.fuzzy: unknown key"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(std::string(kMinimal) + "demonstrations:\n  - {title: t, text: x, maps: [blurry]}\n")
+          .find("demonstrations[0].maps: unknown map 'blurry' (known: gt, noisy)"),
+      std::string::npos);
 }
 
 TEST(PromptPack, RejectsBadPacksNamingFileAndField) {

@@ -215,6 +215,22 @@ TEST(VlmAgent, NudgesAfterAReplyWithoutToolCall) {
   EXPECT_NE(nudge["content"].get<std::string>().find("did not call a tool"), std::string::npos);
 }
 
+// The system message follows the episode's map: the detector's caveats only on a noisy map.
+TEST(VlmAgent, SystemMessageFollowsTheMapKind) {
+  for (const MapKind map : {MapKind::kGroundTruth, MapKind::kNoisy}) {
+    MockServer server(ParseMockScript("- reply: {text: \"ok\"}\n", "script"));
+    auto agent = MakeVlmAgent(Options(server.base_url()), Hooks());
+    EpisodeStart start = Start("robot_centric");
+    start.map = map;
+    agent->Begin(start);
+    agent->Next();
+    const std::string system =
+        ordered_json::parse(server.requests().at(0))["messages"][0]["content"].get<std::string>();
+    EXPECT_EQ(system, LoadPromptPack("zero_shot").SystemMessage("robot_centric", ToString(map)));
+    EXPECT_EQ(system.find("mislabelled") != std::string::npos, map == MapKind::kNoisy);
+  }
+}
+
 TEST(VlmAgent, SkipNoticeAndInterruptedCalls) {
   MockServer server(ParseMockScript(R"(
 - reply: {tool_calls: [{name: capture_front_camera_with_potential_actions, arguments: {reasoning: a}}]}
