@@ -25,7 +25,8 @@ struct RunArgs {
   episode::RunSpec spec;
   // Parsed into the spec by Run().
   std::string agent = ToString(AgentKind::kExpert);
-  std::string mode = ToString(Mode::kPolar);
+  std::string mode = ToString(Mode::kRobotCentric);
+  std::string supervisor = ToString(SupervisorKind::kJudge);
   std::string image_format = ToString(ImageFormat::kJpeg);
   std::string category;
   agent::vlm::VlmAgentOptions vlm;
@@ -168,6 +169,7 @@ void PrintProgress(const episode::RunProgress& p) {
 void Run(RunArgs a) {
   a.spec.agent = ParseAgentKind(a.agent, "--agent");
   a.spec.runner.mode = ParseMode(a.mode, "--mode");
+  a.spec.runner.supervisor = ParseSupervisorKind(a.supervisor, "--supervisor");
   a.vlm.image_format = ParseImageFormat(a.image_format, "--image-format");
   if (!a.category.empty()) {
     try {
@@ -206,7 +208,7 @@ void Run(RunArgs a) {
     std::printf(" (%.1f episodes/min, peak RSS %.0f MiB per worker)",
                 60.0 * summary.ran / summary.wall_s, summary.peak_rss_mib);
   }
-  std::printf("\n");
+  std::printf("\n%s\n", episode::RunConfigLine(a.spec).c_str());
   if (summary.retried > 0) {
     std::printf(
         "%d of them had ended without a scored outcome (infra_error, sim_error or "
@@ -258,7 +260,14 @@ void RegisterRunCommands(CLI::App& app) {
   run->add_option("--suite", s.suite_file, "task suite file (default: tasks/suites/<env>.json)");
   run->add_option("--map", s.map, "gt | noisy (the env's shipped map) | a map file")
       ->capture_default_str();
-  run->add_option("--mode", a->mode, "polar | robot_centric (local navigation tools)")
+  run->add_option("--mode", a->mode,
+                  "robot_centric | polar (local navigation tools; the paper's main tables use "
+                  "robot_centric)")
+      ->capture_default_str();
+  run->add_option("--supervisor", a->supervisor,
+                  "who answers ask_or_notify_human: judge (the task's progress and why the last "
+                  "photo did not count, as the paper's supervisors did) | acknowledge (\"Message "
+                  "received. Continue...\")")
       ->capture_default_str();
   run->add_option("--category", a->category, "only tasks of this category (0..3)");
   run->add_option("--episodes", s.episodes, "only the first N tasks of the selection (0: all)")
@@ -272,7 +281,9 @@ void RegisterRunCommands(CLI::App& app) {
   run->add_flag("--resume", s.resume,
                 "continue this configuration's run: skip its finished episodes, run again the "
                 "ones a killed process left unfinished or that ended without a scored outcome "
-                "(infra_error, sim_error, cost_cap)");
+                "(infra_error, sim_error, cost_cap). Without it, a run of the same configuration "
+                "is extended by the selected episodes it has not finished (another --category or "
+                "--episodes), and refused when it has finished them all");
   run->add_option("--early-stop", s.runner.early_stop_calls,
                   "tool calls without progress before a subgoal is skipped (0: never)")
       ->capture_default_str();

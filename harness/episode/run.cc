@@ -91,8 +91,9 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tas
   config["suite"] = suite.name;
   config["map"] = MapLabel(map);
   // The selection (--category, --episodes, --repeats) is not part of the run: a later invocation
-  // with --resume may extend it.
+  // that selects other episodes extends it.
   config["early_stop_calls"] = spec.runner.early_stop_calls;
+  config["supervisor"] = ToString(spec.runner.supervisor);
   config["step_cap"] = {spec.runner.step_cap_per_subgoal, spec.runner.step_cap_extra};
   config["judge"] = {{"reach_radius_m", spec.runner.judge.reach_radius_m},
                      {"front_half_angle_deg", spec.runner.judge.front_half_angle_deg},
@@ -175,9 +176,13 @@ std::vector<Planned> SelectEpisodes(const RunSpec& spec, const tasks::Suite& sui
   return selected;
 }
 
-// Finds or creates the run in the database and sets plan.run_id and plan.todo: the selected
-// episodes that are not finished with a scored outcome. Counts the others in `summary`. Throws
-// InputError when the run already has finished episodes and --resume was not given.
+// Finds or creates the run in the database and sets plan.run_id and plan.todo. The selection
+// (--category, --episodes, --repeats) is not part of the run: a selection with episodes the run
+// has not finished extends it. With --resume, plan.todo is the selected episodes that are not
+// finished with a scored outcome; without, the selected episodes the run has not finished at all
+// (an episode that ended without a scored outcome is run again only with --resume). Counts the
+// others in `summary`. Throws InputError when, without --resume, every selected episode is
+// already finished: the same selection again, which would run nothing.
 void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& summary) {
   const RunSpec& spec = plan.spec;
   // The parent's connection is closed before any worker forks.
@@ -187,20 +192,15 @@ void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& su
   plan.run_id = run.run.id;
   summary.run_id = run.run.id;
   const std::vector<store::EpisodeKey> finished = db.FinishedEpisodeKeys(run.run.id);
-  if (!run.created && !finished.empty() && !spec.resume) {
-    throw InputError("--db", "",
-                     spec.db + " already holds run " + std::to_string(run.run.id) + " with " +
-                         std::to_string(finished.size()) +
-                         " finished episodes of this configuration; add --resume to continue it "
-                         "or give another --db");
-  }
   // An episode without a scored outcome (the model server was down, the simulator failed, the
   // spending cap cut it) is not done: resuming runs it again (BeginEpisode keeps the record of
   // the attempt).
   const std::vector<store::EpisodeKey> unscored = db.UnscoredEpisodeKeys(run.run.id);
   const std::set<store::EpisodeKey> retry(unscored.begin(), unscored.end());
   std::set<store::EpisodeKey> done(finished.begin(), finished.end());
-  for (const store::EpisodeKey& key : unscored) done.erase(key);
+  if (spec.resume) {
+    for (const store::EpisodeKey& key : unscored) done.erase(key);
+  }
   for (const Planned& p : selected) {
     const store::EpisodeKey key{plan.suite.tasks[p.task].id, p.repeat};
     if (done.count(key)) {
@@ -209,6 +209,13 @@ void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& su
       if (retry.count(key)) ++summary.retried;
       plan.todo.push_back(p);
     }
+  }
+  if (plan.todo.empty() && !spec.resume) {
+    throw InputError("--db", "",
+                     spec.db + " already holds run " + std::to_string(run.run.id) + " with " +
+                         std::to_string(finished.size()) +
+                         " finished episodes of this configuration, every selected one among "
+                         "them; add --resume to continue it or give another --db");
   }
 }
 
@@ -321,6 +328,15 @@ void RunSpec::Validate() const {
     throw InputError("agent configuration", "", "must be a JSON object");
   }
   runner.Validate();
+}
+
+std::string RunConfigLine(const RunSpec& spec) {
+  std::string agent = ToString(spec.agent);
+  if (!spec.model.empty()) agent += " (" + spec.model + ", prompt " + spec.prompt_pack + ")";
+  const int calls = spec.runner.early_stop_calls;
+  return "configuration: agent " + agent + ", mode " + ToString(spec.runner.mode) + ", map " +
+         spec.map + ", supervisor " + ToString(spec.runner.supervisor) + ", " +
+         (calls > 0 ? "early stop after " + std::to_string(calls) + " calls" : "no early stop");
 }
 
 tasks::Suite LoadRunSuite(const RunSpec& spec) {

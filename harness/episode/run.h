@@ -36,6 +36,10 @@ struct RunSpec {
   void Validate() const;
 };
 
+// The run's configuration in one line, as `run` prints it: "agent expert, mode robot_centric,
+// map gt, supervisor judge, early stop after 9 calls".
+std::string RunConfigLine(const RunSpec& spec);
+
 // The directory holding tasks/suites and maps (the source tree by default; HORTI_DATA_DIR
 // overrides it).
 std::string DataDir();
@@ -72,8 +76,9 @@ struct RunSummary {
 using AgentFactoryMaker = std::function<AgentFactory(int64_t run_id)>;
 
 // Runs the selected episodes of the spec into the results database: finds or creates the run
-// (same spec but for the selection of episodes, same run: --resume skips its finished episodes
-// and may extend the selection; without --resume a run that already has finished episodes is an
+// (same spec but for the selection of episodes, same run: another selection extends it with the
+// episodes it has not finished, and --resume also runs again those that ended without a scored
+// outcome; without --resume, a selection whose every episode the run has finished is an
 // InputError), then runs the remaining episodes in order, or in `jobs` worker processes that
 // each build their own world, renderer and map and claim episodes one at a time. Every step is
 // committed as it happens; on resume, an episode a killed process left unfinished restarts from
