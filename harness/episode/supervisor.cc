@@ -94,9 +94,8 @@ std::string PhotoFault(const tasks::Judge& judge, const MapPlantNames& names,
   }
   const std::string reason = judge.Assess(photo, judge.order()[order_index].index, plant);
   if (reason.empty()) {
-    return "the " + part +
-           " it shows already counted for an earlier photo; a different one is "
-           "needed";
+    // Assess ignores whether the target was used: this one was, by another inspection.
+    return "the " + part + " it shows already counted for an earlier part; another one is needed";
   }
   return InAgentTerms(reason, names);
 }

@@ -88,6 +88,15 @@ check "tools polar" 0 '"name": "capture_front_camera_with_potential_actions"' --
 check "tools robot_centric" 0 '"name": "rotate_robot_and_move_forward"' -- "$BIN" tools --mode robot_centric
 check "tools bad mode" 2 "unknown mode 'v3' \(known: polar, robot_centric\)" -- "$BIN" tools --mode v3
 
+# What the model is told first: the map's caveats only on a noisy map, no local-map example in
+# polar mode.
+check "prompt on the ground-truth map" 0 "built from the greenhouse itself" -- "$BIN" prompt
+check "prompt on a noisy map" 0 "comes from an object detector" -- "$BIN" prompt --map noisy
+check "no detector caveat on the ground-truth map" 1 "" -- bash -c "'$BIN' prompt --prompt few_shot | grep -E 'mislabelled|false positive'"
+check "polar examples leave the local map out" 1 "" -- bash -c "'$BIN' prompt --prompt few_shot --mode polar --map noisy | grep 'local map'"
+check "robot-centric examples use it" 0 "the local map puts it" -- "$BIN" prompt --prompt few_shot --mode robot_centric --map noisy
+check "prompt bad map" 2 "--map: unknown map kind 'fuzzy' \(known: gt, noisy\)" -- "$BIN" prompt --map fuzzy
+
 check "tool map" 0 "status: ok" -- "$BIN" tool --env complex_poly get_occupancy_map_with_objects '{"reasoning": "look"}' --out "$TMP/tool_map.png"
 check "tool image written" 0 "PNG image data" -- file "$TMP/tool_map.png"
 check "tool tip capture" 0 "Photo 1 taken" -- "$BIN" tool --env complex_poly --pose -2,-0.27,90 --arm scanning capture_tip_camera_image '{"reasoning": "photo"}'

@@ -72,6 +72,18 @@ sqlite3 "$TMP/jobs2.sqlite" "$Q" >"$TMP/jobs2.txt"
 same "two workers give the same episodes" "$TMP/full.txt" "$TMP/jobs2.txt"
 check "steps are stored" 0 "^[1-9][0-9]*$" -- sqlite3 "$TMP/full.sqlite" "select count(*) from steps"
 check "report from the run" 0 "Single Plant - Multiple Target \| Random \| 8" -- "$BIN" report --db "$TMP/full.sqlite"
+# The selection is not the run's identity: another category or more episodes extend the run.
+PARTS=("$BIN" run --env mono --agent random --no-report --db "$TMP/parts.sqlite")
+check "a category-0 run" 0 "run 1 in .*: 2 episodes selected, 0 already finished, 2 run now" -- "${PARTS[@]}" --category 0 --episodes 2
+check "a category-3 run extends it" 0 "run 1 in .*: 1 episodes selected, 0 already finished, 1 run now" -- "${PARTS[@]}" --category 3 --episodes 1
+check "more episodes extend it" 0 "run 1 in .*: 3 episodes selected, 2 already finished, 1 run now" -- "${PARTS[@]}" --category 0 --episodes 3
+check "the same selection again is refused" 2 "already holds run 1 with 4 finished episodes .* add --resume" -- "${PARTS[@]}" --category 3 --episodes 1
+check "category 0 reports" 0 "Single Plant - Single Target \| Random \| 3 " -- "$BIN" report --db "$TMP/parts.sqlite"
+check "category 3 reports" 0 "Multiple Plant - Multiple Target \| Random \| 1 " -- "$BIN" report --db "$TMP/parts.sqlite"
+# The supervisor is: another one is another run.
+check "the run prints its configuration" 0 "configuration: agent random, mode robot_centric, map gt, supervisor acknowledge, early stop after 9 calls" -- "${PARTS[@]}" --category 0 --episodes 1 --supervisor acknowledge
+check "another supervisor is another run" 0 "^2$" -- sqlite3 "$TMP/parts.sqlite" "select count(*) from runs"
+check "run bad supervisor" 2 "--supervisor: unknown supervisor 'boss' \(known: judge, acknowledge\)" -- "$BIN" run --env mono --supervisor boss --db "$TMP/x.sqlite"
 # The judge is not lenient: random tool calls complete (almost) nothing on a whole default suite.
 check "random agent on a whole suite" 0 "60 run now" -- "$BIN" run --env simple_poly --agent random --jobs 2 --no-report --db "$TMP/random.sqlite"
 check "random SR <= 5%" 0 "^[0-3]$" -- sqlite3 "$TMP/random.sqlite" "select sum(success) from episodes"
