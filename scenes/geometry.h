@@ -18,8 +18,9 @@ enum class Shape { kSphere, kCapsule, kEllipsoid, kCylinder, kBox, kPlane, kLeaf
 const char* ShapeName(Shape shape);
 
 // What a geom is, beyond its shape. `object` groups geoms of one object within a plant (a fruit and
-// its calyx); -1 makes the geom an object of its own. `cluster` groups objects (a tomato truss, a
-// lettuce head's leaves); -1 for none. Colour and ripeness are empty where they do not apply.
+// its calyx, the segments of one stem); -1 makes the geom an object of its own. `cluster` groups
+// objects (a tomato truss, a lettuce head's leaves); -1 for none. Colour and ripeness are empty
+// where they do not apply.
 struct Semantics {
   Part part = Part::kStem;
   std::string color;

@@ -58,10 +58,14 @@ class PlantBuilder {
     Add(std::move(g), Semantics{part}, rgba, material);
   }
 
-  // Thin stems (petioles, peduncles, rachises, branches) are rods; main stems keep round capsules.
-  void Stem(const Vector3d& a, const Vector3d& b, double radius, const Rgba& rgba) {
-    Add(SegmentGeom(radius < 0.0095 ? Shape::kRod : Shape::kCapsule, a, b, radius), Part::kStem,
-        rgba, "stem");
+  // One straight segment of a stem. Thin stems (petioles, peduncles, rachises, branches) are
+  // rods; main stems keep round capsules. The segments of one stem pass the same `object` (from
+  // NewObject()), so that the stem is one object, as a person counts stems; -1 makes the segment
+  // a stem of its own.
+  void Stem(const Vector3d& a, const Vector3d& b, double radius, const Rgba& rgba,
+            int object = -1) {
+    Add(SegmentGeom(radius < 0.0095 ? Shape::kRod : Shape::kCapsule, a, b, radius),
+        Semantics{Part::kStem, "", "", object}, rgba, "stem");
   }
 
   // A flat leaf blade centred at `center`, its length along `along`, facing roughly `normal`.
@@ -139,8 +143,9 @@ void Tomato(PlantBuilder& b, const std::string& variety) {
   const double height = rng.Uniform(1.45, 1.9);
   const auto stem = StemPolyline(rng, height, 3, 0.03);
   const Rgba stem_rgba = Jitter(rng, {0.30, 0.48, 0.16, 1}, 0.08);
+  const int main_stem = b.NewObject();
   for (size_t i = 1; i < stem.size(); ++i) {
-    b.Stem(stem[i - 1], stem[i], 0.013 - 0.0015 * i, stem_rgba);
+    b.Stem(stem[i - 1], stem[i], 0.013 - 0.0015 * i, stem_rgba, main_stem);
   }
   const Rgba leaf_rgba = Jitter(rng, {0.20, 0.47, 0.14, 1}, 0.12);
   const double azimuth0 = rng.Uniform(0, 2 * M_PI);
@@ -240,8 +245,10 @@ std::vector<std::vector<Vector3d>> Shrub(PlantBuilder& b, double height, double 
         fork + Vector3d(0, 0, (height - fork_z) * 0.5) + 0.5 * spread * Horizontal(az);
     const Vector3d tip = fork + Vector3d(0, 0, height - fork_z - rng.Uniform(0.0, 0.08)) +
                          spread * Horizontal(az + rng.Uniform(-0.2, 0.2));
-    b.Stem(fork, mid, radius * 0.75, rgba);
-    b.Stem(mid, tip, radius * 0.6, rgba);
+    // A branch is one stem from the fork to its tip.
+    const int branch = b.NewObject();
+    b.Stem(fork, mid, radius * 0.75, rgba, branch);
+    b.Stem(mid, tip, radius * 0.6, rgba, branch);
     out.push_back({fork, mid, tip});
   }
   return out;

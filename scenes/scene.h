@@ -15,8 +15,10 @@ namespace horti::scenes {
 // Semantic metadata of one MuJoCo geom, keyed by its unique MJCF name.
 struct GeomInfo {
   std::string name;
-  int object_id = -1;  // unique over the scene; several geoms may share one (a fruit and its calyx)
-  int plant_id = -1;   // -1 for structures, floor and robot
+  // Unique over the scene; several geoms may share one: a fruit and its calyx, the segments of one
+  // stem (a main stem, a branch).
+  int object_id = -1;
+  int plant_id = -1;  // -1 for structures, floor and robot
   std::string plant_type;
   Part part = Part::kStem;
   std::string color;
