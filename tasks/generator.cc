@@ -256,7 +256,7 @@ struct PromptParts {
 };
 
 bool SameSubgoals(const ParsedPrompt& p, const Task& t) {
-  if (!p.annotated || p.navigation.size() != t.navigation.size() ||
+  if (!p.annotated || p.ordered != t.ordered || p.navigation.size() != t.navigation.size() ||
       p.inspection.size() != t.inspection.size()) {
     return false;
   }
@@ -328,8 +328,15 @@ std::string SinglePlantPrompt(const Task& t, const std::vector<Demand>& demands,
   return Pick(rng, frames)();
 }
 
+// A sentence frame of a multi-plant prompt, and whether its words order the plants ("in turn").
+struct Frame {
+  bool ordered = false;
+  std::function<std::string()> text;
+};
+
+// Sets `ordered` when the frame it picks orders the plants (Task::ordered).
 std::string MultiPlantPrompt(const Task& t, const std::vector<std::vector<Demand>>& per_plant,
-                             bool several, Rng& rng) {
+                             bool several, Rng& rng, bool& ordered) {
   const std::string plants = PlantsPhrase(t.navigation, rng);
   const std::string nav = Pick(rng, NavVerbs());
   const int n = static_cast<int>(t.navigation.size());
@@ -400,25 +407,28 @@ std::string MultiPlantPrompt(const Task& t, const std::vector<std::vector<Demand
                     Pick(rng, std::vector<std::string>{"capture", "photograph", "take photos of"}) +
                     " " + groups[k] + ".";
   }
-  std::vector<std::function<std::string()>> frames = {
-      [&] { return Capitalized(nav) + " " + plants + " and " + d + "."; },
-      [&] { return Capitalized(nav) + " " + plants + ", then " + d + "."; },
-      [&] { return "Visit " + plants + " and " + d + "."; },
-      [&] { return "Your task is to " + nav + " " + plants + " and " + d + "."; },
-      [&] { return "Please " + nav + " " + plants + " and " + d + "."; },
-      [&] { return "Go around to " + plants + " and " + d + "."; },
-      [&] { return "One after another, " + nav + " " + plants + " and " + d + "."; },
-      [&] { return "Drive to " + plants + " in turn and " + d + "."; },
-      [&] { return "Make a tour of " + plants + " and " + d + "."; },
-      [&] { return "Take the robot to " + plants + " and " + d + "."; },
-      [&] { return "Check " + plants + " and " + d + "."; },
-      [&] {
-        return Capitalized(nav) + " " + plants + " and take " +
-               (several ? "photos per plant." : "one photo per plant.") + at_sentences;
-      },
-      [&] { return Capitalized(nav) + " " + plants + "." + at_sentences; },
+  const std::vector<Frame> frames = {
+      {false, [&] { return Capitalized(nav) + " " + plants + " and " + d + "."; }},
+      {false, [&] { return Capitalized(nav) + " " + plants + ", then " + d + "."; }},
+      {false, [&] { return "Visit " + plants + " and " + d + "."; }},
+      {false, [&] { return "Your task is to " + nav + " " + plants + " and " + d + "."; }},
+      {false, [&] { return "Please " + nav + " " + plants + " and " + d + "."; }},
+      {false, [&] { return "Go around to " + plants + " and " + d + "."; }},
+      {true, [&] { return "One after another, " + nav + " " + plants + " and " + d + "."; }},
+      {true, [&] { return "Drive to " + plants + " in turn and " + d + "."; }},
+      {false, [&] { return "Make a tour of " + plants + " and " + d + "."; }},
+      {false, [&] { return "Take the robot to " + plants + " and " + d + "."; }},
+      {false, [&] { return "Check " + plants + " and " + d + "."; }},
+      {false,
+       [&] {
+         return Capitalized(nav) + " " + plants + " and take " +
+                (several ? "photos per plant." : "one photo per plant.") + at_sentences;
+       }},
+      {false, [&] { return Capitalized(nav) + " " + plants + "." + at_sentences; }},
   };
-  return Pick(rng, frames)();
+  const Frame& frame = Pick(rng, frames);
+  ordered = frame.ordered;
+  return frame.text();
 }
 
 }  // namespace
@@ -563,8 +573,10 @@ Suite GenerateSuite(const scenes::Scene& scene, const GeneratorOptions& options)
         }
         if (!placed) continue;
         for (int frame_try = 0; frame_try < 40 && !done; ++frame_try) {
-          task.prompt = multi_plant ? MultiPlantPrompt(task, per_plant, multi_target, rng)
+          bool ordered = false;
+          task.prompt = multi_plant ? MultiPlantPrompt(task, per_plant, multi_target, rng, ordered)
                                     : SinglePlantPrompt(task, per_plant[0], multi_target, rng);
+          task.ordered = ordered;
           done = SameSubgoals(ParsePrompt(task.prompt), task);
         }
       }

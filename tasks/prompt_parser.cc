@@ -138,7 +138,22 @@ std::optional<std::string> DirectionOf(const std::string& w) {
   return it->second;
 }
 
-std::vector<std::string> Tokenize(const std::string& prompt) {
+// The words of a prompt, and before which of them a sequence word stood ("then", "after that",
+// "afterwards", "finally", "lastly", a sentence's first "next"), which the words leave out.
+struct Tokens {
+  std::vector<std::string> words;
+  std::vector<char> sequence_before;  // per word
+};
+
+// Stands for a sequence word between Tokenize's passes (no word has a space).
+constexpr const char* kSequenceMark = "sequence mark";
+
+bool IsSequenceWord(const std::string& w, const std::string& next, bool sentence_start) {
+  return w == "then" || w == "finally" || w == "afterwards" || w == "lastly" ||
+         (w == "after" && next == "that") || (w == "next" && sentence_start);
+}
+
+Tokens Tokenize(const std::string& prompt) {
   std::string s;
   for (size_t i = 0; i < prompt.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(prompt[i]);
@@ -176,6 +191,11 @@ std::vector<std::string> Tokenize(const std::string& prompt) {
   for (size_t i = 0; i < raw.size(); ++i) {
     const std::string& w = raw[i];
     const std::string next = i + 1 < raw.size() ? raw[i + 1] : "";
+    if (IsSequenceWord(w, next, out.empty() || out.back() == ".")) {
+      out.push_back(kSequenceMark);
+      if (w == "after") ++i;  // "after that"
+      continue;
+    }
     if (w == "bell" && (next == "pepper" || next == "peppers")) {
       out.push_back(next == "pepper" ? "bell_pepper" : "bell_peppers");
       ++i;
@@ -196,13 +216,24 @@ std::vector<std::string> Tokenize(const std::string& prompt) {
       continue;  // "head to the tomato plants" is a verb
     } else if (w == "tip" && next == "camera") {
       ++i;  // "the tip camera" names the tool, not a target
-    } else if (w == "then" || w == "also" || w == "finally" || w == "please") {
+    } else if (w == "also" || w == "please") {
       continue;
     } else {
       out.push_back(w);
     }
   }
-  return out;
+  Tokens tokens;
+  bool sequence = false;
+  for (const std::string& w : out) {
+    if (w == kSequenceMark) {
+      sequence = true;
+      continue;
+    }
+    tokens.words.push_back(w);
+    tokens.sequence_before.push_back(sequence ? 1 : 0);
+    sequence = false;
+  }
+  return tokens;
 }
 
 // The attribute a target keeps of those named: a colour says more than ripeness ("a ripe yellow
@@ -257,7 +288,8 @@ struct Single {
 
 class Parser {
  public:
-  explicit Parser(std::vector<std::string> tokens) : t_(std::move(tokens)) {}
+  explicit Parser(Tokens tokens)
+      : t_(std::move(tokens.words)), sequence_before_(std::move(tokens.sequence_before)) {}
   ParsedPrompt Run();
 
  private:
@@ -288,6 +320,16 @@ class Parser {
 
   // The scan: reads the tokens left to right into plants, targets and references.
   void Scan();
+  // Records a cut in the plants named so far for each sequence word before tokens up to `i`.
+  void NoteSequence(size_t i);
+  // Whether a phrase orders the whole list of plants: "in turn", "one after another", "one by
+  // one", "in this order", "in order" (not "in order to").
+  bool ListInOrder() const;
+  // Whether the prompt orders the plants, in the sense of Task::ordered: its sequence words cut
+  // the plants into groups served one after another, and each group's plants are interchangeable
+  // (one crop and selector), so that the listed order says no more than the prompt. A partial
+  // order ("a tomato and an eggplant plant, then a pepper plant") is not judged.
+  bool OrdersPlants() const;
   bool TryEach(size_t& i);
   bool TryRef(size_t& i);
   bool TrySelector(size_t& i);
@@ -330,6 +372,9 @@ class Parser {
   std::vector<int> SlotsWithoutTargets() const;
 
   std::vector<std::string> t_;
+  std::vector<char> sequence_before_;  // per token: a sequence word stood before it
+  size_t sequence_checked_ = 0;        // tokens whose sequence_before_ NoteSequence has read
+  std::vector<size_t> cuts_;           // plant items named before each sequence word
   std::string problem_;
   std::vector<PlantItem> plants_;
   std::vector<TargetItem> targets_;
@@ -661,8 +706,55 @@ bool Parser::TryNounPhrase(size_t& i) {
   return true;
 }
 
+void Parser::NoteSequence(size_t i) {
+  for (; sequence_checked_ <= i && sequence_checked_ < t_.size(); ++sequence_checked_) {
+    if (sequence_before_[sequence_checked_]) cuts_.push_back(plants_.size());
+  }
+}
+
+bool Parser::ListInOrder() const {
+  for (size_t i = 0; i < t_.size(); ++i) {
+    const std::string& w = t_[i];
+    if (w == "in" && At(i + 1) == "turn") return true;
+    if (w == "one" && At(i + 1) == "after" && (At(i + 2) == "another" || At(i + 2) == "the")) {
+      return true;
+    }
+    if (w == "one" && At(i + 1) == "by" && At(i + 2) == "one") return true;
+    if (w == "in" && (At(i + 1) == "this" || At(i + 1) == "that") && At(i + 2) == "order") {
+      return true;
+    }
+    if (w == "in" && At(i + 1) == "order" && At(i + 2) != "to") return true;
+  }
+  return false;
+}
+
+bool Parser::OrdersPlants() const {
+  if (slot_crop_.size() < 2) return false;
+  if (ListInOrder()) return true;
+  std::set<size_t> cuts;
+  for (size_t c : cuts_) {
+    if (c > 0 && c < plants_.size()) cuts.insert(c);
+  }
+  if (cuts.empty()) return false;
+  auto same = [](const PlantItem& a, const PlantItem& b) {
+    return a.crop == b.crop && a.selector.row == b.selector.row &&
+           a.selector.plant == b.selector.plant &&
+           a.selector.different_row == b.selector.different_row;
+  };
+  size_t group_start = 0;
+  for (size_t k = 1; k < plants_.size(); ++k) {
+    if (cuts.count(k)) {
+      group_start = k;
+    } else if (!same(plants_[k], plants_[group_start])) {
+      return false;
+    }
+  }
+  return true;
+}
+
 void Parser::Scan() {
   for (size_t i = 0; i < t_.size();) {
+    NoteSequence(i);
     const std::string& w = t_[i];
     if (w == ".") {
       ++sentence_;
@@ -952,6 +1044,7 @@ std::optional<std::string> Parser::Annotate(ParsedPrompt& out) {
   if (auto why = BindTargets()) return why;
   if (auto why = AddInspections(out)) return why;
   out.navigation = navigation_;
+  out.ordered = OrdersPlants();
   out.annotated = true;
   Task probe;
   probe.navigation = out.navigation;

@@ -13,6 +13,7 @@ struct ParsedPrompt {
   std::string problem;
   std::vector<NavigationSubgoal> navigation;
   std::vector<InspectionSubgoal> inspection;
+  bool ordered = false;  // the prompt orders the plants (Task::ordered)
   Category category = Category::kSinglePlantSingleTarget;  // implied by the subgoals
 };
 

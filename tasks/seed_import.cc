@@ -159,6 +159,7 @@ std::vector<Suite> ImportAuthorsSuites(const std::filesystem::path& prompts_json
     t.prompt = seed.prompt;
     t.navigation = parsed.navigation;
     t.inspection = parsed.inspection;
+    t.ordered = parsed.ordered;
     if (seed.from_summaries) t.notes.push_back("prompt from the episode summaries");
     if (parsed.category != t.category) {
       t.notes.push_back(std::string("the subgoals make it a '") + CategoryName(parsed.category) +

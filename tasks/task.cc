@@ -207,6 +207,8 @@ ordered_json TaskJson(const Task& task) {
     insps.push_back(i);
   }
   j["inspection"] = insps;
+  // Written only when set, so that the files of unordered tasks keep their bytes and hashes.
+  if (task.ordered) j["ordered"] = true;
   if (!task.notes.empty()) j["notes"] = task.notes;
   return j;
 }
@@ -252,6 +254,7 @@ Task TaskFromJson(const json& j, const std::string& source, const std::string& p
     ir.Finish();
     t.inspection.push_back(insp);
   }
+  if (r.Has("ordered")) t.ordered = r.Bool("ordered");
   if (r.Has("notes")) t.notes = r.Strings("notes");
   r.Finish();
   Validate(t, source, path);

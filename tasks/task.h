@@ -50,7 +50,7 @@ struct StartPose {
   double x_m = 0, y_m = 0, yaw_deg = 0;
 };
 
-// One benchmark task. Subgoals are ordered as the judge counts them: each navigation subgoal
+// One benchmark task. Subgoals are listed as the judge counts them: each navigation subgoal
 // followed by its inspections (see SubgoalOrder).
 struct Task {
   std::string id;
@@ -60,6 +60,11 @@ struct Task {
   StartPose start;
   std::vector<NavigationSubgoal> navigation;
   std::vector<InspectionSubgoal> inspection;
+  // The prompt orders the plants ("... in turn", "first ..., then ..."): the judge achieves the
+  // subgoals of navigation subgoal k (its own and its inspections') only once every subgoal of
+  // the navigation subgoals before it is resolved; the inspections of one plant stay unordered.
+  // false: any order (suite files without the field).
+  bool ordered = false;
   std::vector<std::string>
       notes;  // provenance and adjustments (e.g. an attribute mapped to the env)
 };

@@ -26,6 +26,7 @@ void PrintTask(const tasks::Task& t) {
   std::printf("%s  [category %d: %s]\n  \"%s\"\n", t.id.c_str(), static_cast<int>(t.category),
               tasks::CategoryName(t.category), t.prompt.c_str());
   std::printf("  start (%g, %g) heading %g deg\n", t.start.x_m, t.start.y_m, t.start.yaw_deg);
+  if (t.ordered) std::printf("  the plants in this order\n");
   const auto order = tasks::SubgoalOrder(t);
   for (size_t i = 0; i < order.size(); ++i) {
     std::printf("  %2zu. %s\n", i + 1, tasks::Describe(t, order[i]).c_str());
@@ -66,6 +67,7 @@ void Parse(const std::string& prompt, bool json) {
   t.prompt = prompt;
   t.navigation = p.navigation;
   t.inspection = p.inspection;
+  t.ordered = p.ordered;
   if (json) {
     std::printf("%s\n", tasks::TaskToJson(t).c_str());
     return;
@@ -73,6 +75,7 @@ void Parse(const std::string& prompt, bool json) {
   std::printf("category %d (%s): %zu navigation + %zu inspection subgoals\n",
               static_cast<int>(p.category), tasks::CategoryName(p.category), p.navigation.size(),
               p.inspection.size());
+  if (p.ordered) std::printf("the plants in this order\n");
   const auto order = tasks::SubgoalOrder(t);
   for (size_t i = 0; i < order.size(); ++i) {
     std::printf("  %2zu. %s\n", i + 1, tasks::Describe(t, order[i]).c_str());

@@ -43,6 +43,7 @@ TEST_P(GeneratorEnvTest, DefaultSuiteHasThePapersCountsAndOnlyFeasibleParseableT
     ASSERT_TRUE(p.annotated) << t.prompt << ": " << p.problem;
     ASSERT_EQ(p.navigation.size(), t.navigation.size()) << t.prompt;
     ASSERT_EQ(p.inspection.size(), t.inspection.size()) << t.prompt;
+    EXPECT_EQ(p.ordered, t.ordered) << t.prompt;
     for (size_t i = 0; i < t.inspection.size(); ++i) {
       EXPECT_EQ(p.inspection[i].part, t.inspection[i].part) << t.prompt;
       EXPECT_EQ(p.inspection[i].attribute, t.inspection[i].attribute) << t.prompt;
@@ -123,6 +124,15 @@ TEST(GeneratorTest, UsesManySentenceFramesPerCategory) {
     shapes[static_cast<int>(t.category)].insert(shape);
   }
   for (int c = 0; c < 4; ++c) EXPECT_GE(shapes[c].size(), 12u) << "category " << c;
+  // The frames that say the plants come one after the other make ordered tasks; no other does.
+  int ordered = 0;
+  for (const Task& t : suite.tasks) {
+    const bool says_so = t.prompt.rfind("One after another", 0) == 0 ||
+                         t.prompt.find(" in turn and ") != std::string::npos;
+    EXPECT_EQ(t.ordered, says_so) << t.prompt;
+    ordered += t.ordered;
+  }
+  EXPECT_GT(ordered, 0);
 }
 
 TEST(GeneratorTest, RejectsBadCounts) {

@@ -66,6 +66,51 @@ TEST(PromptParserTest, ReadsOurOwnPhrasings) {
   }
 }
 
+TEST(PromptParserTest, OrdersThePlantsOnlyWhereThePromptDoes) {
+  const std::vector<std::pair<std::string, std::string>> ordered = {
+      {"Drive to a tomato plant and an eggplant plant in turn and photograph a leaf on each.",
+       "tomato, eggplant | 0:leaf 1:leaf"},
+      {"One after another, go to a strawberry plant and a lettuce plant and take one photo from "
+       "each: a strawberry and a lettuce head.",
+       "strawberry, lettuce | 0:fruit 1:lettuce_head"},
+      {"First go to a tomato plant and photograph a leaf, then go to an eggplant plant and "
+       "photograph an eggplant.",
+       "tomato, eggplant | 0:leaf 1:fruit"},
+      {"Go to a strawberry plant and photograph a strawberry. After that, move to a lettuce plant "
+       "and photograph a lettuce head.",
+       "strawberry, lettuce | 0:fruit 1:lettuce_head"},
+      // Two interchangeable lettuce planters, then the pepper plant.
+      {"Approach two lettuce clusters and take a close-up view of a lettuce head from each. Then "
+       "go to the bell-pepper plants and get a photo of a bell pepper",
+       "lettuce, lettuce, bell_pepper | 0:lettuce_head 1:lettuce_head 2:fruit"},
+  };
+  for (const auto& [prompt, expected] : ordered) {
+    const ParsedPrompt p = ParsePrompt(prompt);
+    EXPECT_EQ(Summary(p), expected) << prompt;
+    EXPECT_TRUE(p.ordered) << prompt;
+  }
+  const std::vector<std::pair<std::string, std::string>> unordered = {
+      // One plant: nothing to order (its photos stay in any order).
+      {"Go to a tomato plant, then photograph a ripe tomato and a leaf.",
+       "tomato | 0:fruit/ripe 0:leaf"},
+      // "then" between the plants and their photos, and ordinals that only name the plants.
+      {"Navigate to three tomato plants, then photograph a ripe tomato on the first plant, a leaf "
+       "on the second plant, and a stem on the third plant.",
+       "tomato, tomato, tomato | 0:fruit/ripe 1:leaf 2:stem"},
+      {"Go to two tomato plants in order to photograph a leaf on each.",
+       "tomato, tomato | 0:leaf 1:leaf"},
+      // A partial order (the pepper plant last, the other two in any order) is not judged.
+      {"Go to a tomato plant and an eggplant plant, then go to a bell pepper plant, and "
+       "photograph a leaf on each.",
+       "tomato, eggplant, bell_pepper | 0:leaf 1:leaf 2:leaf"},
+  };
+  for (const auto& [prompt, expected] : unordered) {
+    const ParsedPrompt p = ParsePrompt(prompt);
+    EXPECT_EQ(Summary(p), expected) << prompt;
+    EXPECT_FALSE(p.ordered) << prompt;
+  }
+}
+
 TEST(PromptParserTest, ReportsWhatItCannotAnnotate) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"", "names neither a plant nor a target"},
@@ -152,6 +197,17 @@ TEST(PromptParserTest, AnnotatesAtLeast95PercentOfTheAuthorsPrompts) {
   std::printf("annotated %d of %d prompts\n", annotated, total);
   EXPECT_EQ(total, 165);
   EXPECT_GE(annotated, 0.95 * total);
+}
+
+TEST(PromptParserTest, OneAuthorsPromptOrdersItsPlants) {
+  if (!std::filesystem::exists(kPrompts))
+    GTEST_SKIP() << "authors' release not found at " << kPrompts;
+  std::vector<std::string> ordered;
+  for (const auto& [id, prompt] : AuthorsPrompts()) {
+    if (ParsePrompt(prompt).ordered) ordered.push_back(id);
+  }
+  // "Approach two lettuce clusters ... from each. Then go to the bell-pepper plants ...".
+  EXPECT_EQ(ordered, std::vector<std::string>{"20250929_223138"});
 }
 
 }  // namespace

@@ -105,6 +105,7 @@ TEST(SuiteTest, HashChangesWithAnyContent) {
   EXPECT_TRUE(changed([](Suite& s) { s.generator.reset(); }));
   EXPECT_TRUE(changed([](Suite& s) { s.unannotated[0].reason = "?"; }));
   EXPECT_TRUE(changed([](Suite& s) { s.tasks[0].notes.push_back("moved"); }));
+  EXPECT_TRUE(changed([](Suite& s) { s.tasks[1].ordered = true; }));
 }
 
 TEST(SuiteTest, SaveAndLoadRoundTrip) {

@@ -181,7 +181,9 @@ TEST(TaskTest, JsonRoundTripKeepsEveryField) {
   Task t = TwoPlantTask();
   t.navigation[1].selector = {"middle", "westernmost", true};
   t.notes = {"start moved 0.1 m to free floor", "prompt from the episode summaries"};
+  t.ordered = true;
   const std::string json = TaskToJson(t);
+  EXPECT_NE(json.find("\"ordered\": true"), std::string::npos) << json;
   const Task back = internal::TaskFromJson(nlohmann::json::parse(json), "suite.json", "tasks[0]");
   EXPECT_EQ(back.id, t.id);
   EXPECT_EQ(back.env, t.env);
@@ -202,7 +204,12 @@ TEST(TaskTest, JsonRoundTripKeepsEveryField) {
     EXPECT_EQ(back.inspection[i].attribute, t.inspection[i].attribute);
   }
   EXPECT_EQ(back.notes, t.notes);
+  EXPECT_TRUE(back.ordered);
   EXPECT_EQ(TaskToJson(back), json);
+  // Without the key (every file written before it existed, and every unordered task): unordered.
+  nlohmann::json j = nlohmann::json::parse(json);
+  j.erase("ordered");
+  EXPECT_FALSE(internal::TaskFromJson(j, "suite.json", "tasks[0]").ordered);
 }
 
 TEST(TaskTest, JsonRoundsTheStartPoseToMillimetresAndHundredthsOfADegree) {
@@ -226,6 +233,11 @@ TEST(TaskTest, ReadingJsonIsStrictAndNamesTheField) {
   j = good;
   j["navigation"][0]["selector"]["side"] = "left";
   EXPECT_EQ(read_error(j), "suite.json: tasks[2].navigation[0].selector.side: unknown key");
+  j = good;
+  j["ordered"] = "yes";
+  EXPECT_NE(read_error(j).find("suite.json: tasks[2].ordered: must be true or false"),
+            std::string::npos)
+      << read_error(j);
   j = good;
   j["category"] = 4;
   EXPECT_EQ(read_error(j), "suite.json: tasks[2].category: must be 0..3, got 4");
