@@ -52,10 +52,23 @@ void Judge::Skip(int index, int step) {
   states_[index].step = step;
 }
 
+bool Judge::GroupOpen(int navigation) const {
+  std::vector<char> resolved(states_.size());
+  for (size_t i = 0; i < states_.size(); ++i) resolved[i] = states_[i].status != Status::kPending;
+  return tasks::GroupOpen(task_, resolved, navigation);
+}
+
+bool Judge::RepeatsCountedCapture(const CapturePose& pose) const {
+  return std::any_of(counted_poses_.begin(), counted_poses_.end(),
+                     [&](const CapturePose& p) { return SameCapturePose(p, pose, options_); });
+}
+
 bool Judge::TryBindNavigation(int step, const BasePose& base, std::vector<int>& achieved) {
   std::vector<char> pending(task_.navigation.size());
   for (int n = 0; n < static_cast<int>(pending.size()); ++n) {
-    pending[n] = states_[OrderIndexOf(SubgoalRef::Kind::kNavigation, n)].status == Status::kPending;
+    pending[n] =
+        states_[OrderIndexOf(SubgoalRef::Kind::kNavigation, n)].status == Status::kPending &&
+        GroupOpen(n);
   }
   const std::optional<Binding> binding =
       BindingAt(task_, metadata_, accepted_, nav_plant_, pending, base, options_);
@@ -113,6 +126,7 @@ std::vector<int> Judge::InspectablePlants(int idx) const {
 
 bool Judge::TryInspection(int step, const CaptureTruth& capture, std::vector<int>& achieved) {
   if (capture.width <= 0 || capture.height <= 0) return false;
+  if (capture.pose && RepeatsCountedCapture(*capture.pose)) return false;
   // Candidates: the current subgoal first, then every other pending inspection in order.
   std::vector<int> candidates;
   if (auto cur = Current(); cur && order_[*cur].kind == SubgoalRef::Kind::kInspection) {
@@ -126,6 +140,7 @@ bool Judge::TryInspection(int step, const CaptureTruth& capture, std::vector<int
   }
   for (int idx : candidates) {
     const InspectionSubgoal& insp = task_.inspection[order_[idx].index];
+    if (!GroupOpen(insp.navigation)) continue;
     for (int plant_id : InspectablePlants(idx)) {
       for (const CaptureTarget& t : CaptureTargets(capture, insp.part, plant_id)) {
         if (std::find(used_targets_.begin(), used_targets_.end(), t.key) != used_targets_.end()) {
@@ -136,6 +151,7 @@ bool Judge::TryInspection(int step, const CaptureTruth& capture, std::vector<int
           continue;
         }
         used_targets_.push_back(t.key);
+        if (capture.pose) counted_poses_.push_back(*capture.pose);
         nav_plant_[insp.navigation] = plant_id;
         states_[idx] = {Status::kAchieved, step, plant_id, t.key};
         achieved.push_back(idx);

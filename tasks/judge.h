@@ -26,17 +26,24 @@ struct StepVerdict {
 };
 
 // Judges one episode online, from ground truth, deterministically:
-// - navigation subgoal: reached at a step whose final base pose is within reach of a plant of the
-//   required crop that the selector accepts and no other subgoal has bound, with the plant in
-//   front; the nearest such plant binds. At most one navigation subgoal binds per step (the first
-//   pending one in order that has a candidate).
+// - navigation subgoal: reached at one plant at a time, the plant the robot faces at the end of a
+//   step (FacedPlant: the nearest plant of any crop within reach and in front). It binds to the
+//   first pending navigation subgoal in order that accepts it (crop and selector) and for which
+//   it is free (no other subgoal holds it, rows stay distinct where asked); no other plant binds
+//   at that pose, so a pose whose faced plant is bound already, or of another crop, binds nothing.
+//   At most one navigation subgoal binds per step.
 // - inspection subgoal: achieved by a tip capture, taken while its plant is bound, in which a
 //   target of the required part and attribute on that plant covers at least min_area_fraction of
-//   the image with its centroid in the central region. Fruit, leaves and stems are single objects;
-//   a fruit cluster is the union of its fruits, a lettuce head the union of its core and leaves.
-//   A target counts once, and a capture achieves at most one inspection (the current subgoal
-//   first, then in order). The inspections of a skipped navigation subgoal can still be achieved
-//   on any plant that subgoal would have accepted; that plant then binds to it.
+//   the image with its centroid in the central region. Fruit, leaves and stems are single objects
+//   (a stem is all its segments); a fruit cluster is the union of its fruits, a lettuce head the
+//   union of its core and leaves. A target counts once, and a capture achieves at most one
+//   inspection (the current subgoal first, then in order). An image counts once too: a capture
+//   taken from the pose of an earlier capture that achieved an inspection (SameCapturePose: the
+//   same image again) achieves nothing. The inspections of a skipped navigation subgoal can still
+//   be achieved on any plant that subgoal would have accepted; that plant then binds to it.
+// - order: in an ordered task (Task::ordered) a subgoal of navigation subgoal k's group (k and
+//   its inspections) is achieved only once every subgoal before that group is resolved (achieved
+//   or skipped); in an unordered task any pending subgoal may be achieved at any step.
 class Judge {
  public:
   // `metadata` must outlive the judge. The task must have passed Validate().
@@ -69,6 +76,12 @@ class Judge {
   // it would (ignoring whether the target was used before), else the reason. For documentation and
   // diagnostics.
   std::string Assess(const CaptureTruth& capture, int inspection, int plant_id) const;
+  // Whether the subgoals of navigation subgoal `navigation`'s group may be achieved now
+  // (GroupOpen; always in an unordered task).
+  bool GroupOpen(int navigation) const;
+  // Whether a capture from `pose` would repeat one that achieved an inspection, and so achieve
+  // nothing.
+  bool RepeatsCountedCapture(const CapturePose& pose) const;
 
  private:
   bool TryBindNavigation(int step, const BasePose& base, std::vector<int>& achieved);
@@ -85,6 +98,7 @@ class Judge {
   std::vector<std::vector<int>> accepted_;  // per navigation subgoal
   std::vector<int> nav_plant_;              // bound plant per navigation subgoal (-1: none)
   std::vector<std::string> used_targets_;
+  std::vector<CapturePose> counted_poses_;  // of the captures that achieved an inspection
 };
 
 }  // namespace horti::tasks

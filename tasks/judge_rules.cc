@@ -24,6 +24,25 @@ void JudgeOptions::Validate(const std::string& source) const {
         "in [0, 1)");
   check(central_fraction > 0 && central_fraction <= 1, "central_fraction", central_fraction,
         "in (0, 1]");
+  check(repeat_position_m >= 0 && repeat_position_m <= 0.05, "repeat_position_m", repeat_position_m,
+        "in [0, 0.05]");
+  check(repeat_yaw_deg >= 0 && repeat_yaw_deg <= 5, "repeat_yaw_deg", repeat_yaw_deg, "in [0, 5]");
+  check(repeat_joint_rad >= 0 && repeat_joint_rad <= 0.1, "repeat_joint_rad", repeat_joint_rad,
+        "in [0, 0.1]");
+}
+
+bool SameCapturePose(const CapturePose& a, const CapturePose& b, const JudgeOptions& options) {
+  if (std::hypot(a.base.x_m - b.base.x_m, a.base.y_m - b.base.y_m) > options.repeat_position_m ||
+      std::abs(WrapDeg(a.base.yaw_deg - b.base.yaw_deg)) > options.repeat_yaw_deg ||
+      a.arm_joints_rad.size() != b.arm_joints_rad.size()) {
+    return false;
+  }
+  for (size_t j = 0; j < a.arm_joints_rad.size(); ++j) {
+    if (std::abs(a.arm_joints_rad[j] - b.arm_joints_rad[j]) > options.repeat_joint_rad) {
+      return false;
+    }
+  }
+  return true;
 }
 
 double WrapDeg(double a) {
@@ -62,25 +81,44 @@ std::optional<double> BindingDistance(const scenes::PlantInfo& plant, const Base
   return d;
 }
 
+std::optional<int> FacedPlant(const scenes::SceneMetadata& scene, const BasePose& base,
+                              const JudgeOptions& options) {
+  std::optional<int> faced;
+  double nearest_m = 0;
+  for (const scenes::PlantInfo& plant : scene.plants) {
+    const std::optional<double> d = BindingDistance(plant, base, options);
+    if (d && (!faced || *d < nearest_m)) {
+      faced = plant.id;
+      nearest_m = *d;
+    }
+  }
+  return faced;
+}
+
 std::optional<Binding> BindingAt(const Task& task, const scenes::SceneMetadata& scene,
                                  const std::vector<std::vector<int>>& accepted,
                                  const std::vector<int>& bound, const std::vector<char>& pending,
                                  const BasePose& base, const JudgeOptions& options) {
+  const std::optional<int> faced = FacedPlant(scene, base, options);
+  if (!faced) return std::nullopt;
   for (int n = 0; n < static_cast<int>(pending.size()); ++n) {
     if (!pending[n]) continue;
-    int best = -1;
-    double best_d = 1e9;
-    for (int plant_id : accepted[n]) {
-      if (!PlantFree(bound, plant_id, n) || !RowFree(task, scene, bound, plant_id, n)) continue;
-      const std::optional<double> d = BindingDistance(*FindPlant(scene, plant_id), base, options);
-      if (d && *d < best_d) {
-        best_d = *d;
-        best = plant_id;
-      }
-    }
-    if (best >= 0) return Binding{n, best};
+    if (std::find(accepted[n].begin(), accepted[n].end(), *faced) == accepted[n].end()) continue;
+    if (!PlantFree(bound, *faced, n) || !RowFree(task, scene, bound, *faced, n)) continue;
+    return Binding{n, *faced};
   }
   return std::nullopt;
+}
+
+bool GroupOpen(const Task& task, const std::vector<char>& resolved, int navigation) {
+  if (!task.ordered) return true;
+  const std::vector<SubgoalRef> order = SubgoalOrder(task);
+  HORTI_CHECK(resolved.size() == order.size(), "one resolved flag per subgoal");
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (order[i].kind == SubgoalRef::Kind::kNavigation && order[i].index == navigation) return true;
+    if (!resolved[i]) return false;
+  }
+  HORTI_UNREACHABLE("navigation subgoal not in the order");
 }
 
 bool IsUnionPart(const std::string& part) {

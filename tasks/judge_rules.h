@@ -22,6 +22,11 @@ struct JudgeOptions {
   double front_half_angle_deg = 45;  // the plant must lie within this angle of the heading
   double min_area_fraction = 0.03;   // target pixels / image pixels
   double central_fraction = 0.6;     // the target's centroid must lie in the middle 60% (w and h)
+  // A capture repeats an earlier one (the same image again) when its base position, heading and
+  // every arm joint are within these of that capture's.
+  double repeat_position_m = 0.001;
+  double repeat_yaw_deg = 0.1;
+  double repeat_joint_rad = 0.001;
   // Throws InputError naming `source` and the field for a value out of range.
   void Validate(const std::string& source) const;
 };
@@ -41,10 +46,23 @@ struct CaptureObject {
   double centroid_dx_px = 0, centroid_dy_px = 0;  // mask centroid minus image centre
 };
 
+// Where a tip capture was taken from: the base pose and the arm's joints (rad, in the robot
+// model's joint order).
+struct CapturePose {
+  BasePose base;
+  std::vector<double> arm_joints_rad;
+};
+
 struct CaptureTruth {
   int width = 0, height = 0;
   std::vector<CaptureObject> objects;
+  std::optional<CapturePose> pose;  // nullopt: not known (such a capture is never a repeat)
 };
+
+// Whether two captures were taken from the same pose (and so show the same image of the static
+// greenhouse): base position, heading and every arm joint within the options' repeat tolerances.
+// Poses with different numbers of joints differ.
+bool SameCapturePose(const CapturePose& a, const CapturePose& b, const JudgeOptions& options);
 
 // An angle in degrees wrapped to [-180, 180).
 double WrapDeg(double angle_deg);
@@ -65,17 +83,34 @@ bool RowFree(const Task& task, const scenes::SceneMetadata& scene, const std::ve
 std::optional<double> BindingDistance(const scenes::PlantInfo& plant, const BasePose& base,
                                       const JudgeOptions& options);
 
+// The plant the robot stands in front of at `base`: the nearest plant, of any crop, whose stem is
+// within reach and the front cone (BindingDistance); of two at the same distance the one listed
+// first in the metadata. nullopt when no plant is in reach and in front.
+std::optional<int> FacedPlant(const scenes::SceneMetadata& scene, const BasePose& base,
+                              const JudgeOptions& options);
+
 struct Binding {
   int navigation = -1;
   int plant_id = -1;
 };
-// The judge's binding rule at a base pose: the first navigation subgoal in order with
-// `pending[n]` set that has a candidate (a plant of `accepted[n]` that is free by PlantFree and
-// RowFree, within reach and in front); the nearest candidate binds. nullopt when none does.
+// The judge's binding rule at a base pose: a navigation subgoal is reached at one plant at a
+// time, the faced plant (FacedPlant); no other plant can bind there. It binds to the first
+// navigation subgoal in order with `pending[n]` set that accepts it (`accepted[n]`) and for which
+// it is free by PlantFree and RowFree. nullopt when nothing binds, among others when the faced
+// plant is already bound (a pose that bound its plant binds nothing else) or is of another crop.
 std::optional<Binding> BindingAt(const Task& task, const scenes::SceneMetadata& scene,
                                  const std::vector<std::vector<int>>& accepted,
                                  const std::vector<int>& bound, const std::vector<char>& pending,
                                  const BasePose& base, const JudgeOptions& options);
+
+// --- ordered tasks ------------------------------------------------------------------------------
+
+// Whether the subgoals of navigation subgoal `navigation` (its own and its inspections') may be
+// achieved now. Always for an unordered task; for an ordered one (Task::ordered) once every
+// subgoal before that navigation subgoal in SubgoalOrder is resolved, `resolved[i]` saying so for
+// SubgoalOrder(task)[i]: the plants are served in the order the prompt lists them, the
+// inspections of one plant in any order.
+bool GroupOpen(const Task& task, const std::vector<char>& resolved, int navigation);
 
 // --- inspection: photograph targets -----------------------------------------------------------
 

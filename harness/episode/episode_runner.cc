@@ -345,6 +345,8 @@ tasks::CaptureTruth ToCaptureTruth(const tools::TipCapture& capture) {
     truth.objects.push_back({o.object_id, o.plant_id, o.part, o.color, o.ripeness, o.cluster_id,
                              o.pixels, o.centroid_dx_px, o.centroid_dy_px});
   }
+  truth.pose = tasks::CapturePose{{capture.base.x_m, capture.base.y_m, capture.base.yaw_deg},
+                                  {capture.arm_joints.begin(), capture.arm_joints.end()}};
   return truth;
 }
 

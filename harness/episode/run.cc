@@ -97,7 +97,10 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tas
   config["judge"] = {{"reach_radius_m", spec.runner.judge.reach_radius_m},
                      {"front_half_angle_deg", spec.runner.judge.front_half_angle_deg},
                      {"min_area_fraction", spec.runner.judge.min_area_fraction},
-                     {"central_fraction", spec.runner.judge.central_fraction}};
+                     {"central_fraction", spec.runner.judge.central_fraction},
+                     {"repeat_position_m", spec.runner.judge.repeat_position_m},
+                     {"repeat_yaw_deg", spec.runner.judge.repeat_yaw_deg},
+                     {"repeat_joint_rad", spec.runner.judge.repeat_joint_rad}};
   config["navigate_to_image_point"] = spec.runner.enable_navigate_to_image_point;
   config["agent"] = nlohmann::ordered_json::parse(spec.agent_config_json);
   r.config_json = config.dump();

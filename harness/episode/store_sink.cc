@@ -17,6 +17,11 @@ std::string CaptureTruthJson(const tools::TipCapture& capture) {
   j["height"] = capture.height;
   j["base"] = {Round(capture.base.x_m, 4), Round(capture.base.y_m, 4),
                Round(capture.base.yaw_deg, 3)};
+  // The arm's joints with the base say where the photo was taken from (the judge counts an image
+  // once: tasks::SameCapturePose).
+  nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+  for (double q : capture.arm_joints) joints.push_back(Round(q, 5));
+  j["arm_joints_rad"] = joints;
   nlohmann::ordered_json objects = nlohmann::ordered_json::array();
   for (const auto& o : capture.objects) {
     objects.push_back({{"object_id", o.object_id},

@@ -104,6 +104,77 @@ TEST(JudgeRulesTest, BindingTakesTheFirstPendingSubgoalAndTheNearestFreePlant) {
   EXPECT_EQ(b->plant_id, 1);
 }
 
+TEST(JudgeRulesTest, OnePoseReachesOnePlantTheNearestInFrontOfAnyCrop) {
+  // The example: two tomato plants 0.5 m apart, both within 1 m and in front of one
+  // pose. Only the nearer one is reached there.
+  scenes::SceneMetadata m;
+  for (int id = 1; id <= 3; ++id) {
+    scenes::PlantInfo p;
+    p.id = id;
+    p.crop = id == 3 ? "eggplant" : "tomato";
+    p.position_W = Eigen::Vector3d(id == 2 ? 1.5 : 1.0, id == 3 ? -0.3 : 0.0, 0);
+    m.plants.push_back(p);
+  }
+  const JudgeOptions o;
+  Task task;
+  task.navigation = {{"tomato", {}}, {"tomato", {}}};
+  task.inspection = {{0, "fruit", ""}, {1, "fruit", ""}};
+  const std::vector<std::vector<int>> accepted = {{1, 2}, {1, 2}};
+  const BasePose base{0.6, 0, 0};  // 0.4 m from plant 1, 0.9 m from plant 2, facing both
+  ASSERT_TRUE(BindingDistance(m.plants[1], base, o)) << "plant 2 is in reach and in front";
+  EXPECT_EQ(FacedPlant(m, base, o), 1);
+  auto b = BindingAt(task, m, accepted, {-1, -1}, {1, 1}, base, o);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->navigation, 0);
+  EXPECT_EQ(b->plant_id, 1);
+  // Plant 1 bound: the same pose binds nothing else, though plant 2 is in reach and free.
+  EXPECT_FALSE(BindingAt(task, m, accepted, {1, -1}, {0, 1}, base, o));
+  // Past plant 1, plant 2 is the one faced.
+  b = BindingAt(task, m, accepted, {1, -1}, {0, 1}, {1.2, 0.3, -45}, o);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->navigation, 1);
+  EXPECT_EQ(b->plant_id, 2);
+  // A nearer plant of another crop in front hides a tomato plant behind it.
+  const BasePose towards_eggplant{0.6, -0.3, 0};
+  EXPECT_EQ(FacedPlant(m, towards_eggplant, o), 3);
+  EXPECT_FALSE(BindingAt(task, m, accepted, {-1, -1}, {1, 1}, towards_eggplant, o));
+  // Nothing in reach and in front.
+  EXPECT_FALSE(FacedPlant(m, {0.6, 0, 180}, o));
+}
+
+TEST(JudgeRulesTest, AnOrderedTaskOpensEachPlantsSubgoalsAfterThoseBeforeIt) {
+  Task task = TwoPlantsInDifferentRows();  // order: nav 0, insp 0, nav 1, insp 1
+  EXPECT_TRUE(GroupOpen(task, {0, 0, 0, 0}, 1)) << "unordered: always open";
+  task.ordered = true;
+  EXPECT_TRUE(GroupOpen(task, {0, 0, 0, 0}, 0));
+  EXPECT_FALSE(GroupOpen(task, {0, 0, 0, 0}, 1));
+  EXPECT_FALSE(GroupOpen(task, {1, 0, 0, 0}, 1)) << "plant 1's photo is still pending";
+  EXPECT_TRUE(GroupOpen(task, {1, 1, 0, 0}, 1)) << "achieved or skipped: resolved";
+}
+
+TEST(JudgeRulesTest, CapturesRepeatWithinTheTolerancesOfBaseAndEveryJoint) {
+  const JudgeOptions o;  // 1 mm, 0.1 degree, 0.001 rad
+  const CapturePose a{{1.0, 2.0, 179.95}, {0.1, -0.2, 0.3, 0.0, 0.5, 0.0}};
+  CapturePose b = a;
+  EXPECT_TRUE(SameCapturePose(a, b, o));
+  b.base.yaw_deg = -179.99;  // across the wrap
+  b.base.x_m += 0.0009;
+  b.arm_joints_rad[4] += 0.0009;
+  EXPECT_TRUE(SameCapturePose(a, b, o));
+  CapturePose moved = a;
+  moved.arm_joints_rad[2] += 0.002;  // the tip moved: another image
+  EXPECT_FALSE(SameCapturePose(a, moved, o));
+  moved = a;
+  moved.base.y_m += 0.002;
+  EXPECT_FALSE(SameCapturePose(a, moved, o));
+  moved = a;
+  moved.base.yaw_deg -= 0.2;
+  EXPECT_FALSE(SameCapturePose(a, moved, o));
+  moved = a;
+  moved.arm_joints_rad.pop_back();
+  EXPECT_FALSE(SameCapturePose(a, moved, o));
+}
+
 TEST(JudgeRulesTest, ClusterTargetsAreUnionsWithTheColourOfTheirMostVisibleFruit) {
   CaptureTruth c{640, 480, {}};
   c.objects.push_back({10, 1, "fruit", "red", "ripe", 100, 4000, 10, 0});
@@ -166,6 +237,36 @@ TEST(JudgeRulesTest, OptionsOutOfRangeNameTheField) {
     EXPECT_NE(std::string(e.what()).find("central_fraction"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("1.5"), std::string::npos) << e.what();
   }
+  o = {};
+  o.repeat_joint_rad = -0.01;
+  try {
+    o.Validate("judge.yaml");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("repeat_joint_rad"), std::string::npos) << e.what();
+  }
+}
+
+TEST(JudgeRulesTest, AStemOfSeveralSegmentsIsOneTarget) {
+  // Plant 1's main stem in three segments (one object), and a leaf stalk of its own.
+  scenes::SceneMetadata m;
+  scenes::PlantInfo p;
+  p.id = 1;
+  p.crop = "tomato";
+  m.plants.push_back(p);
+  for (int object : {5, 5, 5, 6}) {
+    scenes::GeomInfo g;
+    g.plant_id = 1;
+    g.object_id = object;
+    g.part = scenes::Part::kStem;
+    m.geoms.push_back(g);
+  }
+  const std::vector<PlantTargets> inventory = TargetInventory(m);
+  ASSERT_EQ(inventory.size(), 1u);
+  EXPECT_EQ(inventory[0].Count("stem", ""), 2);
+  const InspectionSubgoal stem{0, "stem", ""};
+  EXPECT_TRUE(Offers(&inventory[0], DemandOf({&stem, &stem})));
+  EXPECT_FALSE(Offers(&inventory[0], DemandOf({&stem, &stem, &stem})));
 }
 
 }  // namespace

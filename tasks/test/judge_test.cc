@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "core/error.h"
 #include "scenes/builtin_scenes.h"
@@ -230,6 +231,174 @@ TEST_F(JudgeTest, SelectorsRestrictThePlants) {
   for (int id : north) {
     EXPECT_LE(FindPlant(meta(), id)->position_W.x(), FindPlant(meta(), east[0])->position_W.x());
   }
+}
+
+// The capture pose of a photo taken at `base` with the arm's joints at `joint` each.
+CaptureTruth TakenFrom(CaptureTruth c, const BasePose& base, double joint = 0.1) {
+  c.pose = CapturePose{base, std::vector<double>(6, joint)};
+  return c;
+}
+
+TEST_F(JudgeTest, TwoPlantsHalfAMetreApartAreReachedOneAtATime) {
+  // The two tomato plants nearest to each other, and a pose 0.6 m from the first that has both
+  // within reach and in front: today's issue example, where one pose reached both.
+  const scenes::PlantInfo *a = nullptr, *b = nullptr;
+  double best = 1e9;
+  for (const auto& p : meta().plants) {
+    for (const auto& q : meta().plants) {
+      const double d = (p.position_W - q.position_W).head<2>().norm();
+      if (p.crop == "tomato" && q.crop == "tomato" && p.id < q.id && d < best) {
+        best = d;
+        a = &p;
+        b = &q;
+      }
+    }
+  }
+  ASSERT_NE(a, nullptr);
+  ASSERT_LT(best, 0.8);
+  const Eigen::Vector2d ab = (b->position_W - a->position_W).head<2>().normalized();
+  const Eigen::Vector2d side(-ab.y(), ab.x());
+  // Beside the first plant, looking at it and diagonally towards the second.
+  const Eigen::Vector2d at = a->position_W.head<2>() - 0.45 * side - 0.3 * ab;
+  const Eigen::Vector2d to_mid = 0.5 * (a->position_W + b->position_W).head<2>() - at;
+  const BasePose pose{at.x(), at.y(), std::atan2(to_mid.y(), to_mid.x()) * 180 / M_PI};
+  const JudgeOptions o;
+  ASSERT_TRUE(BindingDistance(*a, pose, o) && BindingDistance(*b, pose, o))
+      << "both plants in reach and in front";
+  Task t;
+  t.id = "t";
+  t.env = "complex_poly";
+  t.prompt = "Go to two tomato plants and photograph a leaf on each.";
+  t.navigation = {{"tomato", {}}, {"tomato", {}}};
+  t.inspection = {{0, "leaf", ""}, {1, "leaf", ""}};
+  Judge judge(t, meta());
+  EXPECT_EQ(judge.Observe(1, pose, nullptr).achieved, std::vector<int>{0});
+  EXPECT_EQ(judge.states()[0].plant_id, a->id) << "the nearer plant";
+  EXPECT_TRUE(judge.Observe(2, pose, nullptr).achieved.empty()) << "one pose, one plant";
+  EXPECT_TRUE(judge.Observe(3, pose, nullptr).achieved.empty());
+  EXPECT_EQ(judge.bound_plants()[1], -1);
+}
+
+TEST_F(JudgeTest, ARepeatedCaptureCountsOnce) {
+  // A ripe tomato and a leaf in one image: the photo achieves one of the two inspections, and
+  // the same photo taken again from the same pose achieves nothing more.
+  const auto& plant = PlantOf("tomato");
+  Task t = OneTomato("ripe");
+  t.inspection.push_back({0, "leaf", ""});
+  Judge judge(t, meta());
+  judge.Observe(1, Facing(plant), nullptr);
+  CaptureObject leaf;
+  for (const auto& g : meta().geoms) {
+    if (g.plant_id == plant.id && g.part == scenes::Part::kLeaf) {
+      leaf = {g.object_id, plant.id, "leaf", "", "", -1, 0, 0, 0};
+      break;
+    }
+  }
+  const CaptureTruth both =
+      Capture({Sized(Fruit(plant.id, "red"), kCloseUp), Sized(leaf, kCloseUp, 10, 10)});
+  const CaptureTruth photo = TakenFrom(both, Facing(plant));
+  EXPECT_EQ(judge.Observe(2, Facing(plant), &photo).achieved, std::vector<int>{1});
+  EXPECT_TRUE(judge.RepeatsCountedCapture(*photo.pose));
+  EXPECT_TRUE(judge.Observe(3, Facing(plant), &photo).achieved.empty()) << "the same image";
+  // Within the tolerances it is still the same image.
+  CaptureTruth nudged = photo;
+  nudged.pose->arm_joints_rad[3] += 0.0005;
+  EXPECT_TRUE(judge.Observe(4, Facing(plant), &nudged).achieved.empty());
+  // The arm moved: a new photo, which may count.
+  const CaptureTruth moved = TakenFrom(both, Facing(plant), 0.2);
+  EXPECT_FALSE(judge.RepeatsCountedCapture(*moved.pose));
+  EXPECT_EQ(judge.Observe(5, Facing(plant), &moved).achieved, std::vector<int>{2});
+  EXPECT_TRUE(judge.AllAchieved());
+}
+
+TEST_F(JudgeTest, ARepeatOfAPhotoThatAchievedNothingIsJudgedAfresh) {
+  const auto& plant = PlantOf("tomato");
+  Judge judge(OneTomato("ripe"), meta());
+  const CaptureTruth photo =
+      TakenFrom(Capture({Sized(Fruit(plant.id, "red"), kCloseUp)}), Facing(plant));
+  // Before the plant is reached the photo counts for nothing; once it is, the same photo does.
+  EXPECT_TRUE(judge.Observe(1, Facing(plant, 2.0), &photo).achieved.empty());
+  EXPECT_EQ(judge.Observe(2, Facing(plant), nullptr).achieved, std::vector<int>{0});
+  EXPECT_EQ(judge.Observe(3, Facing(plant), &photo).achieved, std::vector<int>{1});
+}
+
+TEST_F(JudgeTest, TwoSegmentsOfOneStemAreOneStem) {
+  // "Take pictures of two main stems": the segments of the tomato's main stem are one object, so
+  // a second photo of it, of another segment, is the same stem.
+  const auto& plant = PlantOf("tomato");
+  std::map<int, int> segments;  // stem object -> geoms
+  for (const auto& g : meta().geoms) {
+    if (g.plant_id == plant.id && g.part == scenes::Part::kStem) ++segments[g.object_id];
+  }
+  int main_stem = -1, other_stem = -1;
+  for (const auto& [object, count] : segments) {
+    if (count > 1 && main_stem < 0) main_stem = object;
+    if (count == 1 && other_stem < 0) other_stem = object;
+  }
+  ASSERT_GE(main_stem, 0) << "the main stem's segments share one object";
+  ASSERT_GE(other_stem, 0);
+  const int stems = static_cast<int>(segments.size());
+  for (const PlantTargets& p : TargetInventory(meta())) {
+    if (p.plant_id == plant.id) {
+      EXPECT_EQ(p.Count("stem", ""), stems);
+    }
+  }
+  Task t = OneTomato("");
+  t.inspection = {{0, "stem", ""}, {0, "stem", ""}};
+  Judge judge(t, meta());
+  judge.Observe(1, Facing(plant), nullptr);
+  const CaptureObject stem{main_stem, plant.id, "stem", "", "", -1, kCloseUp, 0, 0};
+  const CaptureTruth low = TakenFrom(Capture({stem}), Facing(plant), 0.1);
+  const CaptureTruth high = TakenFrom(Capture({stem}), Facing(plant), 0.3);
+  EXPECT_EQ(judge.Observe(2, Facing(plant), &low).achieved, std::vector<int>{1});
+  EXPECT_TRUE(judge.Observe(3, Facing(plant), &high).achieved.empty()) << "the same stem";
+  const CaptureObject stalk{other_stem, plant.id, "stem", "", "", -1, kCloseUp, 0, 0};
+  const CaptureTruth second = TakenFrom(Capture({stalk}), Facing(plant), 0.5);
+  EXPECT_EQ(judge.Observe(4, Facing(plant), &second).achieved, std::vector<int>{2});
+}
+
+TEST_F(JudgeTest, AnOrderedTasksSecondPlantIsNotReachedBeforeTheFirst) {
+  const auto& tomato = PlantOf("tomato");
+  const auto& pepper = PlantOf("bell_pepper");
+  Task t;
+  t.id = "t";
+  t.env = "complex_poly";
+  t.prompt =
+      "Drive to a tomato plant and a bell pepper plant in turn and photograph a leaf on "
+      "each.";
+  t.navigation = {{"tomato", {}}, {"bell_pepper", {}}};
+  t.inspection = {{0, "leaf", ""}, {1, "leaf", ""}};
+  CaptureObject pepper_leaf, tomato_leaf;
+  for (const auto& g : meta().geoms) {
+    if (g.part != scenes::Part::kLeaf) continue;
+    if (g.plant_id == pepper.id) pepper_leaf = {g.object_id, pepper.id, "leaf", "", "", -1, 0};
+    if (g.plant_id == tomato.id) tomato_leaf = {g.object_id, tomato.id, "leaf", "", "", -1, 0};
+  }
+  const CaptureTruth at_pepper = TakenFrom(Capture({Sized(pepper_leaf, kCloseUp)}), Facing(pepper));
+  const CaptureTruth at_tomato = TakenFrom(Capture({Sized(tomato_leaf, kCloseUp)}), Facing(tomato));
+  {
+    // Unordered: the pepper plant first is fine.
+    Judge judge(t, meta());
+    EXPECT_EQ(judge.Observe(1, Facing(pepper), nullptr).achieved, std::vector<int>{2});
+    EXPECT_EQ(judge.Observe(2, Facing(pepper), &at_pepper).achieved, std::vector<int>{3});
+  }
+  t.ordered = true;
+  Judge judge(t, meta());
+  EXPECT_TRUE(judge.Observe(1, Facing(pepper), nullptr).achieved.empty())
+      << "not before the tomato";
+  EXPECT_FALSE(judge.GroupOpen(1));
+  EXPECT_EQ(judge.Observe(2, Facing(tomato), nullptr).achieved, std::vector<int>{0});
+  // The tomato plant is reached but its leaf is still pending: the pepper plant waits.
+  EXPECT_TRUE(judge.Observe(3, Facing(pepper), nullptr).achieved.empty());
+  EXPECT_EQ(judge.Observe(4, Facing(tomato), &at_tomato).achieved, std::vector<int>{1});
+  EXPECT_EQ(judge.Observe(5, Facing(pepper), nullptr).achieved, std::vector<int>{2});
+  EXPECT_EQ(judge.Observe(6, Facing(pepper), &at_pepper).achieved, std::vector<int>{3});
+  // A skipped subgoal is resolved: the next plant's subgoals open.
+  Judge skipping(t, meta());
+  skipping.Skip(0, 9);
+  EXPECT_FALSE(skipping.GroupOpen(1)) << "the tomato's leaf is still pending";
+  skipping.Skip(1, 18);
+  EXPECT_EQ(skipping.Observe(19, Facing(pepper), nullptr).achieved, std::vector<int>{2});
 }
 
 TEST_F(JudgeTest, OptionsAreValidated) {
