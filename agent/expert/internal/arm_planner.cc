@@ -161,7 +161,15 @@ Prediction ArmPlanner::Predict(const Target& t) {
   p.passes = p.share >= 1.3 * judge.min_area_fraction &&
              std::abs(dx) <= 0.42 * judge.central_fraction * k.width &&
              std::abs(dy) <= 0.42 * judge.central_fraction * k.height;
+  // The judge counts an image once: a photo from where one already counted achieves nothing.
+  if (p.passes && RepeatsCountedCapture()) p.passes = false;
   return p;
+}
+
+bool ArmPlanner::RepeatsCountedCapture() const {
+  const sim::BasePose b = world_.base_pose();
+  const std::array<double, 6> q = world_.arm_joints();
+  return view_.judge.RepeatsCountedCapture({{b.x_m, b.y_m, b.yaw_deg}, {q.begin(), q.end()}});
 }
 
 const sim::CameraIntrinsics& ArmPlanner::TipIntrinsics() {
@@ -201,6 +209,8 @@ std::optional<ArmPlan> ArmPlanner::PlanTarget(int order_index, const Target& t, 
   for (double v : {b.x_m, b.y_m, b.yaw_deg})
     key += "|" + std::to_string(std::bit_cast<uint64_t>(v));
   for (double v : world_.arm_joints()) key += "|" + std::to_string(std::bit_cast<uint64_t>(v));
+  // The photos that counted so far (a plan must not repeat one) change with every achievement.
+  key += "|" + std::to_string(view_.judge.achieved_count());
   auto it = plan_cache_.find(key);
   if (it == plan_cache_.end()) {
     it = plan_cache_.emplace(key, PlanTargetUncached(order_index, t, reset, fresh)).first;

@@ -71,7 +71,8 @@ class ArmPlanner {
   // none works.
   std::optional<Fold> FoldingMove();
 
-  // A ray-cast prediction of the photo of `t` at the arm's current pose.
+  // A ray-cast prediction of the photo of `t` at the arm's current pose; it never passes where
+  // the photo would repeat one that counted (tasks::Judge::RepeatsCountedCapture).
   Prediction Predict(const Target& t);
 
   // The cheapest predicted plan for target `t` of inspection `order_index` starting with the arm
@@ -95,6 +96,8 @@ class ArmPlanner {
 
  private:
   const sim::CameraIntrinsics& TipIntrinsics();
+  // Whether a capture with the scratch robot where it stands would repeat one that counted.
+  bool RepeatsCountedCapture() const;
   // A tip frame at the current (simulated) camera pose in which one pixel sees `aim_W`, for a dry
   // run of center_tip_camera_on_target_point; the pixel is returned in `u`, `v`.
   sim::Frame SyntheticFrame(const Eigen::Vector3d& aim_W, int& u, int& v);

@@ -34,11 +34,23 @@ BindingState CurrentBindings(const ExpertView& view) {
   return s;
 }
 
+bool OpenInOrder(const Site& site, const BindingState& s, int nav) {
+  if (!site.view().task.ordered) return true;
+  for (int m = 0; m < nav; ++m) {
+    if (s.to_serve[m]) return false;
+  }
+  return true;
+}
+
 std::pair<int, int> SimulateBinding(const Site& site, const BindingState& s, double x, double y,
                                     double yaw_deg, const tasks::JudgeOptions& judge) {
+  std::vector<char> pending = s.pending;
+  for (size_t n = 0; n < pending.size(); ++n) {
+    pending[n] = pending[n] && OpenInOrder(site, s, static_cast<int>(n));
+  }
   const std::optional<tasks::Binding> b =
       tasks::BindingAt(site.view().task, site.world().scene().metadata, site.accepted(),
-                       s.nav_plant, s.pending, {x, y, yaw_deg}, judge);
+                       s.nav_plant, pending, {x, y, yaw_deg}, judge);
   return b ? std::pair{b->navigation, b->plant_id} : std::pair{-1, -1};
 }
 
@@ -50,7 +62,7 @@ int ServedAt(const Site& site, const BindingState& s, const ShotPose& a,
     return tasks::Offers(site.InventoryOf(plant), site.PendingDemands(nav)) ? nav : -1;
   }
   for (size_t n = 0; n < s.to_serve.size(); ++n) {
-    if (!s.to_serve[n] || s.pending[n]) continue;
+    if (!s.to_serve[n] || s.pending[n] || !OpenInOrder(site, s, static_cast<int>(n))) continue;
     const auto& acc = site.accepted(static_cast<int>(n));
     if (std::find(acc.begin(), acc.end(), a.plant_id) == acc.end()) continue;
     if (!tasks::PlantFree(s.nav_plant, a.plant_id, static_cast<int>(n)) ||

@@ -24,7 +24,13 @@ struct BindingState {
 // it are pending on no bound plant.
 BindingState CurrentBindings(const ExpertView& view);
 
-// The judge's binding rule at a base pose: (navigation subgoal, plant) or (-1, -1).
+// Whether navigation subgoal `nav` may progress, as the route moves forward: always in an
+// unordered task; in an ordered one while no navigation subgoal before it still needs a stop (the
+// stop that serves a subgoal also takes its photos).
+bool OpenInOrder(const Site& site, const BindingState& s, int nav);
+
+// The judge's binding rule at a base pose, among the subgoals open in order (OpenInOrder):
+// (navigation subgoal, plant) or (-1, -1).
 std::pair<int, int> SimulateBinding(const Site& site, const BindingState& s, double x, double y,
                                     double yaw_deg, const tasks::JudgeOptions& judge);
 

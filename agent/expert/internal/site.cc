@@ -84,6 +84,24 @@ double Site::Visibility(const Target& t, const Eigen::Vector3d& from,
   return static_cast<double>(hits) / rays;
 }
 
+bool Site::FacesWithMargin(const scenes::PlantInfo& plant, const Eigen::Vector2d& p,
+                           double yaw_deg) const {
+  // The base ends a drive within a few centimetres and degrees of its goal: no other plant may
+  // come near to being the nearest in front there.
+  tasks::JudgeOptions wide = options_.judge;
+  wide.reach_radius_m += kBindingMarginM;
+  wide.front_half_angle_deg += kBindingMarginDeg;
+  const tasks::BasePose pose{p.x(), p.y(), yaw_deg};
+  const std::optional<double> own = tasks::BindingDistance(plant, pose, wide);
+  if (!own) return false;
+  for (const scenes::PlantInfo& other : world_.scene().metadata.plants) {
+    if (other.id == plant.id) continue;
+    const std::optional<double> d = tasks::BindingDistance(other, pose, wide);
+    if (d && *d < *own + kBindingMarginM) return false;
+  }
+  return true;
+}
+
 std::vector<ShotPose> Site::ShotPoses(int plant_id, const std::string& part,
                                       const std::string& attribute,
                                       const std::set<std::string>& exclude, bool bind,
@@ -93,8 +111,8 @@ std::vector<ShotPose> Site::ShotPoses(int plant_id, const std::string& part,
   const Eigen::Vector2d stem = plant->position_W.head<2>();
   // A binding stop keeps margins inside the judge's reach and front cone.
   tasks::JudgeOptions binding = options_.judge;
-  binding.reach_radius_m -= 0.05;
-  binding.front_half_angle_deg -= 5;
+  binding.reach_radius_m -= kBindingMarginM;
+  binding.front_half_angle_deg -= kBindingMarginDeg;
   std::vector<ShotPose> out;
   for (const Target& t : TargetsOf(world_, plant_id, part, attribute)) {
     if (exclude.count(t.key)) continue;
@@ -122,7 +140,10 @@ std::vector<ShotPose> Site::ShotPoses(int plant_id, const std::string& part,
               t.p_W.head<2>() - (kScanningForwardM + steps * kTipStepM + s) * v - lateral * n);
           const auto [ix, iy] = grid_.CellOf(p.x(), p.y());
           if (!IsFree(grid_, ix, iy)) continue;
-          if (bind && !tasks::BindingDistance(*plant, {p.x(), p.y(), yaw}, binding)) continue;
+          if (bind && (!tasks::BindingDistance(*plant, {p.x(), p.y(), yaw}, binding) ||
+                       !FacesWithMargin(*plant, p, yaw))) {
+            continue;
+          }
           const double facing = std::abs(tasks::WrapDeg(BearingDeg(p, stem) - yaw));
           if (scenes::PoseConflict(world_.scene(), p.x(), p.y(), yaw) || !TurnFree(p)) continue;
           double score =

@@ -31,6 +31,11 @@ struct ShotPose {
   double score = 0;
 };
 
+// The margins a binding stop keeps inside the judge's reach and front cone, and by which its plant
+// must be nearer than any other plant in front (the judge binds the nearest: FacedPlant).
+constexpr double kBindingMarginM = 0.05;
+constexpr double kBindingMarginDeg = 5;
+
 // What the route search and the agent share: the scene's plants, their shot poses and inventory.
 // Ray tests and target poses read `world` (the expert's scratch world while an episode runs: its
 // robot stands where the plan being tried puts it).
@@ -60,8 +65,15 @@ class Site {
   // first (the robot's own geoms are not in the way: the arm will have moved).
   double Visibility(const Target& t, const Eigen::Vector3d& from, const Eigen::Matrix3d& R) const;
 
+  // Whether the judge would bind `plant` at (p, yaw) with margins: it is the plant faced there
+  // (tasks::FacedPlant) even with the reach and cone widened by the margins, and every other
+  // plant in front is farther by kBindingMarginM.
+  bool FacesWithMargin(const scenes::PlantInfo& plant, const Eigen::Vector2d& p,
+                       double yaw_deg) const;
+
   // Every shot pose for the plant's targets of (part, attribute), best first. `bind`: the pose
-  // must also put the stem within the judge's reach and front cone (with 5 degrees of margin).
+  // must also put the stem within the judge's reach and front cone (with 5 cm and 5 degrees of
+  // margin) and make it the plant faced there (FacesWithMargin).
   // `visibility`: score (and require) an unoccluded view, which costs ray tests.
   std::vector<ShotPose> ShotPoses(int plant_id, const std::string& part,
                                   const std::string& attribute,
