@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "core/error.h"
+#include "harness/episode/store_sink.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 
@@ -237,6 +238,26 @@ TEST_F(EpisodeRunnerTest, ImagesAreEncodedOnlyWhenAsked) {
   EXPECT_EQ(sink_.steps[0].image->mime, "image/jpeg");
   EXPECT_GT(sink_.steps[0].image->bytes.size(), 1000u);
   ASSERT_TRUE(sink_.steps[0].capture.has_value());
+}
+
+TEST(CaptureTruthTest, TheJudgeSeesWhereAPhotoWasTakenFrom) {
+  tools::TipCapture capture;
+  capture.base = {1.5, -2.0, 90.0};
+  capture.arm_joints = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  capture.width = 640;
+  capture.height = 480;
+  const tasks::CaptureTruth truth = ToCaptureTruth(capture);
+  ASSERT_TRUE(truth.pose.has_value()) << "without a pose no capture could be a repeat";
+  EXPECT_EQ(truth.pose->base.x_m, 1.5);
+  EXPECT_EQ(truth.pose->base.y_m, -2.0);
+  EXPECT_EQ(truth.pose->base.yaw_deg, 90.0);
+  EXPECT_EQ(truth.pose->arm_joints_rad, (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5, 0.6}));
+  EXPECT_EQ(truth.width, 640);
+  // The stored ground truth keeps the pose, so that a re-scoring sees repeats too.
+  const std::string json = CaptureTruthJson(capture);
+  EXPECT_NE(json.find(R"("base":[1.5,-2.0,90.0])"), std::string::npos) << json;
+  EXPECT_NE(json.find(R"("arm_joints_rad":[0.1,0.2,0.3,0.4,0.5,0.6])"), std::string::npos)
+      << json;
 }
 
 TEST_F(EpisodeRunnerTest, RejectsAStartPoseTheRobotCannotTake) {
