@@ -1,6 +1,6 @@
 horti_library(NAME control
-  SRCS arm_controller.cc internal/arm_collision.cc internal/joint_planner.cc motion.cc navigation.cc
-       planning_grid.cc
+  SRCS arm_controller.cc grid_distance.cc internal/arm_collision.cc internal/joint_planner.cc motion.cc
+       navigation.cc planning_grid.cc
   DEPS core scenes sim perception
   PRIVATE_DEPS fcl ompl::ompl octomap::octomap)
 

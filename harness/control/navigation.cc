@@ -1,22 +1,13 @@
 #include "harness/control/navigation.h"
 
-#include <ompl/base/MotionValidator.h>
-#include <ompl/base/PlannerTerminationCondition.h>
-#include <ompl/base/ProblemDefinition.h>
-#include <ompl/base/ScopedState.h>
-#include <ompl/base/SpaceInformation.h>
-#include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/geometric/PathGeometric.h>
-#include <ompl/geometric/PathSimplifier.h>
-#include <ompl/geometric/planners/rrt/RRTConnect.h>
-#include <ompl/util/Console.h>
-#include <ompl/util/RandomNumbers.h>
-
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <deque>
+#include <functional>
 #include <limits>
-#include <memory>
 #include <optional>
+#include <queue>
 
 #include "core/error.h"
 #include "core/text_format.h"
@@ -24,14 +15,13 @@
 namespace horti::control {
 namespace {
 
-namespace ob = ompl::base;
-namespace og = ompl::geometric;
 using perception::Cell;
 using perception::OccupancyGrid;
 
 // Parameter along a-b (0..1) where the segment first enters a cell that is not free (off the grid
 // counts as not free); +infinity when it never does. Amanatides-Woo grid traversal: every cell the
-// segment touches is visited, so no thin obstacle is skipped.
+// segment touches is visited, so no thin obstacle is skipped; a segment through a cell corner
+// touches all four cells there.
 double FirstBlockedFraction(const OccupancyGrid& grid, const Eigen::Vector2d& a,
                             const Eigen::Vector2d& b) {
   auto [ix, iy] = grid.CellOf(a.x(), a.y());
@@ -53,6 +43,19 @@ double FirstBlockedFraction(const OccupancyGrid& grid, const Eigen::Vector2d& a,
   const double t_delta_y = step_y == 0 ? inf : grid.resolution_m / std::abs(d.y());
   while (ix != end_x || iy != end_y) {
     double t;
+    if (std::abs(t_max_x - t_max_y) <= 1e-9) {
+      // Through a corner (to rounding): the segment touches all four cells there, so both cells
+      // beside the diagonal step must be free too.
+      t = std::min(t_max_x, t_max_y);
+      if (t > 1) break;
+      if (blocked(ix + step_x, iy) || blocked(ix, iy + step_y)) return std::max(t, 0.0);
+      ix += step_x;
+      iy += step_y;
+      t_max_x += t_delta_x;
+      t_max_y += t_delta_y;
+      if (blocked(ix, iy)) return std::max(t, 0.0);
+      continue;
+    }
     if (t_max_x < t_max_y) {
       t = t_max_x;
       ix += step_x;
@@ -69,49 +72,6 @@ double FirstBlockedFraction(const OccupancyGrid& grid, const Eigen::Vector2d& a,
   }
   return inf;
 }
-
-// Motions are valid when the segment between the states crosses only free cells.
-class GridMotionValidator : public ob::MotionValidator {
- public:
-  GridMotionValidator(const ob::SpaceInformationPtr& si, const OccupancyGrid& grid)
-      : ob::MotionValidator(si), grid_(grid) {}
-
-  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    const double t = FirstBlockedFraction(grid_, Point(s1), Point(s2));
-    if (t <= 1) {
-      ++invalid_;
-      return false;
-    }
-    ++valid_;
-    return true;
-  }
-
-  bool checkMotion(const ob::State* s1, const ob::State* s2,
-                   std::pair<ob::State*, double>& last_valid) const override {
-    const double t = FirstBlockedFraction(grid_, Point(s1), Point(s2));
-    if (t > 1) {
-      ++valid_;
-      return true;
-    }
-    ++invalid_;
-    // Stop a hair before the blocked cell so that the last valid state is itself valid.
-    const double length = (Point(s2) - Point(s1)).norm();
-    const double back = length > 0 ? 1e-6 / length : 0;
-    last_valid.second = std::max(0.0, t - back);
-    if (last_valid.first != nullptr) {
-      si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
-    }
-    return false;
-  }
-
-  static Eigen::Vector2d Point(const ob::State* s) {
-    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-    return {v->values[0], v->values[1]};
-  }
-
- private:
-  const OccupancyGrid& grid_;
-};
 
 bool IsFree(const OccupancyGrid& grid, int ix, int iy) {
   return grid.InBounds(ix, iy) && grid.At(ix, iy) == Cell::kFree;
@@ -164,78 +124,169 @@ std::string Point2(const Eigen::Vector2d& p) {
   return "(" + FormatNumber(p.x(), 2) + ", " + FormatNumber(p.y(), 2) + ")";
 }
 
-bool AllSegmentsFree(const OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& points) {
-  for (size_t i = 1; i < points.size(); ++i) {
-    if (FirstBlockedFraction(grid, points[i - 1], points[i]) <= 1) return false;
-  }
-  return true;
+// The length (cells) of the shortest unobstructed path over a displacement of (dx, dy) cells with
+// GridAStar's moves: the heuristic, exact in open space.
+double Lattice16Distance(int dx, int dy) {
+  dx = std::abs(dx);
+  dy = std::abs(dy);
+  if (dx < dy) std::swap(dx, dy);
+  if (2 * dy <= dx) return dy * std::sqrt(5.0) + (dx - 2 * dy);
+  return (dx - dy) * std::sqrt(5.0) + (2 * dy - dx) * std::sqrt(2.0);
 }
 
-// Runs RRT-Connect from a to b (both free) and simplifies the result; nullopt when no path was
-// found within the iteration budget.
-std::optional<std::vector<Eigen::Vector2d>> PlanWithOmpl(const OccupancyGrid& grid,
-                                                         const Eigen::Vector2d& a,
-                                                         const Eigen::Vector2d& b,
-                                                         const PlannerOptions& options) {
-  // OMPL's only seeding hook is its process-wide seed generator: every RNG created after this call
-  // (samplers, planner, simplifier) draws its seed from it in creation order, which is fixed here.
-  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(options.seed == 0 ? 1 : options.seed));
-
-  // OMPL's API is built on shared_ptr; these objects live only for this call.
-  auto space = std::make_shared<ob::RealVectorStateSpace>(2);
-  ob::RealVectorBounds bounds(2);
-  bounds.setLow(0, grid.origin_x_m);
-  bounds.setHigh(0, grid.max_x_m());
-  bounds.setLow(1, grid.origin_y_m);
-  bounds.setHigh(1, grid.max_y_m());
-  space->setBounds(bounds);
-  auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker([&grid](const ob::State* s) {
-    const Eigen::Vector2d p = GridMotionValidator::Point(s);
-    return grid.AtWorld(p.x(), p.y()) == Cell::kFree;
-  });
-  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid));
-  si->setup();
-
-  ob::ScopedState<ob::RealVectorStateSpace> start(space), goal(space);
-  start[0] = a.x();
-  start[1] = a.y();
-  goal[0] = b.x();
-  goal[1] = b.y();
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  pdef->setStartAndGoalStates(start, goal);
-  auto planner = std::make_shared<og::RRTConnect>(si);
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  int iterations = 0;
-  const int max_iterations = options.max_iterations;
-  const ob::PlannerTerminationCondition ptc(
-      [&iterations, max_iterations] { return ++iterations > max_iterations; });
-  if (planner->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
-
-  og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
-  // Candidates from most to least processed. The simplifier checks every motion it creates, but
-  // subdividing a checked segment can move a point lying exactly on a cell boundary into the
-  // neighbouring cell; so each candidate is checked whole and the first that passes is used. The
-  // raw solution always passes: its edges are exactly the motions RRT-Connect checked.
-  std::vector<og::PathGeometric> candidates;
-  candidates.push_back(path);
-  og::PathSimplifier simplifier(si);
-  simplifier.reduceVertices(path);
-  simplifier.shortcutPath(path, static_cast<unsigned>(options.shortcut_attempts));
-  candidates.push_back(path);
-  if (options.smoothing_steps > 0) {
-    simplifier.smoothBSpline(path, static_cast<unsigned>(options.smoothing_steps));
-    candidates.push_back(path);
+// A* over the grid's cells from cell `start` to cell `goal` (row-major indices, both free), with
+// 16 moves: to the 8 neighbours and to the 8 cells a knight's move away. A move is allowed when
+// every cell its centre-to-centre segment touches is free (a diagonal passes a corner, so both
+// cells beside it count), so the path crosses free cells alone. Costs are the moves' lengths and
+// the heuristic is exact in open space, so the path is a shortest one over these moves (at most
+// 2.7% longer than a straight line). Ties go to the entry nearer the goal, then to the lower index:
+// the result depends on the inputs alone. The cells from start to goal; empty when none connects
+// them.
+std::vector<int> GridAStar(const OccupancyGrid& grid, int start, int goal) {
+  struct Move {
+    int dx, dy;
+    // Cells besides the destination that the segment touches, relative to the origin.
+    int ax, ay, bx, by;
+  };
+  static constexpr Move kMoves[16] = {
+      {1, 0, 1, 0, 1, 0}, {-1, 0, -1, 0, -1, 0}, {0, 1, 0, 1, 0, 1},    {0, -1, 0, -1, 0, -1},
+      {1, 1, 1, 0, 0, 1}, {1, -1, 1, 0, 0, -1},  {-1, 1, -1, 0, 0, 1},  {-1, -1, -1, 0, 0, -1},
+      {2, 1, 1, 0, 1, 1}, {2, -1, 1, 0, 1, -1},  {-2, 1, -1, 0, -1, 1}, {-2, -1, -1, 0, -1, -1},
+      {1, 2, 0, 1, 1, 1}, {1, -2, 0, -1, 1, -1}, {-1, 2, 0, 1, -1, 1},  {-1, -2, 0, -1, -1, -1},
+  };
+  // The search runs on a copy of the free cells with a blocked border two cells wide, so that a
+  // move needs no bounds checks: cell (x, y) is index (y + 2) * pw + x + 2.
+  const int pw = grid.width + 4, ph = grid.height + 4;
+  const size_t n = static_cast<size_t>(pw) * ph;
+  std::vector<uint8_t> free(n, 0);
+  for (int y = 0; y < grid.height; ++y) {
+    for (int x = 0; x < grid.width; ++x) {
+      free[static_cast<size_t>(y + 2) * pw + x + 2] = grid.At(x, y) == Cell::kFree;
+    }
   }
-  for (auto it = candidates.rbegin(); it != candidates.rend(); ++it) {
-    std::vector<Eigen::Vector2d> points;
-    points.reserve(it->getStateCount());
-    for (const ob::State* s : it->getStates()) points.push_back(GridMotionValidator::Point(s));
-    if (AllSegmentsFree(grid, points)) return points;
+  auto padded = [&grid, pw](int cell) {
+    return (cell / grid.width + 2) * pw + cell % grid.width + 2;
+  };
+  int to[16], side_a[16], side_b[16];
+  double step[16];
+  for (int k = 0; k < 16; ++k) {
+    const Move& m = kMoves[k];
+    to[k] = m.dy * pw + m.dx;
+    side_a[k] = m.ay * pw + m.ax;
+    side_b[k] = m.by * pw + m.bx;
+    step[k] = std::hypot(m.dx, m.dy);
   }
-  HORTI_UNREACHABLE("RRT-Connect returned a path with a blocked segment");
+  const int s = padded(start), t = padded(goal);
+  const int tx = t % pw, ty = t / pw;
+  // Keys are g + h * (1 + 1e-9): among entries of equal g + h the one nearer the goal comes
+  // first (far fewer expansions in open space, where many share the same g + h), at a cost of at
+  // most a billionth of the path's length; equal keys pop by cell index.
+  constexpr double kTieBreak = 1 + 1e-9;
+  using Entry = std::pair<double, int>;
+  std::vector<double> g_cost(n, std::numeric_limits<double>::infinity());
+  std::vector<int> parent(n, -1);
+  std::vector<uint8_t> closed(n, 0);
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  g_cost[static_cast<size_t>(s)] = 0;
+  open.emplace(kTieBreak * Lattice16Distance(s % pw - tx, s / pw - ty), s);
+  bool found = false;
+  while (!open.empty()) {
+    const int cell = open.top().second;
+    open.pop();
+    if (closed[static_cast<size_t>(cell)]) continue;  // a stale entry: the cell came out earlier
+    closed[static_cast<size_t>(cell)] = 1;
+    if (cell == t) {
+      found = true;
+      break;
+    }
+    const double g0 = g_cost[static_cast<size_t>(cell)];
+    const int x = cell % pw, y = cell / pw;
+    for (int k = 0; k < 16; ++k) {
+      const int next = cell + to[k];
+      if (!free[static_cast<size_t>(next)] || !free[static_cast<size_t>(cell + side_a[k])] ||
+          !free[static_cast<size_t>(cell + side_b[k])]) {
+        continue;
+      }
+      const double g = g0 + step[k];
+      if (g >= g_cost[static_cast<size_t>(next)]) continue;
+      g_cost[static_cast<size_t>(next)] = g;
+      parent[static_cast<size_t>(next)] = cell;
+      open.emplace(g + kTieBreak * Lattice16Distance(x + kMoves[k].dx - tx, y + kMoves[k].dy - ty),
+                   next);
+    }
+  }
+  std::vector<int> cells;
+  if (!found) return cells;
+  for (int c = t; c != -1; c = parent[static_cast<size_t>(c)]) {
+    cells.push_back((c / pw - 2) * grid.width + c % pw - 2);
+  }
+  std::reverse(cells.begin(), cells.end());
+  return cells;
+}
+
+// Shortens `points` in one pass forwards: from each kept point the segment is stretched along the
+// path for as long as it stays free, and the point where it stops is kept; the first and last
+// points stay. Never lengthens the path.
+std::vector<Eigen::Vector2d> Shortcut(const OccupancyGrid& grid,
+                                      const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() <= 2) return points;
+  std::vector<Eigen::Vector2d> out{points.front()};
+  size_t anchor = 0;
+  for (size_t i = 1; i + 1 < points.size(); ++i) {
+    if (SegmentIsFree(grid, points[anchor], points[i + 1])) continue;
+    out.push_back(points[i]);
+    anchor = i;
+  }
+  out.push_back(points.back());
+  return out;
+}
+
+// Moves each interior point of `points` within its own cell (to its centre or 0.45 cells from it
+// along x, y or both: close to the corners that a shortest path wraps around) where that shortens
+// the two segments beside it and keeps them free, in two passes; then drops the points that the
+// moves made unnecessary. Never lengthens the path.
+void Tighten(const OccupancyGrid& grid, std::vector<Eigen::Vector2d>& points) {
+  if (points.size() <= 2) return;
+  constexpr double kOffsets[3] = {-0.45, 0, 0.45};
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t i = 1; i + 1 < points.size(); ++i) {
+      const Eigen::Vector2d& prev = points[i - 1];
+      const Eigen::Vector2d& next = points[i + 1];
+      const auto [cx, cy] = grid.CellOf(points[i].x(), points[i].y());
+      const Eigen::Vector2d centre = grid.CenterOf(cx, cy);
+      double best = (points[i] - prev).norm() + (next - points[i]).norm();
+      for (double ox : kOffsets) {
+        for (double oy : kOffsets) {
+          const Eigen::Vector2d c = centre + grid.resolution_m * Eigen::Vector2d(ox, oy);
+          const double length = (c - prev).norm() + (next - c).norm();
+          if (length >= best - 1e-12) continue;
+          if (!SegmentIsFree(grid, prev, c) || !SegmentIsFree(grid, c, next)) continue;
+          best = length;
+          points[i] = c;
+        }
+      }
+    }
+  }
+  points = Shortcut(grid, points);
+}
+
+// A shortest 8-connected cell path from a to b (both in free cells), as the polyline a, the cell
+// centres between, b, shortened by Shortcut and Tighten; nullopt when no cell path connects them.
+std::optional<std::vector<Eigen::Vector2d>> PlanOnGrid(const OccupancyGrid& grid,
+                                                       const Eigen::Vector2d& a,
+                                                       const Eigen::Vector2d& b) {
+  const auto [ax, ay] = grid.CellOf(a.x(), a.y());
+  const auto [bx, by] = grid.CellOf(b.x(), b.y());
+  const std::vector<int> cells = GridAStar(grid, ay * grid.width + ax, by * grid.width + bx);
+  if (cells.empty()) return std::nullopt;
+  std::vector<Eigen::Vector2d> points{a};
+  for (size_t i = 1; i + 1 < cells.size(); ++i) {
+    points.push_back(grid.CenterOf(cells[i] % grid.width, cells[i] / grid.width));
+  }
+  points.push_back(b);
+  points = Shortcut(grid, points);
+  Tighten(grid, points);
+  return points;
 }
 
 }  // namespace
@@ -255,21 +306,12 @@ const char* PlanStatusName(PlanStatus status) {
 }
 
 void PlannerOptions::Validate() const {
-  if (max_iterations < 1)
-    throw InputError("planner", "max_iterations",
-                     "must be >= 1, got " + std::to_string(max_iterations));
   if (!(start_escape_m >= 0))
     throw InputError("planner", "start_escape_m",
                      "must be >= 0, got " + FormatNumber(start_escape_m));
   if (!(max_goal_snap_m >= 0))
     throw InputError("planner", "max_goal_snap_m",
                      "must be >= 0, got " + FormatNumber(max_goal_snap_m));
-  if (shortcut_attempts < 0)
-    throw InputError("planner", "shortcut_attempts",
-                     "must be >= 0, got " + std::to_string(shortcut_attempts));
-  if (smoothing_steps < 0)
-    throw InputError("planner", "smoothing_steps",
-                     "must be >= 0, got " + std::to_string(smoothing_steps));
 }
 
 bool SegmentIsFree(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -306,12 +348,12 @@ PlanResult PlanPath(const OccupancyGrid& inflated, const Eigen::Vector2d& start,
     sx = escape.ix;
     sy = escape.iy;
   }
-  const std::vector<uint8_t> reachable = ConnectedFreeCells(inflated, sx, sy);
-
   // The goal: as given when free, else the nearest free cell reachable from the start.
   Eigen::Vector2d to = goal;
   const auto [gx, gy] = inflated.CellOf(goal.x(), goal.y());
+  result.status = PlanStatus::kOk;
   if (!IsFree(inflated, gx, gy)) {
+    const std::vector<uint8_t> reachable = ConnectedFreeCells(inflated, sx, sy);
     const NearestCell snap = NearestFreeCell(inflated, goal, &reachable);
     if (snap.distance_m > options.max_goal_snap_m) {
       result.status = PlanStatus::kUnreachable;
@@ -327,25 +369,19 @@ PlanResult PlanPath(const OccupancyGrid& inflated, const Eigen::Vector2d& start,
     result.status = PlanStatus::kGoalSnapped;
     result.goal_used = to;
     result.goal_snap_m = snap.distance_m;
-  } else if (!reachable[static_cast<size_t>(gy) * inflated.width + gx]) {
-    result.status = PlanStatus::kUnreachable;
-    result.message = "the goal " + Point2(goal) +
-                     " is free space that cannot be reached from the start " + Point2(start) +
-                     ": obstacles enclose it";
-    return result;
-  } else {
-    result.status = PlanStatus::kOk;
   }
 
   std::vector<Eigen::Vector2d> path;
   if (SegmentIsFree(inflated, from, to)) {
     path = {from, to};
   } else {
-    auto planned = PlanWithOmpl(inflated, from, to, options);
+    auto planned = PlanOnGrid(inflated, from, to);
     if (!planned) {
+      // Only a free goal can get here: a snapped one is reachable by construction.
       result.status = PlanStatus::kUnreachable;
-      result.message = "no path from " + Point2(start) + " to " + Point2(to) + " found in " +
-                       std::to_string(options.max_iterations) + " planner iterations";
+      result.message = "the goal " + Point2(goal) +
+                       " is free space that cannot be reached from the start " + Point2(start) +
+                       ": obstacles enclose it";
       return result;
     }
     path = std::move(*planned);

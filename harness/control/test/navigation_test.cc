@@ -2,12 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <string>
 
 #include "core/error.h"
+#include "harness/control/grid_distance.h"
 #include "harness/control/motion.h"
 #include "harness/control/planning_grid.h"
 #include "harness/perception/map_builder.h"
@@ -104,6 +106,45 @@ TEST_P(BuiltinEnvTest, NavigatesFromStartToEveryPlant) {
   }
   // Every built-in scene has aisles beside most plants; a test that checks none is no test.
   EXPECT_GE(goals, static_cast<int>(env.scene.metadata.plants.size()) / 2);
+}
+
+// The paths an agent gets from navigate_to_map_point: from the start and from beside one plant to
+// beside another, each within 1.1 times (in practice 1.02 times) the shortest path on the same
+// grid.
+TEST_P(BuiltinEnvTest, PathsAreNearShortest) {
+  const Env& env = LoadEnv(GetParam());
+  const GridDistance reference(env.planning, 2);
+  const sim::BasePose start = StartOf(env.scene);
+  std::vector<Eigen::Vector2d> points{{start.x_m, start.y_m}};
+  for (const scenes::PlantInfo& plant : env.scene.metadata.plants) {
+    const auto p = BesidePlant(env.planning, plant);
+    if (p) points.push_back(*p);
+  }
+  ASSERT_GE(points.size(), 6u);
+  int checked = 0;
+  double worst = 0;
+  // From the start and from every fifth stop, to every stop.
+  for (size_t i = 0; i < points.size(); i += 5) {
+    const std::vector<double> field = reference.FieldFrom(reference.SeedsAt(points[i]));
+    for (size_t j = 0; j < points.size(); ++j) {
+      if (j == i) continue;
+      const PlanResult plan = PlanPath(env.planning, points[i], points[j]);
+      ASSERT_EQ(plan.status, PlanStatus::kOk) << plan.message;
+      double best = reference.DistanceTo(field, points[j]);
+      if (SegmentIsFree(env.planning, points[i], points[j])) {
+        best = (points[j] - points[i]).norm();
+      }
+      ASSERT_TRUE(std::isfinite(best));
+      if (best < 0.05) continue;
+      ++checked;
+      worst = std::max(worst, plan.length_m / best);
+      EXPECT_LE(plan.length_m, 1.1 * best)
+          << "from (" << points[i].x() << ", " << points[i].y() << ") to (" << points[j].x() << ", "
+          << points[j].y() << ")";
+    }
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(worst, 1.05) << "worst ratio";
 }
 
 TEST_P(BuiltinEnvTest, PlanningIsDeterministic) {
@@ -247,20 +288,61 @@ OccupancyGrid TestGrid() {
   return g;
 }
 
-TEST(PlannerTest, PlansThroughTheGapDeterministically) {
+// The shortest path from (0.5, 0.5) to (3, 2) in TestGrid: up to the gap's lower-left corner
+// (2.0, 3.0), along the wall's 5 cm thickness, then down to the goal.
+const double kGapPathM = std::hypot(1.5, 2.5) + 0.05 + std::hypot(0.95, 1.0);
+
+TEST(PlannerTest, PlansTheShortestPathThroughTheGapDeterministically) {
   const OccupancyGrid g = TestGrid();
   const PlanResult a = PlanPath(g, {0.5, 0.5}, {3.0, 2.0});
   ASSERT_EQ(a.status, PlanStatus::kOk) << a.message;
   ExpectOnlyFreeCells(g, a);
-  EXPECT_GT(a.length_m, (Eigen::Vector2d(3.0, 2.0) - Eigen::Vector2d(0.5, 0.5)).norm() + 0.5);
+  // Never shorter than the true shortest path, and within 1% of it: corners are passed a few
+  // millimetres off, where an RRT path wanders by metres.
+  EXPECT_GE(a.length_m, kGapPathM - 1e-9);
+  EXPECT_LE(a.length_m, 1.01 * kGapPathM);
+  EXPECT_LE(a.waypoints.size(), 5u);
   const PlanResult b = PlanPath(g, {0.5, 0.5}, {3.0, 2.0});
   EXPECT_EQ(a.waypoints, b.waypoints);
-  // Another seed is another sample sequence, but still a valid path.
-  PlannerOptions other;
-  other.seed = 7;
-  const PlanResult c = PlanPath(g, {0.5, 0.5}, {3.0, 2.0}, other);
-  ASSERT_EQ(c.status, PlanStatus::kOk) << c.message;
-  ExpectOnlyFreeCells(g, c);
+  EXPECT_EQ(a.message, b.message);
+}
+
+TEST(PlannerTest, StraightWhenTheSegmentIsFree) {
+  const OccupancyGrid g = TestGrid();
+  const PlanResult r = PlanPath(g, {0.5, 0.5}, {1.7, 3.9});
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  ASSERT_EQ(r.waypoints.size(), 2u);
+  EXPECT_NEAR(r.length_m, std::hypot(1.2, 3.4), 1e-12);
+}
+
+TEST(GridDistanceTest, ShortestLengthThroughTheGap) {
+  const OccupancyGrid g = TestGrid();
+  for (int subdivision : {1, 2}) {
+    const GridDistance reference(g, subdivision);
+    const double d = reference.Between({0.5, 0.5}, {3.0, 2.0});
+    EXPECT_GE(d, kGapPathM - 1e-9) << subdivision;
+    // 32 directions overestimate a straight line by at most 1.3%; the lattice passes the corner
+    // within a quarter cell (subdivision 2) or half a cell.
+    EXPECT_LE(d, 1.013 * kGapPathM + 0.05 / subdivision) << subdivision;
+    // Open space: the straight line, exactly.
+    EXPECT_NEAR(reference.Between({0.5, 0.5}, {1.7, 3.9}), std::hypot(1.2, 3.4), 1e-12);
+    // Enclosed, blocked or off the grid: no path.
+    EXPECT_TRUE(std::isinf(reference.Between({0.5, 0.5}, {3.0, 0.75})));
+    EXPECT_TRUE(std::isinf(reference.Between({0.5, 0.5}, {2.02, 1.0})));
+    EXPECT_TRUE(std::isinf(reference.Between({0.5, 0.5}, {9.0, 1.0})));
+  }
+}
+
+TEST(GridDistanceTest, FieldFromSeedsAndLimit) {
+  const OccupancyGrid g = perception::MakeGrid(0, 0, 20, 4, 0.1, Cell::kFree);
+  const GridDistance d(g, 1);
+  // A seed at the first node of row 0 with a head start of 0.5 m.
+  const std::vector<double> field = d.FieldFrom({{0, 0.5}});
+  EXPECT_NEAR(field[19], 0.5 + 1.9, 1e-9);  // along the row
+  EXPECT_NEAR(d.DistanceTo(field, {1.95, 0.05}), 0.5 + 1.9, 1e-9);
+  const std::vector<double> near = d.FieldFrom({{0, 0.5}}, 1.0);
+  EXPECT_NEAR(near[5], 1.0, 1e-9);
+  EXPECT_TRUE(std::isinf(near[6]));  // 1.1 m: past the limit
 }
 
 TEST(PlannerTest, EnclosedGoalIsUnreachable) {
@@ -302,7 +384,7 @@ TEST(PlannerTest, StartInsideObstacleEscapesOrFails) {
 
 TEST(PlannerTest, RejectsBadOptions) {
   PlannerOptions o;
-  o.max_iterations = 0;
+  o.max_goal_snap_m = -1;
   EXPECT_THROW(PlanPath(TestGrid(), {0.5, 0.5}, {1, 1}, o), InputError);
 }
 
