@@ -7,14 +7,32 @@
 namespace horti::metrics {
 
 const char* SplReferenceRuleName(SplReferenceRule rule) {
-  return rule == SplReferenceRule::kExpert ? "expert" : "paper";
+  switch (rule) {
+    case SplReferenceRule::kExpert:
+      return "expert";
+    case SplReferenceRule::kPaper:
+      return "paper";
+    case SplReferenceRule::kShortest:
+      return "shortest";
+  }
+  return "?";
+}
+
+std::optional<SplReferenceRule> ParseSplReferenceRule(const std::string& name) {
+  for (SplReferenceRule rule :
+       {SplReferenceRule::kExpert, SplReferenceRule::kPaper, SplReferenceRule::kShortest}) {
+    if (name == SplReferenceRuleName(rule)) return rule;
+  }
+  return std::nullopt;
 }
 
 SplReference SplReference::Build(const std::vector<store::EpisodeRow>& candidates,
                                  SplReferenceRule rule) {
+  SplReference reference;
+  reference.rule_ = rule;
+  if (rule == SplReferenceRule::kShortest) return reference;
   const char* agent =
       ToString(rule == SplReferenceRule::kExpert ? AgentKind::kExpert : AgentKind::kHuman);
-  SplReference reference;
   for (const store::EpisodeRow& e : candidates) {
     if (e.agent != agent || !e.success) continue;
     reference.lengths_.emplace(std::make_pair(e.env, e.task_id), e.traveled_m);  // keeps the first
@@ -28,9 +46,14 @@ std::optional<double> SplReference::Find(const std::string& env, const std::stri
   return it->second;
 }
 
+std::optional<double> SplReference::For(const store::EpisodeRow& episode) const {
+  if (rule_ == SplReferenceRule::kShortest) return episode.shortest_m;
+  return Find(episode.env, episode.task_id);
+}
+
 std::optional<double> SplTerm(const store::EpisodeRow& episode, const SplReference& reference) {
   if (!episode.success) return 0.0;
-  const std::optional<double> l = reference.Find(episode.env, episode.task_id);
+  const std::optional<double> l = reference.For(episode);
   if (!l || *l <= 0) return std::nullopt;
   return *l / std::max(*l, episode.traveled_m);
 }

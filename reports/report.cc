@@ -140,9 +140,35 @@ Table BuildTable(const std::vector<EpisodeRow>& episodes, const metrics::SplRefe
 }
 
 void AddStandardNotes(Table& table, const ReportOptions& options) {
-  const char* who = options.spl_reference == metrics::SplReferenceRule::kExpert
-                        ? "the expert agent's"
-                        : "a human operator's";
+  switch (options.spl_reference) {
+    case metrics::SplReferenceRule::kExpert:
+      table.notes.push_back(
+          "SPL reference (expert): the distance the expert agent drove in its first successful "
+          "run of the same task.");
+      break;
+    case metrics::SplReferenceRule::kPaper:
+      table.notes.push_back(
+          "SPL reference (paper): the distance of the first successful human run of the same "
+          "task in this table, the paper's rule.");
+      break;
+    case metrics::SplReferenceRule::kShortest:
+      table.notes.push_back(
+          "SPL reference (shortest): each episode's shortest path from its start that achieves "
+          "its navigation subgoals, over the best order and choice of plants, on its map's "
+          "planning grid.");
+      break;
+  }
+  const std::string without =
+      options.spl_reference == metrics::SplReferenceRule::kShortest
+          ? "SPL: successful episodes without a stored shortest path (imported episodes, runs "
+            "before schema 3) or with one of length 0 (the start reached every plant) have no "
+            "reference path and count 0: "
+          : std::string("SPL: successful episodes without ") +
+                (options.spl_reference == metrics::SplReferenceRule::kExpert
+                     ? "the expert agent's"
+                     : "a human operator's") +
+                " successful run of the same task (or with one of length 0) have no reference "
+                "path and count 0: ";
   std::string unreferenced;
   for (const Row& row : table.rows) {
     if (row.kind != RowKind::kCategory || row.stats.spl_unreferenced == 0) continue;
@@ -150,12 +176,7 @@ void AddStandardNotes(Table& table, const ReportOptions& options) {
                     metrics::CategoryName(row.category) + ": " +
                     std::to_string(row.stats.spl_unreferenced);
   }
-  if (!unreferenced.empty()) {
-    table.notes.push_back("SPL: successful episodes without " + std::string(who) +
-                          " successful run of the same task (or with one of length 0) have no "
-                          "reference path and count 0: " +
-                          unreferenced + ".");
-  }
+  if (!unreferenced.empty()) table.notes.push_back(without + unreferenced + ".");
   if (table.excluded) {
     table.notes.push_back(
         "Episodes that ended in infra_error, sim_error or cost_cap are not trials; Excluded counts "
@@ -208,7 +229,7 @@ std::vector<Table> BuildReport(const std::vector<EpisodeRow>& episodes,
     const metrics::SplReference reference =
         options.spl_reference == metrics::SplReferenceRule::kExpert
             ? expert_reference
-            : metrics::SplReference::Build(*rows, metrics::SplReferenceRule::kPaper);
+            : metrics::SplReference::Build(*rows, options.spl_reference);
     tables.push_back(internal::BuildTable(*rows, reference, spec, options));
   }
   return tables;

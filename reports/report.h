@@ -60,7 +60,8 @@ struct ReportOptions {
 // operator is the agent (Human, Expert, Zero-Shot VLM, Few-Shot VLM, ...) qualified by whichever
 // of model, prompt pack, mode and map vary within the table. `reference_pool` holds the
 // episodes SPL references are taken from under SplReferenceRule::kExpert (the same database, or
-// --reference-db); under kPaper they come from each table's own episodes.
+// --reference-db); under kPaper they come from each table's own episodes, under kShortest from
+// each episode itself. The first note under every table names the SPL reference.
 std::vector<Table> BuildReport(const std::vector<store::EpisodeRow>& episodes,
                                const std::vector<store::EpisodeRow>& reference_pool,
                                const ReportOptions& options);

@@ -56,8 +56,7 @@ void Report(const ReportArgs& a, const CLI::App& cmd) {
 
   reports::ReportOptions options;
   options.split = *metrics::ParseDimension(a.by);  // CLI11 checked the value
-  options.spl_reference = a.spl_reference == "paper" ? metrics::SplReferenceRule::kPaper
-                                                     : metrics::SplReferenceRule::kExpert;
+  options.spl_reference = *metrics::ParseSplReferenceRule(a.spl_reference);  // CLI11 checked it
   options.intervals = a.ci;
   options.bootstrap.resamples = a.resamples;
   options.bootstrap.seed = a.seed;
@@ -113,8 +112,9 @@ void RegisterReportCommands(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "bootstrap seed (with --ci)")->capture_default_str();
   cmd->add_option("--spl-reference", a->spl_reference,
                   "SPL's reference path: expert (the expert agent's successful run of the task) | "
-                  "paper (the first successful human run of the task in the table)")
-      ->check(CLI::IsMember({"expert", "paper"}))
+                  "paper (the first successful human run of the task in the table) | shortest "
+                  "(each episode's shortest path achieving its navigation subgoals)")
+      ->check(CLI::IsMember({"expert", "paper", "shortest"}))
       ->capture_default_str();
   cmd->add_option("--reference-db", a->reference_db,
                   "take the expert references from this database instead of --db");

@@ -6,7 +6,8 @@ add_custom_target(horti_git_commit
   COMMENT "Recording the git commit")
 
 horti_library(NAME episode
-  SRCS episode_runner.cc store_sink.cc run.cc model_call_store.cc ${git_commit_cc}
+  SRCS episode_runner.cc shortest_reference.cc store_sink.cc run.cc model_call_store.cc
+       ${git_commit_cc}
   DEPS core tasks tools tool_schema sim perception control store agent
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 add_dependencies(horti_episode horti_git_commit)
@@ -14,6 +15,7 @@ add_dependencies(horti_episode horti_git_commit)
 target_compile_definitions(horti_episode PRIVATE HORTI_DATA_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 horti_test(NAME episode_runner_test SRCS test/episode_runner_test.cc DEPS episode)
+horti_test(NAME shortest_reference_test SRCS test/shortest_reference_test.cc DEPS episode)
 
 # The expert's development runner.
 add_executable(expert_run expert_run.cc)

@@ -8,12 +8,18 @@
 
 #include "core/error.h"
 #include "harness/control/arm_controller.h"
+#include "harness/control/planning_grid.h"
+#include "harness/episode/shortest_reference.h"
 #include "harness/tools/tool_schema.h"
 
 namespace horti::episode {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The shortest-path lattice's subdivision of the planning grid (see control::GridDistance): the
+// same as `nav bench` measures planned paths against.
+constexpr int kShortestSubdivision = 2;
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -46,6 +52,10 @@ void PlaceRobot(const tasks::Task& task, Workbench& bench) {
   if (!bench.arm) {
     bench.arm = std::make_shared<control::ArmController>(
         world, control::ArmObstacles::Octree(bench.map.octree));
+  }
+  if (!bench.distance) {
+    bench.distance = std::make_shared<const control::GridDistance>(
+        control::PlanningGrid(bench.map.inflated, world.scene()), kShortestSubdivision);
   }
 }
 
@@ -100,7 +110,8 @@ class EpisodeLoop {
         served_(ServedTools(options)),
         judge_(task, bench.world.scene().metadata, options.judge),
         step_cap_(options.step_cap_per_subgoal * static_cast<int>(judge_.order().size()) +
-                  options.step_cap_extra) {
+                  options.step_cap_extra),
+        distance_(bench.distance) {
     context_.arm = bench.arm.get();
   }
 
@@ -112,6 +123,7 @@ class EpisodeLoop {
                     std::string("the agent failed to start: ") + e.what());
     }
     JudgeStartPose();
+    out_.shortest_m = ShortestReference();
     while (true) {
       if (judge_.AllAchieved()) return Finish(Termination::kSuccess, "");
       if (judge_.AllResolved()) return Finish(Termination::kAllSkipped, "");
@@ -165,6 +177,27 @@ class EpisodeLoop {
         start_achieved_.push_back(i);
       }
     }
+  }
+
+  // EpisodeOutcome::shortest_m, from the judge's state after the start pose.
+  std::optional<double> ShortestReference() const {
+    NavigationState state;
+    state.bound = judge_.bound_plants();
+    state.pending.assign(task_.navigation.size(), 0);
+    for (size_t i = 0; i < judge_.order().size(); ++i) {
+      const tasks::SubgoalRef& ref = judge_.order()[i];
+      if (ref.kind != tasks::SubgoalRef::Kind::kNavigation) continue;
+      state.pending[static_cast<size_t>(ref.index)] =
+          judge_.states()[i].status == tasks::SubgoalState::Status::kPending;
+    }
+    for (int n = 0; n < static_cast<int>(task_.navigation.size()); ++n) {
+      state.accepted.push_back(judge_.AcceptedPlants(n));
+    }
+    const std::optional<ShortestNavigation> path =
+        ShortestNavigationPath(*distance_, task_, world_.scene().metadata, state,
+                               {task_.start.x_m, task_.start.y_m}, options_.judge);
+    if (!path) return std::nullopt;
+    return path->length_m;
   }
 
   // Asks the agent for its next turn and plays it: a step (reported to the sink), or the end of
@@ -310,6 +343,7 @@ class EpisodeLoop {
   const std::vector<std::string> served_;
   tasks::Judge judge_;
   const int step_cap_;
+  const std::shared_ptr<const control::GridDistance> distance_;
   std::unique_ptr<agent::Agent> agent_;
   std::vector<int> start_achieved_;  // subgoals achieved at the start pose
   int calls_since_progress_ = 0;

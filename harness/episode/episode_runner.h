@@ -8,6 +8,7 @@
 
 #include "agent/agent.h"
 #include "core/vocabulary.h"
+#include "harness/control/grid_distance.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -71,6 +72,10 @@ struct EpisodeOutcome {
   int tool_calls = 0;
   int steps = 0;
   double traveled_m = 0;
+  // The shortest path (m) from the start that achieves every navigation subgoal the start pose
+  // left pending, over the best order and choice of plants, on the planning grid of the episode's
+  // map (ShortestNavigationPath): SPL's `--spl-reference shortest`. nullopt when no path does.
+  std::optional<double> shortest_m;
   agent::Usage usage;
   double wall_s = 0;
   std::string message;  // the agent's completion message, or the fault
@@ -107,6 +112,10 @@ struct Workbench {
   // parsing the octree is the costliest part of an episode's setup, and the plans it remembers
   // are the ones a new controller would make.
   std::shared_ptr<control::ArmController> arm;
+  // The shortest-path lattice over the map's planning grid, built by the first episode and kept
+  // for the next (the same map gives the same lattice); shared like `arm`, so that a Workbench
+  // stays copyable.
+  std::shared_ptr<const control::GridDistance> distance;
 };
 
 // Runs one episode: places the robot at the task's start with the arm home, gives the agent the

@@ -98,6 +98,7 @@ void StoreSink::OnFinish(const EpisodeOutcome& outcome) {
   o.completion = outcome.completion;
   o.tool_calls = outcome.tool_calls;
   o.traveled_m = outcome.traveled_m;
+  o.shortest_m = outcome.shortest_m;
   o.prompt_tokens = outcome.usage.prompt_tokens;
   o.completion_tokens = outcome.usage.completion_tokens;
   o.wall_s = outcome.wall_s;

@@ -109,6 +109,7 @@ struct Store::Impl {
   Impl(const std::string& path, Database::Access access) : db(path, access) {}
   mutable Database db;
   bool read_only = false;
+  int version = kSchemaVersion;  // the database's schema version (older ones are read as they are)
 
   void RequireWritable() const {
     if (read_only) throw InputError(db.path(), "", "opened read-only; cannot write");
@@ -138,7 +139,7 @@ const std::string& Store::path() const { return impl_->db.path(); }
 
 Store Store::Open(const std::string& path) {
   auto impl = std::make_unique<Impl>(path, Database::Access::kReadWrite);
-  internal::PrepareSchema(impl->db, /*writable=*/true);
+  impl->version = internal::PrepareSchema(impl->db, /*writable=*/true);
   return Store(std::move(impl));
 }
 
@@ -148,7 +149,7 @@ Store Store::OpenReadOnly(const std::string& path) {
   }
   auto impl = std::make_unique<Impl>(path, Database::Access::kReadOnly);
   impl->read_only = true;
-  internal::PrepareSchema(impl->db, /*writable=*/false);
+  impl->version = internal::PrepareSchema(impl->db, /*writable=*/false);
   return Store(std::move(impl));
 }
 
@@ -360,7 +361,8 @@ void Store::FinishEpisode(int64_t episode_id, const OutcomeRecord& o) {
   Statement s(db,
               "UPDATE episodes SET finished = 1, termination = ?, success = ?, completion = ?, "
               "tool_calls = ?, traveled_m = ?, prompt_tokens = ?, completion_tokens = ?, "
-              "total_tokens = ?, wall_s = ?, error = ?, finished_at = ? WHERE id = ?");
+              "total_tokens = ?, wall_s = ?, error = ?, finished_at = ?, shortest_m = ? "
+              "WHERE id = ?");
   const int64_t total =
       o.total_tokens != 0 ? o.total_tokens : o.prompt_tokens + o.completion_tokens;
   s.Bind(1, ToString(o.termination))
@@ -373,8 +375,13 @@ void Store::FinishEpisode(int64_t episode_id, const OutcomeRecord& o) {
       .Bind(8, total)
       .Bind(9, o.wall_s)
       .Bind(10, o.error)
-      .Bind(11, UtcNow())
-      .Bind(12, episode_id);
+      .Bind(11, UtcNow());
+  if (o.shortest_m) {
+    s.Bind(12, *o.shortest_m);
+  } else {
+    s.BindNull(12);
+  }
+  s.Bind(13, episode_id);
   s.Run();
   tx.Commit();
 }
@@ -512,12 +519,15 @@ std::optional<ModelCallRecord> Store::FindModelCall(const std::string& request_h
 }
 
 std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
+  // Version 3 added shortest_m; older databases are read as they are.
   std::string sql =
-      "SELECT e.id, e.run_id, r.source, e.task_id, e.env, e.category, e.repeat, r.agent, "
-      "r.model, e.operator, r.prompt_pack, r.mode, r.map, r.few_shot, e.termination, e.success, "
-      "e.completion, e.tool_calls, e.traveled_m, e.prompt_tokens, e.completion_tokens, "
-      "e.total_tokens, e.wall_s, e.error FROM episodes e JOIN runs r ON r.id = e.run_id "
-      "WHERE e.finished = 1";
+      std::string(
+          "SELECT e.id, e.run_id, r.source, e.task_id, e.env, e.category, e.repeat, r.agent, "
+          "r.model, e.operator, r.prompt_pack, r.mode, r.map, r.few_shot, e.termination, "
+          "e.success, e.completion, e.tool_calls, e.traveled_m, e.prompt_tokens, "
+          "e.completion_tokens, e.total_tokens, e.wall_s, e.error, ") +
+      (impl_->version >= 3 ? "e.shortest_m" : "NULL AS shortest_m") +
+      " FROM episodes e JOIN runs r ON r.id = e.run_id WHERE e.finished = 1";
   std::vector<std::string> text_binds;
   std::vector<int64_t> int_binds;
   AddInClause(sql, "e.run_id", f.run_ids, text_binds, int_binds);
@@ -555,6 +565,7 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
     e.completion = s.Double("completion");
     e.tool_calls = static_cast<int>(s.Int("tool_calls"));
     e.traveled_m = s.Double("traveled_m");
+    if (!s.IsNull("shortest_m")) e.shortest_m = s.Double("shortest_m");
     e.prompt_tokens = s.Int("prompt_tokens");
     e.completion_tokens = s.Int("completion_tokens");
     e.total_tokens = s.Int("total_tokens");

@@ -28,7 +28,7 @@
 namespace horti::store {
 
 // The schema version this build writes (PRAGMA user_version and meta.schema_version).
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 // What defines a run, plus its provenance. Episodes of the same run share all of it.
 struct RunRecord {
@@ -92,6 +92,9 @@ struct OutcomeRecord {
   double completion = 0;  // fraction of subgoals achieved, 0..1
   int tool_calls = 0;
   double traveled_m = 0;  // distance the base drove (turns in place add nothing)
+  // The shortest path that achieves the episode's navigation subgoals (SPL's shortest
+  // reference); nullopt when none was computed or none exists.
+  std::optional<double> shortest_m;
   int64_t prompt_tokens = 0;
   int64_t completion_tokens = 0;
   // Total tokens; 0 means prompt_tokens + completion_tokens. Larger when only the total is known
@@ -209,6 +212,7 @@ struct EpisodeRow {
   double completion = 0;  // 0..1
   int tool_calls = 0;
   double traveled_m = 0;
+  std::optional<double> shortest_m;  // NULL in the database (and in schema versions < 3): nullopt
   int64_t prompt_tokens = 0;
   int64_t completion_tokens = 0;
   int64_t total_tokens = 0;

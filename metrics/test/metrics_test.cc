@@ -88,6 +88,33 @@ TEST(SplTest, ReferenceIsTheFirstSuccessfulRunOfTheReferenceAgent) {
   EXPECT_FALSE(SplTerm(Episode("vlm", "z", true, 1, 9, 0.0), expert).has_value());
 }
 
+TEST(SplTest, ShortestReferenceIsTheEpisodesOwn) {
+  const SplReference shortest = SplReference::Build({}, SplReferenceRule::kShortest);
+  EXPECT_EQ(shortest.rule(), SplReferenceRule::kShortest);
+  EpisodeRow e = Episode("vlm", "a", true, 1, 9, 10.0);
+  e.shortest_m = 4.0;
+  EXPECT_DOUBLE_EQ(*SplTerm(e, shortest), 0.4);
+  EpisodeRow same_task = Episode("vlm", "a", true, 1, 9, 3.0);
+  same_task.shortest_m = 2.0;  // another start, another reference
+  EXPECT_DOUBLE_EQ(*SplTerm(same_task, shortest), 2.0 / 3.0);
+  // None stored (an import, an old database), or 0 (the start already reached every plant).
+  EXPECT_FALSE(SplTerm(Episode("vlm", "a", true, 1, 9, 3.0), shortest).has_value());
+  EpisodeRow at_start = Episode("vlm", "a", true, 1, 9, 0.0);
+  at_start.shortest_m = 0.0;
+  EXPECT_FALSE(SplTerm(at_start, shortest).has_value());
+  // A failure scores 0 with or without a reference.
+  EXPECT_DOUBLE_EQ(*SplTerm(Episode("vlm", "a", false, 0.5, 9, 1.0), shortest), 0.0);
+  // The expert's path is no reference under this rule, and the episode's own is none under the
+  // expert's.
+  const SplReference expert =
+      SplReference::Build({Episode("expert", "a", true, 1, 5, 5.0)}, SplReferenceRule::kExpert);
+  EXPECT_DOUBLE_EQ(*SplTerm(e, expert), 0.5);
+  EXPECT_EQ(ParseSplReferenceRule("shortest"), SplReferenceRule::kShortest);
+  EXPECT_EQ(ParseSplReferenceRule("paper"), SplReferenceRule::kPaper);
+  EXPECT_FALSE(ParseSplReferenceRule("human").has_value());
+  EXPECT_STREQ(SplReferenceRuleName(SplReferenceRule::kShortest), "shortest");
+}
+
 // Five episodes worked by hand with the paper's formulas.
 TEST(GroupStatsTest, HandComputedGroup) {
   SplReference reference = SplReference::Build(

@@ -108,6 +108,48 @@ TEST(ReportsTest, PaperSplReferenceComesFromHumans) {
   }
 }
 
+TEST(ReportsTest, ShortestSplReferenceIsEachEpisodesOwnAndNamed) {
+  std::vector<EpisodeRow> rows = Fixture();
+  rows[3].shortest_m = 2.0;  // vlm on m0 drove 8 m: 2 / 8
+  rows[5].shortest_m = 6.0;  // vlm on c0 drove 6 m: 1
+  // c9 (rows[6]) has no shortest path stored; the expert's own episodes have theirs.
+  rows[0].shortest_m = 4.0;
+  rows[1].shortest_m = 2.5;
+  rows[2].shortest_m = 3.0;
+  ReportOptions options;
+  options.spl_reference = metrics::SplReferenceRule::kShortest;
+  const std::vector<Table> tables = BuildReport(rows, rows, options);
+  const Table& complex = tables[0];
+  const Table& mono = tables[1];
+  for (const Row& row : mono.rows) {
+    if (row.kind != RowKind::kCategory || row.category != 0) continue;
+    EXPECT_EQ(FormatCell(row, Column::kSpl, " ± "),
+              row.operator_label == "Expert" ? "100.00" : "25.00");
+  }
+  for (const Row& row : complex.rows) {
+    if (row.kind == RowKind::kCategory && row.operator_label == "Zero-Shot VLM") {
+      EXPECT_EQ(row.stats.spl_unreferenced, 1);  // c9
+      EXPECT_EQ(FormatCell(row, Column::kSpl, " ± "), "50.00");
+    }
+    if (row.kind == RowKind::kCategory && row.operator_label == "Expert") {
+      EXPECT_EQ(FormatCell(row, Column::kSpl, " ± "), "50.00")
+          << "3 / 6: the expert is measured too";
+    }
+  }
+  // Every table says which reference its SPL used, first.
+  for (const Table& t : tables) {
+    ASSERT_FALSE(t.notes.empty());
+    EXPECT_EQ(t.notes[0].find("SPL reference (shortest)"), 0u) << t.notes[0];
+  }
+  bool unreferenced = false;
+  for (const std::string& note : complex.notes) {
+    unreferenced = unreferenced || note.find("without a stored shortest path") != std::string::npos;
+  }
+  EXPECT_TRUE(unreferenced);
+  // The default names the expert's.
+  EXPECT_EQ(BuildReport(rows, rows, {})[0].notes[0].find("SPL reference (expert)"), 0u);
+}
+
 TEST(ReportsTest, OperatorsAreQualifiedByWhatVaries) {
   std::vector<EpisodeRow> rows = Fixture();
   rows[3].mode = "polar";

@@ -152,6 +152,10 @@ CREATE TABLE retried_attempts (
 );
 CREATE INDEX retried_attempts_by_key ON retried_attempts(run_id, task_id, repeat);
 )sql",
+    // 2 -> 3: the shortest path achieving an episode's navigation subgoals (SPL's reference).
+    R"sql(
+ALTER TABLE episodes ADD COLUMN shortest_m REAL;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version");
 
@@ -203,7 +207,7 @@ void Migrate(Database& db, int from_version) {
 
 }  // namespace
 
-void PrepareSchema(Database& db, bool writable) {
+int PrepareSchema(Database& db, bool writable) {
   sqlite3_busy_timeout(db.handle(), 60000);
   // Reading the schema first surfaces a file that is not a database (or is corrupt) before
   // anything could be written to it.
@@ -211,8 +215,7 @@ void PrepareSchema(Database& db, bool writable) {
   db.Exec("PRAGMA foreign_keys = ON");
   if (!writable) {
     if (tables == 0) throw InputError(db.path(), "", "an empty database, not horti-bench results");
-    CheckedVersion(db);
-    return;
+    return CheckedVersion(db);
   }
   if (tables != 0) CheckedVersion(db);  // refuse a foreign file before switching its journal
   {
@@ -232,6 +235,7 @@ void PrepareSchema(Database& db, bool writable) {
     if (version < kSchemaVersion) Migrate(db, version);
   }
   tx.Commit();
+  return kSchemaVersion;
 }
 
 }  // namespace horti::store::internal

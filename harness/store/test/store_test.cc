@@ -138,6 +138,7 @@ TEST_F(StoreTest, RoundTrip) {
   outcome.completion = 0.5;
   outcome.tool_calls = 2;
   outcome.traveled_m = 6.5;
+  outcome.shortest_m = 4.25;
   outcome.prompt_tokens = 2001;
   outcome.completion_tokens = 100;
   outcome.wall_s = 3.5;
@@ -162,6 +163,8 @@ TEST_F(StoreTest, RoundTrip) {
   EXPECT_DOUBLE_EQ(e.completion, 0.5);
   EXPECT_EQ(e.tool_calls, 2);
   EXPECT_DOUBLE_EQ(e.traveled_m, 6.5);
+  ASSERT_TRUE(e.shortest_m);
+  EXPECT_DOUBLE_EQ(*e.shortest_m, 4.25);
   EXPECT_EQ(e.total_tokens, 2101);
   EXPECT_DOUBLE_EQ(e.wall_s, 3.5);
 
@@ -382,12 +385,14 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
     fault.error = "timeout";
     store.FinishEpisode(id, fault);
   }
-  // Version 2 is version 1 plus retried_attempts: take it away to get a version 1 file.
+  // Version 2 is version 1 plus retried_attempts, version 3 adds episodes.shortest_m: take both
+  // away to get a version 1 file.
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
-                           "DROP TABLE retried_attempts; UPDATE meta SET value = '1' WHERE key = "
+                           "DROP TABLE retried_attempts; ALTER TABLE episodes DROP COLUMN "
+                           "shortest_m; UPDATE meta SET value = '1' WHERE key = "
                            "'schema_version'; PRAGMA user_version = 1;",
                            nullptr, nullptr, nullptr),
               SQLITE_OK);
@@ -415,6 +420,46 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
             std::to_string(kSchemaVersion));
   sqlite3_finalize(s);
   sqlite3_close(db);
+}
+
+TEST_F(StoreTest, VersionTwoDatabaseGainsTheShortestPathColumn) {
+  int64_t run_id = 0;
+  {
+    Store store = Store::Open(path_);
+    run_id = store.FindOrCreateRun(ExampleRun()).run.id;
+    OutcomeRecord done;
+    done.success = true;
+    done.traveled_m = 3;
+    store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "t0", 0)), done);
+  }
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "ALTER TABLE episodes DROP COLUMN shortest_m; UPDATE meta SET value = "
+                           "'2' WHERE key = 'schema_version'; PRAGMA user_version = 2;",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  // Read as it is: its episodes have no shortest path.
+  {
+    const std::vector<EpisodeRow> old = Store::OpenReadOnly(path_).LoadEpisodes();
+    ASSERT_EQ(old.size(), 1u);
+    EXPECT_FALSE(old[0].shortest_m);
+    EXPECT_DOUBLE_EQ(old[0].traveled_m, 3);
+  }
+  // Migrated by a writer: old episodes keep NULL, new ones store theirs.
+  Store store = Store::Open(path_);
+  OutcomeRecord next;
+  next.shortest_m = 1.5;
+  store.FinishEpisode(store.BeginEpisode(ExampleEpisode(run_id, "t1", 0)), next);
+  const std::vector<EpisodeRow> rows = store.LoadEpisodes();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_FALSE(rows[0].shortest_m);
+  ASSERT_TRUE(rows[1].shortest_m);
+  EXPECT_DOUBLE_EQ(*rows[1].shortest_m, 1.5);
+  EXPECT_EQ(store.IntegrityCheck(), "ok");
 }
 
 TEST_F(StoreTest, TwoProcessesWriteConcurrently) {
