@@ -15,8 +15,8 @@ add_dependencies(horti_episode horti_git_commit)
 target_compile_definitions(horti_episode PRIVATE HORTI_DATA_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 horti_test(NAME episode_runner_test SRCS test/episode_runner_test.cc DEPS episode)
-  SRCS episode_runner.cc supervisor.cc shortest_reference.cc store_sink.cc run.cc model_call_store.cc
-       ${git_commit_cc}
+horti_test(NAME supervisor_test SRCS test/supervisor_test.cc DEPS episode)
+horti_test(NAME shortest_reference_test SRCS test/shortest_reference_test.cc DEPS episode)
 
 # The expert's development runner.
 add_executable(expert_run expert_run.cc)
