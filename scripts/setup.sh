@@ -6,6 +6,8 @@
 #   scripts/setup.sh --no-build install only
 #   BUILD_TYPE=Debug scripts/setup.sh
 #   SANITIZE=1 scripts/setup.sh (ASan + UBSan build into build-asan/)
+#   JOBS=N scripts/setup.sh     (compile jobs; default: scripts/jobs.sh)
+# It builds the horti-bench program; scripts/test.sh builds the tests and runs them.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -49,19 +51,11 @@ if [[ "${SANITIZE:-0}" == "1" ]]; then
   BUILD_TYPE=Debug
   EXTRA+=(-DHORTI_SANITIZE=ON)
 fi
-# As many compile jobs as the machine has cores, but no more than its free memory holds (about
-# 1.5 GiB for the largest translation unit or link step); JOBS overrides.
-if [[ -z "${JOBS:-}" ]]; then
-  JOBS=$(nproc)
-  mem_kib=$(awk '/^MemAvailable:/ {print $2}' /proc/meminfo 2>/dev/null || true)
-  if [[ -n "$mem_kib" ]]; then
-    by_memory=$((mem_kib / (1536 * 1024)))
-    if ((by_memory < 1)); then by_memory=1; fi
-    if ((by_memory < JOBS)); then JOBS=$by_memory; fi
-  fi
-fi
+source "$(dirname "$0")/jobs.sh"
+JOBS=$(horti_jobs)
 echo "setup: building with $JOBS jobs"
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "${EXTRA[@]}" >/dev/null
-cmake --build "$BUILD_DIR" -j"$JOBS"
+# The benchmark itself; scripts/test.sh builds the tests (another 40-odd programs) when they run.
+cmake --build "$BUILD_DIR" -j"$JOBS" --target horti-bench
 echo "setup: built $BUILD_DIR/harness/cli/horti-bench"
