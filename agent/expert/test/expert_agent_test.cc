@@ -140,7 +140,8 @@ TEST(ExpertAgentTest, DecisionsLeaveTheEpisodesWorldAndPlansAlone) {
 
 TEST(ExpertAgentTest, AFailedTrialLeavesTheEpisodesWorldAsItWas) {
   Env& env = EnvNamed("complex_poly");
-  const tasks::Task& task = env.suite.tasks.at(3);
+  // A multi-plant task: its route has dry runs at several stops.
+  const tasks::Task& task = env.suite.tasks.at(40);
   expert::ExpertOptions options;
   int trials = 0;
   options.on_trial = [&trials] {
