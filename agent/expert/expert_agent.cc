@@ -331,6 +331,14 @@ class ExpertAgent : public agent::Agent {
       drive_.reset();
       return std::nullopt;
     }
+    // The judge may bind the plant on arrival, before the turn to the heading the stop's photo
+    // was verified from: finish that turn first (one call, where a photo planned from the
+    // arrival heading often fails and costs more).
+    if (visit_->first && drive_ && !drive_->failed && drive_->goal.cell == visit_->first->cell &&
+        drive_->goal.yaw_deg == visit_->first->yaw_deg) {
+      if (auto turn = DriveTo(*visit_->first)) return turn;
+      drive_.reset();
+    }
     const int bound = CurrentBindings(view_).nav_plant[visit_->nav];
     return Photograph(bound >= 0 ? bound : visit_->plant_id);
   }

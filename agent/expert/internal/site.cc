@@ -97,7 +97,7 @@ bool Site::FacesWithMargin(const scenes::PlantInfo& plant, const Eigen::Vector2d
   for (const scenes::PlantInfo& other : world_.scene().metadata.plants) {
     if (other.id == plant.id) continue;
     const std::optional<double> d = tasks::BindingDistance(other, pose, wide);
-    if (d && *d < *own + kBindingMarginM) return false;
+    if (d && *d < *own + kNearerMarginM) return false;
   }
   return true;
 }

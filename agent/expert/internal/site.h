@@ -32,9 +32,11 @@ struct ShotPose {
 };
 
 // The margins a binding stop keeps inside the judge's reach and front cone, and by which its plant
-// must be nearer than any other plant in front (the judge binds the nearest: FacedPlant).
+// must be nearer than any other plant in front (the judge binds the nearest: FacedPlant; the base
+// stops within millimetres of a goal, so two plants' distances change by far less).
 constexpr double kBindingMarginM = 0.05;
 constexpr double kBindingMarginDeg = 5;
+constexpr double kNearerMarginM = 0.02;
 
 // What the route search and the agent share: the scene's plants, their shot poses and inventory.
 // Ray tests and target poses read `world` (the expert's scratch world while an episode runs: its
@@ -67,7 +69,7 @@ class Site {
 
   // Whether the judge would bind `plant` at (p, yaw) with margins: it is the plant faced there
   // (tasks::FacedPlant) even with the reach and cone widened by the margins, and every other
-  // plant in front is farther by kBindingMarginM.
+  // plant in front is farther by kNearerMarginM.
   bool FacesWithMargin(const scenes::PlantInfo& plant, const Eigen::Vector2d& p,
                        double yaw_deg) const;
 
