@@ -293,6 +293,7 @@ TEST_F(EpisodeRunnerTest, ImagesAreEncodedOnlyWhenAsked) {
 TEST_F(EpisodeRunnerTest, ImagesOfMotionsReachTheAgentAndTheStepButAreNoCaptures) {
   RunnerOptions options;
   options.encode_images = true;
+  options.mode = Mode::kPolar;  // rotate_robot is a polar-mode tool
   auto script = [](int step, const EpisodeView&) -> agent::Turn {
     switch (step) {
       case 1:
