@@ -51,7 +51,7 @@ if [[ "${SANITIZE:-0}" == "1" ]]; then
   BUILD_TYPE=Debug
   EXTRA+=(-DHORTI_SANITIZE=ON)
 fi
-source "$(dirname "$0")/jobs.sh"
+source scripts/jobs.sh  # (the working directory is the repository root, above)
 JOBS=$(horti_jobs)
 echo "setup: building with $JOBS jobs"
 
