@@ -255,7 +255,7 @@ void Sample(const SampleArgs& a) {
     for (const store::CaptureRow& c : db.LoadCaptures(ep.episode_id)) {
       if (taken[ep.env] >= a.per_env) break;
       const nlohmann::json truth = nlohmann::json::parse(c.ground_truth_json);
-      if (!truth.contains("arm")) continue;
+      if (!truth.contains("arm_joints_rad")) continue;
       bool achieved = false;
       const auto aim = AimOf(task->second, rows, c.step, achieved);
       if (!aim) continue;
@@ -264,7 +264,7 @@ void Sample(const SampleArgs& a) {
       e.source = "expert";
       const auto base = truth["base"].get<std::vector<double>>();
       e.base = {base[0], base[1], base[2]};
-      const auto arm = truth["arm"].get<std::vector<double>>();
+      const auto arm = truth["arm_joints_rad"].get<std::vector<double>>();
       std::copy(arm.begin(), arm.end(), e.arm.begin());
       e.part = aim->part;
       e.attribute = aim->attribute;

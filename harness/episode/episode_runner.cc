@@ -8,12 +8,19 @@
 
 #include "core/error.h"
 #include "harness/control/arm_controller.h"
+#include "harness/control/planning_grid.h"
+#include "harness/episode/shortest_reference.h"
+#include "harness/episode/supervisor.h"
 #include "harness/tools/tool_schema.h"
 
 namespace horti::episode {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The shortest-path lattice's subdivision of the planning grid (see control::GridDistance): the
+// same as `nav bench` measures planned paths against.
+constexpr int kShortestSubdivision = 2;
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -46,6 +53,10 @@ void PlaceRobot(const tasks::Task& task, Workbench& bench) {
   if (!bench.arm) {
     bench.arm = std::make_shared<control::ArmController>(
         world, control::ArmObstacles::Octree(bench.map.octree));
+  }
+  if (!bench.distance) {
+    bench.distance = std::make_shared<const control::GridDistance>(
+        control::PlanningGrid(bench.map.inflated, world.scene()), kShortestSubdivision);
   }
 }
 
@@ -95,12 +106,16 @@ class EpisodeLoop {
         sink_(sink),
         t_episode_(t_episode),
         world_(bench.world),
-        context_{bench.world, bench.renderer, bench.map, supervisor_, options.tools},
+        map_kind_(bench.map.mode == ToString(MapKind::kNoisy) ? MapKind::kNoisy
+                                                              : MapKind::kGroundTruth),
+        judge_(task, bench.world.scene().metadata, options.judge),
+        answering_(judge_, MapPlantNames(bench.world.scene().metadata, bench.map)),
+        context_{bench.world, bench.renderer, bench.map, ChosenSupervisor(), options.tools},
         registry_(MakeRegistry()),
         served_(ServedTools(options)),
-        judge_(task, bench.world.scene().metadata, options.judge),
         step_cap_(options.step_cap_per_subgoal * static_cast<int>(judge_.order().size()) +
-                  options.step_cap_extra) {
+                  options.step_cap_extra),
+        distance_(bench.distance) {
     context_.arm = bench.arm.get();
   }
 
@@ -112,6 +127,7 @@ class EpisodeLoop {
                     std::string("the agent failed to start: ") + e.what());
     }
     JudgeStartPose();
+    out_.shortest_m = ShortestReference();
     while (true) {
       if (judge_.AllAchieved()) return Finish(Termination::kSuccess, "");
       if (judge_.AllResolved()) return Finish(Termination::kAllSkipped, "");
@@ -151,6 +167,7 @@ class EpisodeLoop {
     start.env = task_.env;
     start.task_prompt = task_.prompt;
     start.mode = options_.mode;
+    start.map = map_kind_;
     for (const auto& name : served_) start.tools.push_back(*tools::FindToolSchema(name));
     start.seed = seed;
     agent_->Begin(start);
@@ -165,6 +182,27 @@ class EpisodeLoop {
         start_achieved_.push_back(i);
       }
     }
+  }
+
+  // EpisodeOutcome::shortest_m, from the judge's state after the start pose.
+  std::optional<double> ShortestReference() const {
+    NavigationState state;
+    state.bound = judge_.bound_plants();
+    state.pending.assign(task_.navigation.size(), 0);
+    for (size_t i = 0; i < judge_.order().size(); ++i) {
+      const tasks::SubgoalRef& ref = judge_.order()[i];
+      if (ref.kind != tasks::SubgoalRef::Kind::kNavigation) continue;
+      state.pending[static_cast<size_t>(ref.index)] =
+          judge_.states()[i].status == tasks::SubgoalState::Status::kPending;
+    }
+    for (int n = 0; n < static_cast<int>(task_.navigation.size()); ++n) {
+      state.accepted.push_back(judge_.AcceptedPlants(n));
+    }
+    const std::optional<ShortestNavigation> path =
+        ShortestNavigationPath(*distance_, task_, world_.scene().metadata, state,
+                               {task_.start.x_m, task_.start.y_m}, options_.judge);
+    if (!path) return std::nullopt;
+    return path->length_m;
   }
 
   // Asks the agent for its next turn and plays it: a step (reported to the sink), or the end of
@@ -229,6 +267,7 @@ class EpisodeLoop {
     const tasks::StepVerdict verdict =
         judge_.Observe(step.index, {pose.x_m, pose.y_m, pose.yaw_deg}, truth ? &*truth : nullptr);
     step.achieved = verdict.achieved;
+    if (truth) answering_.OnPhoto({*truth, PhotoAchieved(verdict.achieved)});
     if (step.index == 1) {
       step.achieved.insert(step.achieved.begin(), start_achieved_.begin(), start_achieved_.end());
     }
@@ -285,12 +324,27 @@ class EpisodeLoop {
     calls_since_progress_ = 0;
     if (judge_.AllResolved()) return std::nullopt;
     try {
-      agent_->Notify(SkipMessage(tasks::Describe(task_, judge_.order()[*current])));
+      agent_->Notify(SkipMessage(options_.early_stop_calls, judge_, *current, answering_.names()));
     } catch (const std::exception& e) {
       Report(step, t_tool);
       return Finish(Termination::kInfraError, AgentFailed(e));
     }
     return std::nullopt;
+  }
+
+  // The supervisor the options ask for (the members it reads are constructed before it is used).
+  tools::Supervisor& ChosenSupervisor() {
+    if (options_.supervisor == SupervisorKind::kAcknowledge) return acknowledging_;
+    return answering_;
+  }
+
+  // Of the subgoals a step achieved, the inspections (the ones a photo achieves).
+  std::vector<int> PhotoAchieved(const std::vector<int>& achieved) const {
+    std::vector<int> out;
+    for (int i : achieved) {
+      if (judge_.order()[i].kind == tasks::SubgoalRef::Kind::kInspection) out.push_back(i);
+    }
+    return out;
   }
 
   // Stamps the harness time of the step and hands it to the sink.
@@ -304,12 +358,15 @@ class EpisodeLoop {
   EpisodeSink* sink_;
   const Clock::time_point t_episode_;
   sim::World& world_;
-  tools::ScriptedSupervisor supervisor_;
+  const MapKind map_kind_;
+  tasks::Judge judge_;
+  tools::ScriptedSupervisor acknowledging_;  // --supervisor acknowledge
+  JudgeSupervisor answering_;                // --supervisor judge; told of every photo either way
   tools::ToolContext context_;
   const tools::ToolRegistry registry_;
   const std::vector<std::string> served_;
-  tasks::Judge judge_;
   const int step_cap_;
+  const std::shared_ptr<const control::GridDistance> distance_;
   std::unique_ptr<agent::Agent> agent_;
   std::vector<int> start_achieved_;  // subgoals achieved at the start pose
   int calls_since_progress_ = 0;
@@ -329,12 +386,6 @@ void RunnerOptions::Validate() const {
     throw InputError("jpeg_quality", "", "must be 1..100, got " + std::to_string(jpeg_quality));
   }
   judge.Validate("judge");
-}
-
-std::string SkipMessage(const std::string& subgoal_description) {
-  return "Nine tool calls have passed without completing the current subgoal (" +
-         subgoal_description +
-         "). Skip it and continue with the next part of the task; do not come back to it.";
 }
 
 namespace {
@@ -357,6 +408,8 @@ tasks::CaptureTruth ToCaptureTruth(const tools::TipCapture& capture) {
   for (const auto& c : capture.clusters) {
     truth.clusters.push_back({c.cluster_id, c.plant_id, ToOutline(c.silhouette)});
   }
+  truth.pose = tasks::CapturePose{{capture.base.x_m, capture.base.y_m, capture.base.yaw_deg},
+                                  {capture.arm_joints.begin(), capture.arm_joints.end()}};
   return truth;
 }
 

@@ -8,6 +8,7 @@
 
 #include "agent/agent.h"
 #include "core/vocabulary.h"
+#include "harness/control/grid_distance.h"
 #include "harness/perception/semantic_map.h"
 #include "harness/sim/renderer.h"
 #include "harness/sim/world.h"
@@ -22,7 +23,12 @@ namespace horti::episode {
 // failure: metrics exclude them and count them separately.
 
 struct RunnerOptions {
-  Mode mode = Mode::kPolar;  // the tool set served
+  // The tool set served. The paper's main setting (noiseless, zero-shot, ground-truth map) uses
+  // the robot-centric map for local navigation; polar actions appear only in its noisy-map study.
+  Mode mode = Mode::kRobotCentric;
+  // Who answers ask_or_notify_human (harness/episode/supervisor.h). kJudge is the closest to the
+  // paper's human supervisors; kAcknowledge says "Message received. Continue..." to everything.
+  SupervisorKind supervisor = SupervisorKind::kJudge;
   bool enable_navigate_to_image_point = false;
   // The paper's early stop: after this many tool calls without a completed subgoal the agent is
   // told to skip the current one. 0 disables it.
@@ -40,9 +46,6 @@ struct RunnerOptions {
   // Throws InputError naming the field for a bad value.
   void Validate() const;
 };
-
-// The message an agent receives when the early stop skips a subgoal.
-std::string SkipMessage(const std::string& subgoal_description);
 
 // One step of an episode, as it happened (the store keeps it as a store::StepRow).
 struct StepRecord {
@@ -71,6 +74,10 @@ struct EpisodeOutcome {
   int tool_calls = 0;
   int steps = 0;
   double traveled_m = 0;
+  // The shortest path (m) from the start that achieves every navigation subgoal the start pose
+  // left pending, over the best order and choice of plants, on the planning grid of the episode's
+  // map (ShortestNavigationPath): SPL's `--spl-reference shortest`. nullopt when no path does.
+  std::optional<double> shortest_m;
   agent::Usage usage;
   double wall_s = 0;
   std::string message;  // the agent's completion message, or the fault
@@ -107,6 +114,10 @@ struct Workbench {
   // parsing the octree is the costliest part of an episode's setup, and the plans it remembers
   // are the ones a new controller would make.
   std::shared_ptr<control::ArmController> arm;
+  // The shortest-path lattice over the map's planning grid, built by the first episode and kept
+  // for the next (the same map gives the same lattice); shared like `arm`, so that a Workbench
+  // stays copyable.
+  std::shared_ptr<const control::GridDistance> distance;
 };
 
 // Runs one episode: places the robot at the task's start with the arm home, gives the agent the

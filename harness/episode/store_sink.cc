@@ -25,8 +25,11 @@ std::string CaptureTruthJson(const tools::TipCapture& capture) {
   j["height"] = capture.height;
   j["base"] = {Round(capture.base.x_m, 4), Round(capture.base.y_m, 4),
                Round(capture.base.yaw_deg, 3)};
-  j["arm"] = nlohmann::ordered_json::array();
-  for (double q : capture.arm_joints) j["arm"].push_back(Round(q, 5));
+  // The arm's joints with the base say where the photo was taken from (the judge counts an image
+  // once: tasks::SameCapturePose).
+  nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+  for (double q : capture.arm_joints) joints.push_back(Round(q, 5));
+  j["arm_joints_rad"] = joints;
   nlohmann::ordered_json objects = nlohmann::ordered_json::array();
   for (const auto& o : capture.objects) {
     objects.push_back({{"object_id", o.object_id},
@@ -116,6 +119,7 @@ void StoreSink::OnFinish(const EpisodeOutcome& outcome) {
   o.completion = outcome.completion;
   o.tool_calls = outcome.tool_calls;
   o.traveled_m = outcome.traveled_m;
+  o.shortest_m = outcome.shortest_m;
   o.prompt_tokens = outcome.usage.prompt_tokens;
   o.completion_tokens = outcome.usage.completion_tokens;
   o.wall_s = outcome.wall_s;

@@ -85,7 +85,8 @@ std::optional<Fold> ArmPlanner::FoldingMove() {
        {std::pair{control::TipDirection::kBackward, Fold::kBackward},
         std::pair{control::TipDirection::kUp, Fold::kUp}}) {
     if (works([&, direction = direction] {
-          return arm_.MoveTip(direction).status == control::ArmResult::Status::kOk && home();
+          return arm_.MoveTip(direction, kTipStepM).status == control::ArmResult::Status::kOk &&
+                 home();
         })) {
       return fold;
     }
@@ -192,6 +193,8 @@ Prediction ArmPlanner::Predict(const Target& t) {
   target.outline = outline;
   p.passes = tasks::AssessTarget(target, "", k.width, k.height, MarginedJudge()) ==
              tasks::TargetFault::kNone;
+  // The judge counts an image once: a photo from where one already counted achieves nothing.
+  if (p.passes && RepeatsCountedCapture()) p.passes = false;
   return p;
 }
 
@@ -209,6 +212,12 @@ const tasks::JudgeOptions& ArmPlanner::MarginedJudge() {
     margined_judge_ = o;
   }
   return *margined_judge_;
+}
+
+bool ArmPlanner::RepeatsCountedCapture() const {
+  const sim::BasePose b = world_.base_pose();
+  const std::array<double, 6> q = world_.arm_joints();
+  return view_.judge.RepeatsCountedCapture({{b.x_m, b.y_m, b.yaw_deg}, {q.begin(), q.end()}});
 }
 
 const sim::CameraIntrinsics& ArmPlanner::TipIntrinsics() {
@@ -248,6 +257,8 @@ std::optional<ArmPlan> ArmPlanner::PlanTarget(int order_index, const Target& t, 
   for (double v : {b.x_m, b.y_m, b.yaw_deg})
     key += "|" + std::to_string(std::bit_cast<uint64_t>(v));
   for (double v : world_.arm_joints()) key += "|" + std::to_string(std::bit_cast<uint64_t>(v));
+  // The photos that counted so far (a plan must not repeat one) change with every achievement.
+  key += "|" + std::to_string(view_.judge.achieved_count());
   auto it = plan_cache_.find(key);
   if (it == plan_cache_.end()) {
     it = plan_cache_.emplace(key, PlanTargetUncached(order_index, t, reset, fresh)).first;
@@ -337,7 +348,7 @@ bool ArmPlanner::StepsToPass(ArmPlan& plan, const Target& t) {
     for (int k = 0; k <= max_steps; ++k) {
       if (k > 0) {
         push(dir);
-        const control::ArmResult r = arm_.MoveTip(TipDirectionOf(dir));
+        const control::ArmResult r = arm_.MoveTip(TipDirectionOf(dir), kTipStepM);
         if (r.status == control::ArmResult::Status::kFailed) break;
       }
       const Prediction p = Predict(t);
@@ -419,7 +430,8 @@ bool ArmPlanner::PlanStillWorks(ArmPlan& p, std::map<std::string, int>& failed_c
   for (size_t i = 1; works && i < p.actions.size(); ++i) {
     const ArmAction a = p.actions[i];
     if (a == ArmAction::kForward || a == ArmAction::kBackward) {
-      works = arm_.MoveTip(TipDirectionOf(a)).status != control::ArmResult::Status::kFailed;
+      works =
+          arm_.MoveTip(TipDirectionOf(a), kTipStepM).status != control::ArmResult::Status::kFailed;
     } else if (a == ArmAction::kCapture) {
       works = Predict(p.target).passes;
     }

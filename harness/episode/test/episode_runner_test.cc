@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "core/error.h"
+#include "harness/episode/store_sink.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 
@@ -26,7 +27,12 @@ class FunctionAgent : public agent::Agent {
   }
   agent::Turn Next() override { return script_(++step_, view_); }
   void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
-    if (notes_) notes_->push_back("observe " + call.name + " " + ToString(o.status));
+    if (notes_) {
+      notes_->push_back("observe " + call.name + " " + ToString(o.status) +
+                        (o.image ? " image " + std::to_string(o.image->width) + "x" +
+                                       std::to_string(o.image->height)
+                                 : ""));
+    }
   }
   void Notify(const std::string& message) override {
     if (notes_) notes_->push_back("notify " + message);
@@ -114,11 +120,52 @@ TEST_F(EpisodeRunnerTest, EarlyStopFiresExactlyAtTheNinthCallWithoutProgress) {
   EXPECT_DOUBLE_EQ(out.completion, 0.0);
   // The agent heard about the first skip (the second leaves nothing to do).
   int notified = 0;
-  for (const auto& n : notes) notified += n.rfind("notify Nine tool calls", 0) == 0;
+  for (const auto& n : notes) {
+    notified += n ==
+                "notify 9 tool calls have passed without completing the current part of the "
+                "task (go to a tomato plant). Skip it and continue with the next part of the "
+                "task; do not come back to it.";
+  }
   EXPECT_EQ(notified, 1);
-  EXPECT_EQ(notes.front(), "begin polar 10");
+  EXPECT_EQ(notes.front(), "begin robot_centric 10");  // the paper's main setting
   ASSERT_EQ(sink_.finished.size(), 1u);
   EXPECT_EQ(sink_.finished[0].termination, Termination::kAllSkipped);
+}
+
+TEST_F(EpisodeRunnerTest, TheSkipMessageSaysTheConfiguredCount) {
+  RunnerOptions options;
+  options.early_stop_calls = 4;
+  std::vector<std::string> notes;
+  Run(OneTomato(), LookAtMap, options, &notes);
+  ASSERT_FALSE(sink_.steps.empty());
+  EXPECT_EQ(*sink_.steps[3].skipped, 0);
+  int notified = 0;
+  for (const auto& n : notes) notified += n.rfind("notify 4 tool calls have passed", 0) == 0;
+  EXPECT_EQ(notified, 1);
+}
+
+// ask_or_notify_human is answered by the supervisor the options name: by default one that
+// answers from the judge's state, or today's plain acknowledgement.
+TEST_F(EpisodeRunnerTest, TheSupervisorAnswersFromTheJudgesState) {
+  auto ask = [](int, const EpisodeView&) {
+    return Call("ask_or_notify_human", R"({"message": "Where do I go?", "reasoning": "ask"})");
+  };
+  RunnerOptions options;
+  options.early_stop_calls = 0;
+  options.step_cap_extra = 0;
+  options.step_cap_per_subgoal = 1;
+  Run(OneTomato(), ask, options);
+  ASSERT_FALSE(sink_.steps.empty());
+  EXPECT_EQ(sink_.steps[0].result_text,
+            "The operator replied: Done: 0 of 2 parts of the task. Now: go to a tomato plant. Not "
+            "reached yet: the robot has to stand close to such a plant, facing it.");
+  sink_.steps.clear();
+  options.supervisor = SupervisorKind::kAcknowledge;
+  Run(OneTomato(), ask, options);
+  ASSERT_FALSE(sink_.steps.empty());
+  EXPECT_EQ(sink_.steps[0].result_text,
+            "The operator replied: Message received. Continue with the task; if it is complete, "
+            "no further action is needed.");
 }
 
 TEST_F(EpisodeRunnerTest, StepCapIsNineTimesSubgoalsPlusNine) {
@@ -148,7 +195,9 @@ TEST_F(EpisodeRunnerTest, ProgressResetsTheCountAndSuccessStopsTheEpisode) {
     }
     return LookAtMap(step, view);
   };
-  const EpisodeOutcome out = Run(OneTomato(), script);
+  RunnerOptions polar;  // rotate_robot is a polar-mode tool
+  polar.mode = Mode::kPolar;
+  const EpisodeOutcome out = Run(OneTomato(), script, polar);
   ASSERT_GE(sink_.steps.size(), 2u);
   int nav_step = -1;
   for (const auto& s : sink_.steps) {
@@ -177,7 +226,9 @@ TEST_F(EpisodeRunnerTest, UnknownToolsAndBadArgumentsAreToolCallsWithErrorResult
     done.message = "finished";
     return done;
   };
-  const EpisodeOutcome out = Run(OneTomato(), script);
+  RunnerOptions polar;
+  polar.mode = Mode::kPolar;
+  const EpisodeOutcome out = Run(OneTomato(), script, polar);
   ASSERT_EQ(sink_.steps.size(), 3u);
   EXPECT_EQ(sink_.steps[0].status, StepStatus::kUnknownTool);
   EXPECT_EQ(sink_.steps[1].status, StepStatus::kInvalidArguments);
@@ -237,6 +288,65 @@ TEST_F(EpisodeRunnerTest, ImagesAreEncodedOnlyWhenAsked) {
   EXPECT_EQ(sink_.steps[0].image->mime, "image/jpeg");
   EXPECT_GT(sink_.steps[0].image->bytes.size(), 1000u);
   ASSERT_TRUE(sink_.steps[0].capture.has_value());
+}
+
+TEST_F(EpisodeRunnerTest, ImagesOfMotionsReachTheAgentAndTheStepButAreNoCaptures) {
+  RunnerOptions options;
+  options.encode_images = true;
+  options.mode = Mode::kPolar;  // rotate_robot is a polar-mode tool
+  auto script = [](int step, const EpisodeView&) -> agent::Turn {
+    switch (step) {
+      case 1:
+        return Call("rotate_robot", R"({"angle": 30, "direction": "left", "reasoning": "turn"})");
+      case 2:
+        return Call("set_joint_configuration",
+                    R"({"configuration_mode": "scanning_position", "reasoning": "arm out"})");
+      case 3:
+        return Call("move_tip_camera", R"({"direction": "backward", "reasoning": "step back"})");
+      case 4:
+        return Call("capture_tip_camera_image", R"({"reasoning": "photo"})");
+      default: {
+        agent::Turn t;
+        t.kind = agent::Turn::Kind::kDone;
+        return t;
+      }
+    }
+  };
+  std::vector<std::string> notes;
+  Run(OneTomato(), script, options, &notes);
+  ASSERT_EQ(sink_.steps.size(), 4u);
+  const std::vector<std::string> observed(notes.begin() + 1, notes.begin() + 5);
+  EXPECT_EQ(observed,
+            (std::vector<std::string>{"observe rotate_robot ok image 640x480",
+                                      "observe set_joint_configuration ok",
+                                      "observe move_tip_camera ok image 640x480",
+                                      "observe capture_tip_camera_image ok image 640x480"}));
+  EXPECT_TRUE(sink_.steps[0].image.has_value());
+  EXPECT_FALSE(sink_.steps[1].image.has_value());
+  EXPECT_TRUE(sink_.steps[2].image.has_value());
+  EXPECT_FALSE(sink_.steps[0].capture.has_value()) << "a front view is no photograph";
+  EXPECT_FALSE(sink_.steps[2].capture.has_value()) << "nor is the view a tip move returns";
+  EXPECT_TRUE(sink_.steps[3].capture.has_value()) << "only the capture is";
+}
+
+TEST(CaptureTruthTest, TheJudgeSeesWhereAPhotoWasTakenFrom) {
+  tools::TipCapture capture;
+  capture.base = {1.5, -2.0, 90.0};
+  capture.arm_joints = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  capture.width = 640;
+  capture.height = 480;
+  const tasks::CaptureTruth truth = ToCaptureTruth(capture);
+  ASSERT_TRUE(truth.pose.has_value()) << "without a pose no capture could be a repeat";
+  EXPECT_EQ(truth.pose->base.x_m, 1.5);
+  EXPECT_EQ(truth.pose->base.y_m, -2.0);
+  EXPECT_EQ(truth.pose->base.yaw_deg, 90.0);
+  EXPECT_EQ(truth.pose->arm_joints_rad, (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5, 0.6}));
+  EXPECT_EQ(truth.width, 640);
+  // The stored ground truth keeps the pose, so that a re-scoring sees repeats too.
+  const std::string json = CaptureTruthJson(capture);
+  EXPECT_NE(json.find(R"("base":[1.5,-2.0,90.0])"), std::string::npos) << json;
+  EXPECT_NE(json.find(R"("arm_joints_rad":[0.1,0.2,0.3,0.4,0.5,0.6])"), std::string::npos)
+      << json;
 }
 
 TEST_F(EpisodeRunnerTest, RejectsAStartPoseTheRobotCannotTake) {
