@@ -12,11 +12,13 @@ namespace horti::tasks {
 
 std::map<std::string, FramingRule> DefaultFraming() {
   std::map<std::string, FramingRule> f;
-  f["fruit"] = {0.85, 0.6, 0.12, 0.45};
-  f["fruit_cluster"] = {0.75, 0.5, 0.2, 0.8};
-  f["leaf"] = {0.7, 0.5, 0.2, 0.8};
-  f["stem"] = {0.0, 0.6, 0.3, 1.0};
-  f["lettuce_head"] = {0.7, 0.5, 0.3, 0.95};
+  // in frame, unhidden, extent, area, visible, subject ratio: calibrated against the labelled
+  // set (tasks/calibration/captures.json, `horti-bench judge check`).
+  f["fruit"] = {0.85, 0.6, 0.12, 0.45, 0.01, 3};
+  f["fruit_cluster"] = {0.7, 0.5, 0.2, 0.8, 0, 0};
+  f["leaf"] = {0.7, 0.5, 0.18, 0.8, 0.012, 4};
+  f["stem"] = {0.0, 0.6, 0.3, 1.0, 0.005, 0};
+  f["lettuce_head"] = {0.7, 0.5, 0.3, 0.4, 0, 0};
   return f;
 }
 
@@ -53,6 +55,9 @@ void JudgeOptions::Validate(const std::string& source) const {
           "in [0, 1]");
     check(r.min_extent >= 0 && r.min_extent <= 1, at + "min_extent", r.min_extent, "in [0, 1]");
     check(r.max_area > 0 && r.max_area <= 1, at + "max_area", r.max_area, "in (0, 1]");
+    check(r.min_visible >= 0 && r.min_visible <= 1, at + "min_visible", r.min_visible, "in [0, 1]");
+    check(r.subject_ratio == 0 || (r.subject_ratio >= 1 && r.subject_ratio <= 100),
+          at + "subject_ratio", r.subject_ratio, "0 (off) or in [1, 100]");
   }
   check(repeat_position_m >= 0 && repeat_position_m <= 0.05, "repeat_position_m", repeat_position_m,
         "in [0, 0.05]");
@@ -166,7 +171,10 @@ bool UnionNeedsCore(const std::string& part) { return part == "lettuce_head"; }
 std::string ObjectTargetKey(int object_id) { return "object " + std::to_string(object_id); }
 std::string ClusterTargetKey(int cluster_id) { return "cluster " + std::to_string(cluster_id); }
 
-std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std::string& part,
+namespace {
+
+// The targets of `part` on plant `plant_id`, unsorted, without rivals.
+std::vector<CaptureTarget> PlantTargetsIn(const CaptureTruth& capture, const std::string& part,
                                           int plant_id) {
   std::vector<CaptureTarget> out;
   if (IsUnionPart(part)) {
@@ -207,6 +215,29 @@ std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std
                      o.centroid_dy_px, o.color, o.ripeness, o.outline});
     }
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std::string& part,
+                                          int plant_id) {
+  std::vector<CaptureTarget> out = PlantTargetsIn(capture, part, plant_id);
+  if (out.empty()) return out;
+  // Every target of the part in view, of any plant: the rivals for the photo's subject.
+  std::set<int> plants;
+  for (const auto& o : capture.objects) plants.insert(o.plant_id);
+  std::vector<std::pair<std::string, int>> seen;  // key, pixels
+  for (int p : plants) {
+    for (const CaptureTarget& t : p == plant_id ? out : PlantTargetsIn(capture, part, p)) {
+      seen.emplace_back(t.key, t.pixels);
+    }
+  }
+  for (CaptureTarget& t : out) {
+    for (const auto& [key, pixels] : seen) {
+      if (key != t.key) t.rival_pixels = std::max(t.rival_pixels, pixels);
+    }
+  }
   std::stable_sort(out.begin(), out.end(), [](const CaptureTarget& a, const CaptureTarget& b) {
     return a.pixels > b.pixels;
   });
@@ -235,6 +266,8 @@ const char* TargetFaultText(TargetFault fault) {
       return "so close that it fills the frame";
     case TargetFault::kOffCentre:
       return "not in the middle of the image";
+    case TargetFault::kNotSubject:
+      return "not the photo's subject (another of its kind in view is far larger)";
   }
   HORTI_UNREACHABLE("target fault");
 }
@@ -249,6 +282,7 @@ Framing FramingOf(const CaptureTarget& target, int width, int height) {
   const double h = std::min(o.y1, height - 0.5) - std::max(o.y0, -0.5);
   f.extent = std::max(0.0, std::max(w / width, h / height));
   f.area = o.full_px / (static_cast<double>(width) * height);
+  f.visible = target.pixels / (static_cast<double>(width) * height);
   return f;
 }
 
@@ -263,9 +297,12 @@ TargetFault AssessTarget(const CaptureTarget& target, const std::string& attribu
   }
   if (f.unoccluded < rule.min_unoccluded) return TargetFault::kHidden;
   if (f.area > rule.max_area) return TargetFault::kTooClose;
-  if (f.extent < rule.min_extent) return TargetFault::kTooSmall;
+  if (f.extent < rule.min_extent || f.visible < rule.min_visible) return TargetFault::kTooSmall;
   if (!CentralEnough(target.dx, target.dy, width, height, options)) {
     return TargetFault::kOffCentre;
+  }
+  if (rule.subject_ratio > 0 && target.rival_pixels > rule.subject_ratio * target.pixels) {
+    return TargetFault::kNotSubject;
   }
   return TargetFault::kNone;
 }

@@ -27,6 +27,13 @@ struct FramingRule {
   double min_extent = 0.12;
   // Its whole silhouette's area as a share of the image's (a close-up, not a wall of colour).
   double max_area = 0.45;
+  // What the image shows of it (seen pixels) as a share of the image's: a thin stem or an
+  // edge-on leaf can span the image and still be a sliver.
+  double min_visible = 0;
+  // The photo's subject: no other target of its kind in view (of any plant or attribute) shows
+  // more than this many times its seen pixels. 0: not checked (a stem is photographed among
+  // others).
+  double subject_ratio = 0;
 };
 
 // Thresholds of the automatic judge. The framing rules per kind are calibrated against a
@@ -34,7 +41,7 @@ struct FramingRule {
 struct JudgeOptions {
   double reach_radius_m = 1.0;       // base centre to plant stem, in the floor plane
   double front_half_angle_deg = 45;  // the plant must lie within this angle of the heading
-  double central_fraction = 0.6;     // the target's centroid must lie in the middle 60% (w and h)
+  double central_fraction = 0.5;     // the target's centroid must lie in the middle half (w and h)
   // By inspected part (fruit, fruit_cluster, leaf, stem, lettuce_head); DefaultFraming().
   std::map<std::string, FramingRule> framing;
   JudgeOptions();
@@ -171,6 +178,9 @@ struct CaptureTarget {
   double dx = 0, dy = 0;        // centroid of what is seen minus image centre (px)
   std::string color, ripeness;  // a cluster's are those of its most visible fruit
   Outline outline;              // the target drawn alone
+  // The most pixels seen of any other target of its part in the capture, of any plant (0: none,
+  // or not known).
+  int rival_pixels = 0;
 };
 // The targets of `part` on plant `plant_id` that `capture` shows, most pixels first (stable).
 std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std::string& part,
@@ -178,12 +188,13 @@ std::vector<CaptureTarget> CaptureTargets(const CaptureTruth& capture, const std
 
 enum class TargetFault {
   kNone,
-  kAttribute,  // not the colour or ripeness asked for
-  kCropped,    // the image border cuts off too much of it
-  kHidden,     // too much of what the image holds of it is behind something else
-  kTooSmall,   // a speck, not a close-up
-  kTooClose,   // it fills the frame
-  kOffCentre,  // not the photo's subject: its centroid is outside the middle of the image
+  kAttribute,   // not the colour or ripeness asked for
+  kCropped,     // the image border cuts off too much of it
+  kHidden,      // too much of what the image holds of it is behind something else
+  kTooSmall,    // a speck, not a close-up
+  kTooClose,    // it fills the frame
+  kOffCentre,   // its centroid is outside the middle of the image
+  kNotSubject,  // another target of its kind in view is far more prominent
 };
 // A short phrase for a fault ("cut off by the image border").
 const char* TargetFaultText(TargetFault fault);
@@ -194,12 +205,14 @@ struct Framing {
   double unoccluded = 0;  // seen pixels / silhouette pixels inside the image
   double extent = 0;      // larger side of the in-image bounding box / the image's side
   double area = 0;        // whole silhouette / image area
+  double visible = 0;     // seen pixels / image area
 };
 Framing FramingOf(const CaptureTarget& target, int width, int height);
 
 // Whether a target of a `width` x `height` capture satisfies an inspection asking for
 // `attribute` (ignoring whether it was used before): the attribute, then the framing rule of the
-// target's part (cropping, occlusion, size), then the centroid's place.
+// target's part (cropping, occlusion, size), then the centroid's place, then whether it is the
+// photo's subject.
 TargetFault AssessTarget(const CaptureTarget& target, const std::string& attribute, int width,
                          int height, const JudgeOptions& options);
 // Whether a centroid offset (px) passes the judge's centre rule.

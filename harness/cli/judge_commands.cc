@@ -173,9 +173,10 @@ Verdict Judge(const tasks::CaptureTruth& truth, const Entry& e,
       const tasks::TargetFault f =
           tasks::AssessTarget(t, e.attribute, truth.width, truth.height, options);
       if (f == tasks::TargetFault::kNone) return {f, true, t};
-      // The most telling fault: one of a target of the asked attribute.
-      if (!best.any_target ||
-          (best.fault == tasks::TargetFault::kAttribute && f != tasks::TargetFault::kAttribute)) {
+      // The most telling fault: one of a target of the asked attribute, drawn alone if any is.
+      const bool asked = f != tasks::TargetFault::kAttribute;
+      if (!best.any_target || (best.fault == tasks::TargetFault::kAttribute && asked) ||
+          (asked && !best.target.outline.known() && t.outline.known())) {
         best = {f, true, t};
       }
     }
@@ -200,6 +201,8 @@ std::string ReasonOf(const Verdict& v) {
       return "close";
     case tasks::TargetFault::kOffCentre:
       return "off_centre";
+    case tasks::TargetFault::kNotSubject:
+      return "not_subject";
   }
   return "?";
 }
@@ -296,6 +299,7 @@ struct SheetArgs {
   std::string out_dir;
   int per_sheet = 12;
   int columns = 4;
+  int tile_width = 320;
   bool verdicts = false;
 };
 
@@ -325,7 +329,8 @@ void Sheet(const SheetArgs& a) {
       }
       captions.push_back(caption);
     }
-    const perception::ViewImage sheet = perception::ContactSheet(tiles, captions, a.columns, 320);
+    const perception::ViewImage sheet =
+        perception::ContactSheet(tiles, captions, a.columns, a.tile_width);
     char name[64];
     std::snprintf(name, sizeof(name), "sheet_%03d.png", sheets++);
     sim::WriteFileAtomically((std::filesystem::path(a.out_dir) / name).string(),
@@ -363,6 +368,8 @@ std::string DumpTargets(const tasks::CaptureTruth& truth, const Entry& e) {
           {"unoccluded", f.unoccluded},
           {"extent", f.extent},
           {"area", f.area},
+          {"visible", f.visible},
+          {"rival_pixels", t.rival_pixels},
           {"dx", t.dx},
           {"dy", t.dy}};
       out += j.dump() + "\n";
@@ -448,6 +455,9 @@ void RegisterJudgeCommands(CLI::App& app) {
   sh->add_option("--set", sheet->set, "the set (JSON)")->required()->check(CLI::ExistingFile);
   sh->add_option("--out", sheet->out_dir, "folder for sheet_NNN.png")->required();
   sh->add_option("--per-sheet", sheet->per_sheet, "captures per sheet")->check(CLI::Range(1, 48));
+  sh->add_option("--columns", sheet->columns, "tiles per row")->check(CLI::Range(1, 12));
+  sh->add_option("--tile-width", sheet->tile_width, "width of a tile in pixels (a capture is 640)")
+      ->check(CLI::Range(64, 1280));
   sh->add_flag("--verdicts", sheet->verdicts, "print the judge's verdict in each caption");
   sh->callback([sheet] { Sheet(*sheet); });
 

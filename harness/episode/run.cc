@@ -98,10 +98,9 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tas
   const tasks::JudgeOptions& judge = spec.runner.judge;
   nlohmann::ordered_json framing;
   for (const auto& [part, f] : judge.framing) {
-    framing[part] = {{"min_in_frame", f.min_in_frame},
-                     {"min_unoccluded", f.min_unoccluded},
-                     {"min_extent", f.min_extent},
-                     {"max_area", f.max_area}};
+    framing[part] = {{"min_in_frame", f.min_in_frame}, {"min_unoccluded", f.min_unoccluded},
+                     {"min_extent", f.min_extent},     {"max_area", f.max_area},
+                     {"min_visible", f.min_visible},   {"subject_ratio", f.subject_ratio}};
   }
   config["judge"] = {{"reach_radius_m", judge.reach_radius_m},
                      {"front_half_angle_deg", judge.front_half_angle_deg},

@@ -231,13 +231,56 @@ TEST(JudgeRulesTest, ATargetPassesOnAttributeThenFramingThenCentre) {
   t.outline = {153600, 153600, 100, 20, 540, 460, false};
   t.pixels = 153600;
   EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kTooClose);
-  // Off centre: beyond 0.3 * 640 = 192 px.
+  // Off centre: beyond the middle half, 0.25 * 640 = 160 px.
   t.outline = {5800, 5800, 276.5, 196.5, 362.5, 282.5, false};
   t.pixels = 5800;
-  t.dx = 193;
+  t.dx = 161;
   EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kOffCentre);
-  t.dx = 192;
+  t.dx = 160;
   EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+}
+
+TEST(JudgeRulesTest, ASliverIsTooSmallHoweverFarItSpans) {
+  const JudgeOptions o;
+  // A leaf seen edge-on: its box spans 40% of the image's height, but it shows 0.5% of the image.
+  CaptureTarget t{"object 3", "leaf", 1536, 0, 0, "", "", {}};
+  t.outline = {1536, 1536, 300, 144, 330, 336, false};
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kTooSmall);
+  // Face-on, 1.5% of the image over the same span: a close-up.
+  t.pixels = 4608;
+  t.outline = {4608, 4608, 280, 144, 360, 336, false};
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+}
+
+TEST(JudgeRulesTest, ATargetDwarfedByAnotherOfItsKindIsNotTheSubject) {
+  const JudgeOptions o;
+  CaptureTarget t{"object 1", "fruit", 5800, 0, 0, "red", "ripe", {}};
+  t.outline = {5800, 5800, 276.5, 196.5, 362.5, 282.5, false};
+  t.rival_pixels = 3 * 5800;  // a tomato three times as large beside it: still a subject
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+  t.rival_pixels = 3 * 5800 + 1;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNotSubject);
+  // Stems are photographed among others: no subject rule.
+  t.part = "stem";
+  t.outline = {20000, 10000, 300, -480, 340, 960, false};
+  t.pixels = 9000;
+  t.rival_pixels = 90000;
+  EXPECT_EQ(AssessTarget(t, "", 640, 480, o), TargetFault::kNone);
+}
+
+TEST(JudgeRulesTest, RivalsAreTheOtherTargetsOfThePartOnAnyPlant) {
+  CaptureTruth c{640, 480, {}, {}};
+  c.objects.push_back({10, 1, "fruit", "red", "ripe", -1, 4000, 0, 0});
+  c.objects.push_back({11, 1, "fruit", "green", "unripe", -1, 1000, 0, 0});
+  c.objects.push_back({20, 2, "fruit", "red", "ripe", -1, 9000, 0, 0});
+  c.objects.push_back({21, 2, "leaf", "", "", -1, 50000, 0, 0});
+  const std::vector<CaptureTarget> t = CaptureTargets(c, "fruit", 1);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t[0].rival_pixels, 9000) << "plant 2's tomato; the leaf is another part";
+  EXPECT_EQ(t[1].rival_pixels, 9000);
+  c.objects.pop_back();
+  c.objects.erase(c.objects.begin() + 2);
+  EXPECT_EQ(CaptureTargets(c, "fruit", 1)[0].rival_pixels, 1000) << "its own plant's other fruit";
 }
 
 TEST(JudgeRulesTest, AStemMayRunOnPastTheFrame) {

@@ -119,7 +119,7 @@ TEST_F(JudgeTest, RejectsBackgroundOnlyTooSmallAndOffCentre) {
   EXPECT_TRUE(judge.Observe(3, Facing(plant), &small).achieved.empty());
   EXPECT_NE(judge.Assess(small, 0, plant.id).find("too small"), std::string::npos)
       << judge.Assess(small, 0, plant.id);
-  // Centroid 200 px right of centre: outside the middle 60% (+-192 px).
+  // Centroid 200 px right of centre: outside the middle half (+-160 px).
   const auto off = Capture({Sized(Fruit(plant.id, "red"), kCloseUp, 200, 0)});
   EXPECT_TRUE(judge.Observe(4, Facing(plant), &off).achieved.empty());
   EXPECT_NE(judge.Assess(off, 0, plant.id).find("not in the middle"), std::string::npos);
@@ -227,7 +227,11 @@ TEST_F(JudgeTest, ClustersAreTheUnionOfTheirFruits) {
   ASSERT_EQ(truss.size(), 2u);
   const auto one = Capture({truss[0]});
   EXPECT_TRUE(judge.Observe(2, Facing(plant), &one).achieved.empty());
-  const auto two = Capture(truss);
+  auto two = Capture(truss);
+  // The truss drawn alone: both fruits' discs side by side.
+  const double r = std::sqrt(6000 / M_PI);
+  two.clusters.push_back(
+      {truss[0].cluster_id, plant.id, {12000, 12000, 279.5 - r, 239.5 - r, 359.5 + r, 239.5 + r}});
   EXPECT_EQ(judge.Observe(3, Facing(plant), &two).achieved, std::vector<int>{1});
   EXPECT_EQ(judge.states()[1].target, "cluster " + std::to_string(truss[0].cluster_id));
 }
@@ -368,12 +372,12 @@ TEST_F(JudgeTest, TwoSegmentsOfOneStemAreOneStem) {
   t.inspection = {{0, "stem", ""}, {0, "stem", ""}};
   Judge judge(t, meta());
   judge.Observe(1, Facing(plant), nullptr);
-  const CaptureObject stem{main_stem, plant.id, "stem", "", "", -1, kCloseUp, 0, 0};
+  const CaptureObject stem = Sized({main_stem, plant.id, "stem", "", "", -1}, kCloseUp);
   const CaptureTruth low = TakenFrom(Capture({stem}), Facing(plant), 0.1);
   const CaptureTruth high = TakenFrom(Capture({stem}), Facing(plant), 0.3);
   EXPECT_EQ(judge.Observe(2, Facing(plant), &low).achieved, std::vector<int>{1});
   EXPECT_TRUE(judge.Observe(3, Facing(plant), &high).achieved.empty()) << "the same stem";
-  const CaptureObject stalk{other_stem, plant.id, "stem", "", "", -1, kCloseUp, 0, 0};
+  const CaptureObject stalk = Sized({other_stem, plant.id, "stem", "", "", -1}, kCloseUp);
   const CaptureTruth second = TakenFrom(Capture({stalk}), Facing(plant), 0.5);
   EXPECT_EQ(judge.Observe(4, Facing(plant), &second).achieved, std::vector<int>{2});
 }

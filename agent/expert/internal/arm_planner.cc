@@ -208,6 +208,7 @@ const tasks::JudgeOptions& ArmPlanner::MarginedJudge() {
       r.min_unoccluded = std::min(1.0, r.min_unoccluded + 0.12);
       r.min_extent *= 1.25;
       r.max_area *= 0.8;
+      r.min_visible *= 1.25;
     }
     margined_judge_ = o;
   }
