@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the images in docs/images/ that README.md and docs/*.md show (all but the judge's
-# examples: scripts/make_judge_examples.sh). Deterministic: the same build gives
+# examples: `horti-bench judge sheet`, docs/tasks.md). Deterministic: the same build gives
 # the same pixels. Usage: scripts/make_readme_images.sh [path/to/horti-bench]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -25,6 +25,13 @@ if(HORTI_BUILD_TESTS)
 endif()
 
 if(HORTI_BUILD_TESTS)
+  add_test(NAME judge_cli_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/judge_cli_test.sh $<TARGET_FILE:horti-bench>
+            ${PROJECT_SOURCE_DIR}/tasks/calibration/captures.json)
+  set_tests_properties(judge_cli_test PROPERTIES TIMEOUT 600 COST 120 ENVIRONMENT "${HORTI_TEST_ENV}")
+endif()
+
+if(HORTI_BUILD_TESTS)
   # Runs every ```sh block of README.md, CONTRIBUTING.md and docs/*.md (convention in CONTRIBUTING.md).
   add_test(NAME docs_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/docs_test.sh $<TARGET_FILE:horti-bench>)
   set_tests_properties(docs_test PROPERTIES TIMEOUT 900 COST 300 ENVIRONMENT "${HORTI_TEST_ENV}")
