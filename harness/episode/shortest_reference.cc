@@ -195,8 +195,11 @@ class Search {
     std::vector<std::pair<double, Sequence>> children;
     {
       const Sequence& s = sequences_[static_cast<size_t>(index)];
+      // An ordered task serves its plants in the order listed: only the first pending one next.
+      const size_t first_pending =
+          static_cast<size_t>(std::find(s.pending.begin(), s.pending.end(), 1) - s.pending.begin());
       for (size_t n = 0; n < s.pending.size(); ++n) {
-        if (!s.pending[n]) continue;
+        if (!s.pending[n] || (task_.ordered && n != first_pending)) continue;
         for (int plant_id : state_.accepted[n]) {
           const int nav = static_cast<int>(n);
           if (!tasks::PlantFree(s.bound, plant_id, nav) ||

@@ -86,6 +86,22 @@ TEST(ShortestReferenceTest, BestOrderOfTwoPlants) {
   EXPECT_EQ(r->bindings[1].plant_id, 2);
 }
 
+TEST(ShortestReferenceTest, AnOrderedTaskVisitsInTheListedOrder) {
+  const control::GridDistance d(Floor(), 2);
+  scenes::SceneMetadata scene;
+  scene.plants = {Plant(1, 3.0, 2.0, 0), Plant(2, 8.0, 2.0, 0)};
+  // As above, but "first the plant at x = 8, then the one at x = 3": east first, 2 + 3 = 5 m.
+  tasks::Task t = TaskOf(2);
+  t.ordered = true;
+  const auto r = ShortestNavigationPath(d, t, scene, Pending({{2}, {1}}), {5.0, 2.0}, {});
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->length_m, 5.0, 2 * kLattice);
+  EXPECT_GE(r->length_m, 5.0 - 1e-9);
+  ASSERT_EQ(r->bindings.size(), 2u);
+  EXPECT_EQ(r->bindings[0].plant_id, 2);
+  EXPECT_EQ(r->bindings[1].plant_id, 1);
+}
+
 TEST(ShortestReferenceTest, TurningInPlaceBindsTheSecondPlantForFree) {
   const control::GridDistance d(Floor(), 2);
   scenes::SceneMetadata scene;
