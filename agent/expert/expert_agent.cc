@@ -599,7 +599,7 @@ class ExpertAgent : public agent::Agent {
                            alone.full_px > rule.max_area * image_px)) {
       shot_->pose.standoff_m =
           std::min(options_.max_standoff_m, shot_->pose.standoff_m + kTipStepM);
-    } else if (span < 1.3 * rule.min_extent) {
+    } else if (span < 1.3 * rule.min_extent || pixels < 1.3 * rule.min_visible * image_px) {
       shot_->pose.standoff_m =
           std::max(options_.min_standoff_m, shot_->pose.standoff_m - kTipStepM);
     }
@@ -837,6 +837,7 @@ void ExpertOptions::Validate() const {
             preferred_stem_distance_m <= max_stem_distance_m,
         "preferred_stem_distance_m", preferred_stem_distance_m, "between the limits");
   check(standoff_margin >= 1, "standoff_margin", standoff_margin, ">= 1");
+  check(closeup_share >= 0 && closeup_share < 1, "closeup_share", closeup_share, "in [0, 1)");
   check(min_standoff_m > 0 && min_standoff_m <= max_standoff_m, "min_standoff_m", min_standoff_m,
         "in (0, max_standoff_m]");
   check(captures_per_target >= 1, "captures_per_target", captures_per_target, ">= 1");

@@ -30,9 +30,11 @@ struct ExpertOptions {
   double min_stem_distance_m = 0.45;
   double max_stem_distance_m = 0.95;  // must stay below the judge's reach radius
   // Close-up distance of the tip camera to a target: the farthest (within the limits) at which its
-  // silhouette, estimated from its geoms' shapes, covers this many times the judge's minimum share
-  // of the image.
+  // silhouette, estimated from its geoms' shapes, meets this many times the judge's minimum span
+  // and visible share of the image, and covers at least `closeup_share` of it (a close-up well
+  // inside every framing rule, as an operator frames one).
   double standoff_margin = 2.0;
+  double closeup_share = 0.06;
   double min_standoff_m = 0.07;
   double max_standoff_m = 0.35;
   // Photos of one target that fail the judge before the expert picks another target.

@@ -202,13 +202,13 @@ const tasks::JudgeOptions& ArmPlanner::MarginedJudge() {
   if (!margined_judge_) {
     // Stricter than the judge by about a ray's worth of error, so a predicted pass is a pass.
     tasks::JudgeOptions o = view_.judge.options();
-    o.central_fraction *= 0.7;
+    o.central_fraction *= 0.85;
     for (auto& [part, r] : o.framing) {
-      if (r.min_in_frame > 0) r.min_in_frame = std::min(1.0, r.min_in_frame + 0.08);
-      r.min_unoccluded = std::min(1.0, r.min_unoccluded + 0.12);
-      r.min_extent *= 1.25;
-      r.max_area *= 0.8;
-      r.min_visible *= 1.25;
+      if (r.min_in_frame > 0) r.min_in_frame = std::min(1.0, r.min_in_frame + 0.05);
+      r.min_unoccluded = std::min(1.0, r.min_unoccluded + 0.08);
+      r.min_extent *= 1.15;
+      r.max_area *= 0.85;
+      r.min_visible *= 1.15;
     }
     margined_judge_ = o;
   }

@@ -72,7 +72,10 @@ double Site::StandoffFor(const Target& t) const {
     double px = 0;
     for (int g : t.shape_geoms) px += GeomPixels(world_, g, z, f, 480);
     const double extent = std::min(1.0, 2 * radius * f / z / 480);
+    // What the image shows of it must not be a sliver either (FramingRule::min_visible).
     if (extent >= std::min(0.9, options_.standoff_margin * rule.min_extent) &&
+        px >= std::max(options_.standoff_margin * rule.min_visible, options_.closeup_share) * 640 *
+                  480 &&
         px <= rule.max_area * 640 * 480 / options_.standoff_margin) {
       return z;
     }

@@ -60,8 +60,8 @@ class Site {
   // What the pending inspections of navigation subgoal `nav` ask of its plant.
   tasks::TargetDemand PendingDemands(int nav) const;
 
-  // The farthest close-up distance (in whole centimetres) at which the target should cover
-  // `standoff_margin` times the judge's minimum share of the image.
+  // The farthest close-up distance (in whole centimetres) at which the target should make a
+  // close-up (ExpertOptions::standoff_margin, closeup_share).
   double StandoffFor(const Target& t) const;
   // Fraction of rays from `from` to points spread over the target that reach one of its geoms
   // first (the robot's own geoms are not in the way: the arm will have moved).
