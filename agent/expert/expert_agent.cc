@@ -568,6 +568,7 @@ class ExpertAgent : public agent::Agent {
       shot_.reset();
       return;
     }
+    NoteRefusedCapture();
     const auto& capture = view_.tools.captures.back();
     int pixels = 0;
     const bool cluster = shot_->pose.target.key.rfind("cluster", 0) == 0;
@@ -766,6 +767,14 @@ class ExpertAgent : public agent::Agent {
     HORTI_UNREACHABLE("unknown arm action");
   }
 
+  // The last capture achieved nothing: the planner never takes the same photo again.
+  void NoteRefusedCapture() {
+    if (view_.tools.captures.empty()) return;
+    const tools::TipCapture& c = view_.tools.captures.back();
+    planner_.NoteRefusedCapture(
+        {{c.base.x_m, c.base.y_m, c.base.yaw_deg}, {c.arm_joints.begin(), c.arm_joints.end()}});
+  }
+
   int PlantOfPlan() const {
     return view_.judge.states()[plan_->order_index].status == Status::kAchieved
                ? view_.judge.states()[plan_->order_index].plant_id
@@ -783,6 +792,7 @@ class ExpertAgent : public agent::Agent {
       return;
     }
     if (a == ArmAction::kCapture && call.name == "capture_tip_camera_image") {
+      NoteRefusedCapture();
       if (++failed_captures_[p.target.key] >= options_.captures_per_target) {
         banned_targets_.insert(p.target.key);
       }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <map>
 
 #include "agent/expert/internal/geometry.h"
 #include "core/error.h"
@@ -134,6 +135,9 @@ Prediction ArmPlanner::Predict(const Target& t) {
   const double cell_px = step_u * step_v;
   double su = 0, sv = 0;
   int seen = 0, alone = 0, alone_in_frame = 0;
+  // The photo's subject: what the image shows of every other object of the target's part.
+  const bool rivals_matter = MarginedJudge().FramingFor(t.part).subject_ratio > 0;
+  std::map<int, int> rival_rays;  // object id -> in-frame rays that first hit it
   tasks::Outline outline;
   outline.x0 = outline.y0 = 1e18;
   outline.x1 = outline.y1 = -1e18;
@@ -162,6 +166,11 @@ Prediction ArmPlanner::Predict(const Target& t) {
           hit = g;
         }
       }
+      const bool in_frame = u >= -0.5 && u < k.width - 0.5 && v >= -0.5 && v < k.height - 0.5;
+      if (rivals_matter && in_frame && hit >= 0 && !mask[hit]) {
+        const scenes::GeomInfo& info = world_.GeomSemantics(hit);
+        if (scenes::PartName(info.part) == t.part) ++rival_rays[info.object_id];
+      }
       if (!hits_target) continue;
       ++alone;
       outline.x0 = std::min(outline.x0, u);
@@ -169,7 +178,6 @@ Prediction ArmPlanner::Predict(const Target& t) {
       outline.y0 = std::min(outline.y0, v);
       outline.y1 = std::max(outline.y1, v);
       if (i == 0 || j == 0 || i == kW - 1 || j == kH - 1) outline.clipped = true;
-      const bool in_frame = u >= -0.5 && u < k.width - 0.5 && v >= -0.5 && v < k.height - 0.5;
       if (!in_frame) continue;
       ++alone_in_frame;
       if (hit >= 0 && mask[hit]) {
@@ -191,10 +199,14 @@ Prediction ArmPlanner::Predict(const Target& t) {
   target.dx = su / seen - k.cx;
   target.dy = sv / seen - k.cy;
   target.outline = outline;
+  for (const auto& [object, rays] : rival_rays) {
+    target.rival_pixels = std::max(target.rival_pixels, static_cast<int>(rays * cell_px));
+  }
   p.passes = tasks::AssessTarget(target, "", k.width, k.height, MarginedJudge()) ==
              tasks::TargetFault::kNone;
-  // The judge counts an image once: a photo from where one already counted achieves nothing.
-  if (p.passes && RepeatsCountedCapture()) p.passes = false;
+  // The judge counts an image once: a photo from where one already counted achieves nothing; and
+  // the same image again is refused again.
+  if (p.passes && (RepeatsCountedCapture() || RepeatsRefusedCapture())) p.passes = false;
   return p;
 }
 
@@ -209,10 +221,23 @@ const tasks::JudgeOptions& ArmPlanner::MarginedJudge() {
       r.min_extent *= 1.15;
       r.max_area *= 0.85;
       r.min_visible *= 1.15;
+      r.subject_ratio *= 0.8;
     }
     margined_judge_ = o;
   }
   return *margined_judge_;
+}
+
+void ArmPlanner::NoteRefusedCapture(const tasks::CapturePose& pose) { refused_.push_back(pose); }
+
+bool ArmPlanner::RepeatsRefusedCapture() const {
+  const sim::BasePose b = world_.base_pose();
+  const std::array<double, 6> q = world_.arm_joints();
+  const tasks::CapturePose here{{b.x_m, b.y_m, b.yaw_deg}, {q.begin(), q.end()}};
+  for (const tasks::CapturePose& r : refused_) {
+    if (tasks::SameCapturePose(here, r, view_.judge.options())) return true;
+  }
+  return false;
 }
 
 bool ArmPlanner::RepeatsCountedCapture() const {

@@ -72,7 +72,8 @@ class ArmPlanner {
   std::optional<Fold> FoldingMove();
 
   // A ray-cast prediction of the photo of `t` at the arm's current pose; it never passes where
-  // the photo would repeat one that counted (tasks::Judge::RepeatsCountedCapture).
+  // the photo would repeat one that counted (tasks::Judge::RepeatsCountedCapture) or one the judge
+  // refused (NoteRefusedCapture).
   Prediction Predict(const Target& t);
 
   // The cheapest predicted plan for target `t` of inspection `order_index` starting with the arm
@@ -94,10 +95,15 @@ class ArmPlanner {
   // that fails counts as a refused photo of its target in `failed_captures`.
   bool PlanStillWorks(ArmPlan& p, std::map<std::string, int>& failed_captures);
 
+  // Records a photo the judge refused: no plan photographs from that pose again.
+  void NoteRefusedCapture(const tasks::CapturePose& pose);
+
  private:
   const sim::CameraIntrinsics& TipIntrinsics();
   // Whether a capture with the scratch robot where it stands would repeat one that counted.
   bool RepeatsCountedCapture() const;
+  // Whether the camera stands where a photo the judge refused was taken (the same image again).
+  bool RepeatsRefusedCapture() const;
   // A tip frame at the current (simulated) camera pose in which one pixel sees `aim_W`, for a dry
   // run of center_tip_camera_on_target_point; the pixel is returned in `u`, `v`.
   sim::Frame SyntheticFrame(const Eigen::Vector3d& aim_W, int& u, int& v);
@@ -118,8 +124,9 @@ class ArmPlanner {
   // The judge's options made stricter for Predict's coarse rays (made on first use).
   const tasks::JudgeOptions& MarginedJudge();
   std::optional<tasks::JudgeOptions> margined_judge_;
-  std::vector<char> target_mask_;                             // scratch of Predict, per geom
-  std::vector<int> near_geoms_;                               // scratch of Predict
+  std::vector<tasks::CapturePose> refused_;  // poses of photos the judge refused
+  std::vector<char> target_mask_;            // scratch of Predict, per geom
+  std::vector<int> near_geoms_;              // scratch of Predict
   std::optional<sim::CameraIntrinsics> tip_intrinsics_;
 };
 
