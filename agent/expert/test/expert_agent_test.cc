@@ -237,7 +237,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
                 c.first);
   }
   if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
-  EXPECT_GE(sr, 0.95) << "failures:\n" << failures;
+  EXPECT_GE(100 * successes, 95 * n) << "failures:\n" << failures;  // SR >= 95%, exactly
 }
 
 INSTANTIATE_TEST_SUITE_P(Envs, ExpertSuiteTest,
