@@ -4,14 +4,13 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/text_format.h"
+#include "scenes/internal/mjcf_number.h"
 
 namespace horti::scenes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-std::string N(double v) { return FormatNumber(v, 5); }
+using internal::kDeg;
+using internal::N;
 
 }  // namespace
 

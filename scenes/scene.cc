@@ -10,14 +10,14 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/text_format.h"
+#include "scenes/internal/mjcf_number.h"
 #include "scenes/plant_generator.h"
 
 namespace horti::scenes {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-std::string N(double v) { return FormatNumber(v, 5); }
+using internal::kDeg;
+using internal::N;
 
 std::string Vec(const Eigen::Vector3d& v) { return N(v.x()) + " " + N(v.y()) + " " + N(v.z()); }
 
@@ -27,7 +27,7 @@ std::string Quat(const Eigen::Quaterniond& q) {
   return N(c.w()) + " " + N(c.x()) + " " + N(c.y()) + " " + N(c.z());
 }
 
-std::string Rgba(const std::array<double, 4>& c) {
+std::string RgbaText(const std::array<double, 4>& c) {
   return FormatNumber(c[0], 3) + " " + FormatNumber(c[1], 3) + " " + FormatNumber(c[2], 3) + " " +
          FormatNumber(c[3], 3);
 }
@@ -182,7 +182,7 @@ class MjcfBuilder {
     if (!g.material.empty()) out_ << " material=\"" << g.material << "\"";
     if (g.material != "floor" && g.material != "wall" && g.material != "table" &&
         g.material != "soil") {
-      out_ << " rgba=\"" << Rgba(g.rgba) << "\"";
+      out_ << " rgba=\"" << RgbaText(g.rgba) << "\"";
     }
     out_ << "/>\n";
   }

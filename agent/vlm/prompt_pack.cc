@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "agent/vlm/internal/trim.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/sha256.h"
@@ -117,10 +118,7 @@ PromptPack ParseNode(const YamlNode& root, int depth) {
   return pack;
 }
 
-std::string TrimEnd(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  return s;
-}
+using internal::TrimEnd;
 
 }  // namespace
 

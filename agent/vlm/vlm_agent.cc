@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
+#include "agent/vlm/internal/trim.h"
 #include "core/error.h"
 #include "core/text_format.h"
 
@@ -27,10 +28,7 @@ ChatMessage ToolMessage(const std::string& id, std::string text) {
   return m;
 }
 
-std::string TrimEnd(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  return s;
-}
+using internal::TrimEnd;
 
 // The message argument of an ask_or_notify_human call when it starts with `marker`.
 std::optional<std::string> CompletionMessage(const ToolCall& call, const std::string& marker) {
