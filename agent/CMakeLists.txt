@@ -22,7 +22,8 @@ horti_library(NAME agent
        vlm/concurrency_limiter.cc vlm/model_call_cache.cc vlm/model_client.cc vlm/prompt_pack.cc
        vlm/vlm_agent.cc vlm/internal/base64.cc ${embedded}
   DEPS core tool_schema
-  PRIVATE_DEPS nlohmann_json::nlohmann_json CURL::libcurl)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json CURL::libcurl
+  UNITY_BATCH_SIZE 0)
 
 horti_library(NAME vlm_mock
   SRCS vlm/mock_server.cc

@@ -2,6 +2,7 @@
 #
 #   horti_library(NAME sim SRCS world.cc renderer.cc DEPS core scenes PRIVATE_DEPS mujoco::mujoco)
 #   horti_test(NAME world_test SRCS test/world_test.cc DEPS sim)
+#   horti_library(NAME tasks SRCS ... DEPS core scenes UNITY_BATCH_SIZE 0)
 #
 # Library targets are named horti_<NAME>; DEPS name other horti modules (without the prefix) or imported
 # targets. PUBLIC deps are only our own modules: third-party headers stay inside the module that adapts
@@ -58,6 +59,16 @@ function(_horti_use_pch target kind)
   target_precompile_headers(${target} REUSE_FROM ${pch})
 endfunction()
 
+# Unity builds. A library that gives UNITY_BATCH_SIZE n compiles its sources merged, n to a
+# translation unit (0: all in one), so the headers they share (the standard library, Eigen,
+# nlohmann/json) are parsed, and their templates instantiated and optimised, once per batch instead
+# of once per file. A source that cannot share a unit (see SKIP_UNITY_BUILD_INCLUSION next to it)
+# compiles alone. A library on the build's critical path takes two batches, so that both cores of a
+# 2-core machine work on it; the others take one. Files of one library must therefore not define
+# the same name in an anonymous namespace. -DHORTI_UNITY=OFF compiles every file alone (to check
+# that each includes what it uses).
+option(HORTI_UNITY "Compile the libraries that ask for it (and horti-bench) as unity batches" ON)
+
 function(_horti_resolve_deps out)
   set(resolved)
   foreach(dep IN LISTS ARGN)
@@ -71,8 +82,20 @@ function(_horti_resolve_deps out)
 endfunction()
 
 function(horti_library)
-  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;UNITY_BATCH_SIZE" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(horti_${ARG_NAME} STATIC ${ARG_SRCS})
+  if(HORTI_UNITY AND DEFINED ARG_UNITY_BATCH_SIZE)
+    set_target_properties(horti_${ARG_NAME} PROPERTIES
+      UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${ARG_UNITY_BATCH_SIZE})
+    # Generated sources (embedded data, the git commit) compile alone: a data edit or a new commit
+    # then recompiles one small file, not a batch.
+    foreach(src IN LISTS ARG_SRCS)
+      get_source_file_property(generated ${src} GENERATED)
+      if(generated)
+        set_source_files_properties(${src} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+      endif()
+    endforeach()
+  endif()
   target_include_directories(horti_${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(horti_${ARG_NAME} PRIVATE ${HORTI_WARNINGS})
   _horti_resolve_deps(pub ${ARG_DEPS})

@@ -12,7 +12,8 @@ add_custom_command(
 horti_library(NAME scenes
   SRCS builtin_scenes.cc geometry.cc plant_generator.cc robot_model.cc scene.cc scene_spec.cc ${embedded}
   DEPS core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+  UNITY_BATCH_SIZE 4)
 
 horti_test(NAME scene_spec_test SRCS test/scene_spec_test.cc DEPS scenes)
 horti_test(NAME scene_build_test SRCS test/scene_build_test.cc DEPS scenes nlohmann_json::nlohmann_json)

@@ -1,7 +1,8 @@
 horti_library(NAME tasks
   SRCS task.cc plant_selection.cc judge_rules.cc judge.cc prompt_parser.cc generator.cc suite.cc seed_import.cc
   DEPS core scenes
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+  UNITY_BATCH_SIZE 0)
 
 horti_test(NAME judge_test SRCS test/judge_test.cc DEPS tasks)
 horti_test(NAME prompt_parser_test SRCS test/prompt_parser_test.cc DEPS tasks nlohmann_json::nlohmann_json)

@@ -5,4 +5,5 @@ horti_library(NAME expert
   SRCS expert_agent.cc internal/arm_planner.cc internal/grid_distance.cc internal/route.cc
        internal/site.cc internal/targets.cc
   DEPS core scenes tasks tools sim perception control agent
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+  UNITY_BATCH_SIZE 0)

@@ -3,7 +3,9 @@ add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc vi
 target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
 # Every command file parses CLI11, nlohmann/json and most of our headers: compiled in two unity
 # batches (one per core of a 2-core machine) they are parsed twice, not fourteen times.
-set_target_properties(horti-bench PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+if(HORTI_UNITY)
+  set_target_properties(horti-bench PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+endif()
 target_link_libraries(horti-bench PRIVATE horti_expert_policy horti_expert horti_episode horti_agent horti_vlm_mock horti_reports horti_metrics horti_store horti_tools horti_tasks horti_control horti_perception horti_sim horti_scenes horti_core CLI11::CLI11)
 target_compile_definitions(horti-bench PRIVATE HORTI_VERSION="${PROJECT_VERSION}")
 

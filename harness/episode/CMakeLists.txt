@@ -9,7 +9,8 @@ horti_library(NAME episode
   SRCS episode_runner.cc supervisor.cc shortest_reference.cc store_sink.cc run.cc model_call_store.cc
        ${git_commit_cc}
   DEPS core tasks tools tool_schema sim perception control store agent
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+  UNITY_BATCH_SIZE 0)
 add_dependencies(horti_episode horti_git_commit)
 # Where `run` finds the default suites and the shipped maps (HORTI_DATA_DIR overrides it).
 target_compile_definitions(horti_episode PRIVATE HORTI_DATA_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")

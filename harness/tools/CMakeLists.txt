@@ -3,7 +3,8 @@
 horti_library(NAME tool_schema
   SRCS argument_validation.cc tool_schema.cc
   DEPS core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+  UNITY_BATCH_SIZE 0)
 
 horti_library(NAME tools
   SRCS tool_registry.cc
