@@ -12,14 +12,26 @@
 # (GCC bug 105329). -Wno-missing-field-initializers: aggregate initialisation with defaults is intended.
 set(HORTI_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers -Wno-restrict)
 
+# GNU gold (part of binutils) links horti-bench in about 0.2 s where the default BFD ld takes 1.5 s,
+# and each test program likewise; the last link of a build waits for everything else, so that time
+# is never overlapped. Used where the toolchain has it.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=gold HORTI_HAVE_GOLD)
+if(HORTI_HAVE_GOLD)
+  add_link_options(-fuse-ld=gold)
+endif()
+
 # Precompiled headers (opt-in). Nearly every translation unit parses the standard library, Eigen (our
 # math vocabulary, in public headers) and nlohmann/json; -DHORTI_PCH=ON precompiles them once for
 # every library (and once, with GoogleTest, for every test). Measured on a loaded 2-core machine
 # (CPU seconds, two alternating runs): tool_registry.cc 13.6/11.9 without, 11.1/9.6 with; a light
 # unit such as rng.cc 0.7/0.4 without, 1.5/1.7 with (it loads a 150 MB header image it does not
 # need), plus about 30 s to build the two headers. That is a few percent on a full build, not
-# proven, so it is off by default. Not with ccache unless ccache is configured for it
-# (sloppiness=pch_defines,time_macros): it would cache none of these compiles.
+# proven, so it is off by default. On top of the unity batches (below) it saved 3% of the CPU time
+# of the batches (257 s against 263 s, in alternation), less than building the header costs, and
+# GCC 12 then reports false -Wstringop-overflow and -Warray-bounds errors in several files. Not
+# with ccache unless ccache is configured for it (sloppiness=pch_defines,time_macros): it would
+# cache none of these compiles.
 option(HORTI_PCH "Precompile the standard library, Eigen and nlohmann/json headers" OFF)
 set(HORTI_PCH_HEADERS
   <algorithm> <array> <cmath> <cstdint> <functional> <map> <memory> <optional> <set> <sstream>

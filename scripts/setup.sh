@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(
-  build-essential cmake pkg-config git file
+  build-essential cmake ninja-build pkg-config git file
   libmujoco-dev libosmesa6-dev
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtinyxml2-dev libstb-dev
   liboctomap-dev libompl-dev libfcl-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
@@ -51,6 +51,10 @@ if [[ "${SANITIZE:-0}" == "1" ]]; then
   BUILD_TYPE=Debug
   EXTRA+=(-DHORTI_SANITIZE=ON)
 fi
+# A new build directory uses Ninja: it compiles a library's files while the libraries it links are
+# still being compiled, where Make waits for them, so both cores stay busy to the end. An existing
+# one keeps the generator it was made with (CMake refuses to switch).
+if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then EXTRA+=(-G Ninja); fi
 source scripts/jobs.sh  # (the working directory is the repository root, above)
 JOBS=$(horti_jobs)
 echo "setup: building with $JOBS jobs"
