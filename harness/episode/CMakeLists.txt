@@ -25,6 +25,8 @@ target_compile_options(expert_run PRIVATE ${HORTI_WARNINGS})
 target_link_libraries(expert_run PRIVATE horti_expert_policy horti_expert horti_episode horti_scenes)
 
 # The expert behind an OpenAI-compatible mock endpoint (horti-bench mock-vlm --policy expert).
+# Not a unity build: ExpertPolicy::Impl holds a type of expert_policy.cc's anonymous namespace,
+# which GCC rejects in a unity unit (-Wsubobject-linkage), and the two files compile in parallel.
 horti_library(NAME expert_policy
   SRCS expert_policy.cc expert_factory.cc
   DEPS expert episode agent vlm_mock
