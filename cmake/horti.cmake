@@ -2,6 +2,7 @@
 #
 #   horti_library(NAME sim SRCS world.cc renderer.cc DEPS core scenes PRIVATE_DEPS mujoco::mujoco)
 #   horti_test(NAME world_test SRCS test/world_test.cc DEPS sim)
+#   horti_library(NAME tasks SRCS ... DEPS core scenes UNITY_BATCH_SIZE 0)
 #
 # Library targets are named horti_<NAME>; DEPS name other horti modules (without the prefix) or imported
 # targets. PUBLIC deps are only our own modules: third-party headers stay inside the module that adapts
@@ -11,14 +12,26 @@
 # (GCC bug 105329). -Wno-missing-field-initializers: aggregate initialisation with defaults is intended.
 set(HORTI_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers -Wno-restrict)
 
+# GNU gold (part of binutils) links horti-bench in about 0.2 s where the default BFD ld takes 1.5 s,
+# and each test program likewise; the last link of a build waits for everything else, so that time
+# is never overlapped. Used where the toolchain has it.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=gold HORTI_HAVE_GOLD)
+if(HORTI_HAVE_GOLD)
+  add_link_options(-fuse-ld=gold)
+endif()
+
 # Precompiled headers (opt-in). Nearly every translation unit parses the standard library, Eigen (our
 # math vocabulary, in public headers) and nlohmann/json; -DHORTI_PCH=ON precompiles them once for
 # every library (and once, with GoogleTest, for every test). Measured on a loaded 2-core machine
 # (CPU seconds, two alternating runs): tool_registry.cc 13.6/11.9 without, 11.1/9.6 with; a light
 # unit such as rng.cc 0.7/0.4 without, 1.5/1.7 with (it loads a 150 MB header image it does not
 # need), plus about 30 s to build the two headers. That is a few percent on a full build, not
-# proven, so it is off by default. Not with ccache unless ccache is configured for it
-# (sloppiness=pch_defines,time_macros): it would cache none of these compiles.
+# proven, so it is off by default. On top of the unity batches (below) it saved 3% of the CPU time
+# of the batches (257 s against 263 s, in alternation), less than building the header costs, and
+# GCC 12 then reports false -Wstringop-overflow and -Warray-bounds errors in several files. Not
+# with ccache unless ccache is configured for it (sloppiness=pch_defines,time_macros): it would
+# cache none of these compiles.
 option(HORTI_PCH "Precompile the standard library, Eigen and nlohmann/json headers" OFF)
 set(HORTI_PCH_HEADERS
   <algorithm> <array> <cmath> <cstdint> <functional> <map> <memory> <optional> <set> <sstream>
@@ -58,6 +71,16 @@ function(_horti_use_pch target kind)
   target_precompile_headers(${target} REUSE_FROM ${pch})
 endfunction()
 
+# Unity builds. A library that gives UNITY_BATCH_SIZE n compiles its sources merged, n to a
+# translation unit (0: all in one), so the headers they share (the standard library, Eigen,
+# nlohmann/json) are parsed, and their templates instantiated and optimised, once per batch instead
+# of once per file. A source that cannot share a unit (see SKIP_UNITY_BUILD_INCLUSION next to it)
+# compiles alone. A library on the build's critical path takes two batches, so that both cores of a
+# 2-core machine work on it; the others take one. Files of one library must therefore not define
+# the same name in an anonymous namespace. -DHORTI_UNITY=OFF compiles every file alone (to check
+# that each includes what it uses).
+option(HORTI_UNITY "Compile the libraries that ask for it (and horti-bench) as unity batches" ON)
+
 function(_horti_resolve_deps out)
   set(resolved)
   foreach(dep IN LISTS ARGN)
@@ -71,8 +94,20 @@ function(_horti_resolve_deps out)
 endfunction()
 
 function(horti_library)
-  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;UNITY_BATCH_SIZE" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(horti_${ARG_NAME} STATIC ${ARG_SRCS})
+  if(HORTI_UNITY AND DEFINED ARG_UNITY_BATCH_SIZE)
+    set_target_properties(horti_${ARG_NAME} PROPERTIES
+      UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${ARG_UNITY_BATCH_SIZE})
+    # Generated sources (embedded data, the git commit) compile alone: a data edit or a new commit
+    # then recompiles one small file, not a batch.
+    foreach(src IN LISTS ARG_SRCS)
+      get_source_file_property(generated ${src} GENERATED)
+      if(generated)
+        set_source_files_properties(${src} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+      endif()
+    endforeach()
+  endif()
   target_include_directories(horti_${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(horti_${ARG_NAME} PRIVATE ${HORTI_WARNINGS})
   _horti_resolve_deps(pub ${ARG_DEPS})
