@@ -29,8 +29,9 @@ struct ShortestNavigation {
 
 // The exact length of the shortest path from `start` that achieves every pending navigation
 // subgoal of `task` under the judge's binding rule (tasks::BindingAt), over every visiting order
-// (only the listed one for an ordered task, Task::ordered) and every choice of plants, on `distance`'s lattice (the planning grid's free space; see
-// control::GridDistance for how close that is to the continuum).
+// (only the listed one for an ordered task, Task::ordered) and every choice of plants, on
+// `distance`'s lattice (the planning grid's free space; see control::GridDistance for how close
+// that is to the continuum).
 //
 // The robot binds at the stops it makes: at a stop, the judge binds (subgoal, plant) when
 // BindingAt says so for the state so far and some heading there (turning in place adds no

@@ -345,8 +345,7 @@ TEST(CaptureTruthTest, TheJudgeSeesWhereAPhotoWasTakenFrom) {
   // The stored ground truth keeps the pose, so that a re-scoring sees repeats too.
   const std::string json = CaptureTruthJson(capture);
   EXPECT_NE(json.find(R"("base":[1.5,-2.0,90.0])"), std::string::npos) << json;
-  EXPECT_NE(json.find(R"("arm_joints_rad":[0.1,0.2,0.3,0.4,0.5,0.6])"), std::string::npos)
-      << json;
+  EXPECT_NE(json.find(R"("arm_joints_rad":[0.1,0.2,0.3,0.4,0.5,0.6])"), std::string::npos) << json;
 }
 
 TEST_F(EpisodeRunnerTest, RejectsAStartPoseTheRobotCannotTake) {
