@@ -574,14 +574,14 @@ class ExpertAgent : public agent::Agent {
     const bool cluster = shot_->pose.target.key.rfind("cluster", 0) == 0;
     sim::Silhouette alone;
     for (const auto& o : capture.objects) {
-      const std::string key = cluster ? "cluster " + std::to_string(o.cluster_id)
-                                      : "object " + std::to_string(o.object_id);
+      const std::string key =
+          cluster ? tasks::ClusterTargetKey(o.cluster_id) : tasks::ObjectTargetKey(o.object_id);
       if (key != shot_->pose.target.key) continue;
       pixels += o.pixels;
       if (!cluster) alone = o.silhouette;
     }
     for (const auto& c : capture.clusters) {
-      if (cluster && "cluster " + std::to_string(c.cluster_id) == shot_->pose.target.key) {
+      if (cluster && tasks::ClusterTargetKey(c.cluster_id) == shot_->pose.target.key) {
         alone = c.silhouette;
       }
     }
