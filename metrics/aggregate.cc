@@ -9,7 +9,7 @@
 namespace horti::metrics {
 namespace {
 
-constexpr std::array<std::pair<Dimension, const char*>, 8> kDimensionNames = {{
+constexpr std::array<std::pair<Dimension, const char*>, 9> kDimensionNames = {{
     {Dimension::kCategory, "category"},
     {Dimension::kEnv, "env"},
     {Dimension::kAgent, "agent"},
@@ -18,6 +18,7 @@ constexpr std::array<std::pair<Dimension, const char*>, 8> kDimensionNames = {{
     {Dimension::kMode, "mode"},
     {Dimension::kMap, "map"},
     {Dimension::kFewShot, "few_shot"},
+    {Dimension::kLabel, "label"},
 }};
 
 // Mean of the means and mean of the stds of the non-empty summaries.
@@ -166,6 +167,8 @@ std::string DimensionValue(const store::EpisodeRow& e, Dimension dimension) {
       return e.map;
     case Dimension::kFewShot:
       return e.few_shot ? "true" : "false";
+    case Dimension::kLabel:
+      return e.label;
   }
   HORTI_UNREACHABLE("unknown Dimension");
 }

@@ -64,8 +64,18 @@ GroupStats ComputeGroupStats(const std::vector<store::EpisodeRow>& episodes,
 GroupStats AverageOverCategories(const std::vector<GroupStats>& categories);
 
 // Grouping dimensions for reports.
-enum class Dimension { kCategory, kEnv, kAgent, kModel, kPromptPack, kMode, kMap, kFewShot };
-// "category", "env", "agent", "model", "prompt", "mode", "map", "few_shot".
+enum class Dimension {
+  kCategory,
+  kEnv,
+  kAgent,
+  kModel,
+  kPromptPack,
+  kMode,
+  kMap,
+  kFewShot,
+  kLabel
+};
+// "category", "env", "agent", "model", "prompt", "mode", "map", "few_shot", "label".
 const char* DimensionName(Dimension dimension);
 std::optional<Dimension> ParseDimension(const std::string& name);
 // The episode's value along `dimension` as text ("0".."3" for categories, "true"/"false").

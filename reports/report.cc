@@ -36,11 +36,11 @@ struct OperatorKey {
   }
 };
 
-// Model, prompt pack, mode and map, less the table split.
+// Label, model, prompt pack, mode and map, less the table split.
 std::vector<Dimension> QualifyingDimensions(Dimension split) {
   std::vector<Dimension> out;
-  for (Dimension d :
-       {Dimension::kModel, Dimension::kPromptPack, Dimension::kMode, Dimension::kMap}) {
+  for (Dimension d : {Dimension::kLabel, Dimension::kModel, Dimension::kPromptPack,
+                      Dimension::kMode, Dimension::kMap}) {
     if (d != split) out.push_back(d);
   }
   return out;

@@ -102,9 +102,9 @@ void RegisterReportCommands(CLI::App& app) {
       ->check(CLI::IsMember({"md", "latex", "csv"}))
       ->capture_default_str();
   cmd->add_option("--by", a->by,
-                  "one table per value of: env | agent | model | prompt | map | mode, plus one "
-                  "over all values")
-      ->check(CLI::IsMember({"env", "agent", "model", "prompt", "map", "mode"}))
+                  "one table per value of: env | agent | model | prompt | map | mode | label, "
+                  "plus one over all values")
+      ->check(CLI::IsMember({"env", "agent", "model", "prompt", "map", "mode", "label"}))
       ->capture_default_str();
   cmd->add_flag("--ci", a->ci, "add bootstrap 95% intervals of SR, TCR and SPL");
   cmd->add_option("--resamples", a->resamples, "bootstrap resamples (with --ci)")

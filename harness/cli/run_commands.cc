@@ -257,6 +257,10 @@ void RegisterRunCommands(CLI::App& app) {
   run->add_option("--env", s.env, "greenhouse: complex_poly, mono, simple_poly")
       ->capture_default_str();
   run->add_option("--agent", a->agent, "expert | random | vlm | human")->capture_default_str();
+  run->add_option("--label", s.label,
+                  "a name for this variant (free text, e.g. gpt-4.1-terse): kept with the run, "
+                  "shown by report and compare (`report --by label`, `compare A B`); the same "
+                  "configuration under another label is another run");
   run->add_option("--suite", s.suite_file, "task suite file (default: tasks/suites/<env>.json)");
   run->add_option("--map", s.map, "gt | noisy (the env's shipped map) | a map file")
       ->capture_default_str();

@@ -86,6 +86,7 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tas
   r.envs = {suite.env};
   r.suite_hash = suite_hash;
   r.seed = spec.seed;
+  r.label = spec.label;
   nlohmann::ordered_json config;
   config["env"] = spec.env;
   config["suite"] = suite.name;
@@ -332,6 +333,7 @@ void RunSpec::Validate() const {
     throw InputError("--category", "", "must be 0..3, got " + std::to_string(*category));
   }
   if (db.empty()) throw InputError("--db", "", "must name a file");
+  ValidateRunLabel(label, "--label");
   try {
     if (!nlohmann::json::parse(agent_config_json).is_object()) throw std::runtime_error("");
   } catch (const std::exception&) {
@@ -340,12 +342,34 @@ void RunSpec::Validate() const {
   runner.Validate();
 }
 
+void ValidateRunLabel(const std::string& label, const std::string& where) {
+  if (label.size() > 120) {
+    throw InputError(where, "",
+                     "must be at most 120 characters, got " + std::to_string(label.size()));
+  }
+  for (unsigned char c : label) {
+    if (c < 0x20 || c == 0x7f) {
+      throw InputError(where, "",
+                       "must not hold control characters (newlines, tabs), got '" + label + "'");
+    }
+  }
+  if (!label.empty() && label.find_first_not_of("0123456789") == std::string::npos) {
+    throw InputError(
+        where, "",
+        "must not be a plain number (compare reads numbers as run ids), got '" + label + "'");
+  }
+  if (!label.empty() && (label.front() == ' ' || label.back() == ' ')) {
+    throw InputError(where, "", "must not begin or end with a space, got '" + label + "'");
+  }
+}
+
 std::string RunConfigLine(const RunSpec& spec) {
   std::string agent = ToString(spec.agent);
   if (!spec.model.empty()) agent += " (" + spec.model + ", prompt " + spec.prompt_pack + ")";
   const int calls = spec.runner.early_stop_calls;
-  return "configuration: agent " + agent + ", mode " + ToString(spec.runner.mode) + ", map " +
-         spec.map + ", supervisor " + ToString(spec.runner.supervisor) + ", " +
+  return "configuration: " + (spec.label.empty() ? "" : "label " + spec.label + ", ") + "agent " +
+         agent + ", mode " + ToString(spec.runner.mode) + ", map " + spec.map + ", supervisor " +
+         ToString(spec.runner.supervisor) + ", " +
          (calls > 0 ? "early stop after " + std::to_string(calls) + " calls" : "no early stop");
 }
 

@@ -21,6 +21,8 @@ struct RunSpec {
   std::string prompt_pack_hash;
   bool few_shot = false;
   std::string agent_config_json = "{}";  // agent options that change results (sampling, ...)
+  // The user's name for this variant (`run --label`): free text, part of the run's identity.
+  std::string label;
   // ToString(MapKind::kGroundTruth), ToString(MapKind::kNoisy) (the env's shipped map) or a map
   // file (a noisy map), as for `run --map`.
   std::string map = "gt";
@@ -35,6 +37,11 @@ struct RunSpec {
   // Throws InputError naming the flag for a bad value.
   void Validate() const;
 };
+
+// Throws InputError naming `where` unless `label` is a usable run label: at most 120 characters,
+// no control characters, no leading or trailing space, not a plain number (compare takes numbers
+// for run ids). "" (no label) is fine.
+void ValidateRunLabel(const std::string& label, const std::string& where);
 
 // The run's configuration in one line, as `run` prints it: "agent expert, mode robot_centric,
 // map gt, supervisor judge, early stop after 9 calls".

@@ -73,21 +73,27 @@ RunRow ReadRun(const Statement& s) {
   r.suite_hash = s.Text("suite_hash");
   r.seed = static_cast<uint64_t>(s.Int("seed"));
   r.config_json = s.Text("config_json");
+  r.label = s.Text("label");
   r.git_commit = s.Text("git_commit");
   r.mujoco_version = s.Text("mujoco_version");
   row.created_at = s.Text("created_at");
   return row;
 }
 
-constexpr const char* kRunColumns =
-    "id, run_key, source, agent, model, prompt_pack, prompt_pack_hash, mode, map, few_shot, envs, "
-    "suite_hash, seed, config_json, git_commit, mujoco_version, created_at";
+// The runs columns ReadRun reads; a database older than version 4 has no label.
+std::string RunColumns(int version) {
+  return std::string(
+             "id, run_key, source, agent, model, prompt_pack, prompt_pack_hash, mode, map, "
+             "few_shot, envs, suite_hash, seed, config_json, git_commit, mujoco_version, "
+             "created_at, ") +
+         (version >= 4 ? "label" : "'' AS label");
+}
 
 }  // namespace
 
 std::string RunKey(const RunRecord& r) {
   // nlohmann::json objects keep their keys sorted, so dump() is canonical.
-  const nlohmann::json key = {
+  nlohmann::json key = {
       {"key_version", 1},
       {"source", r.source},
       {"agent", r.agent},
@@ -102,6 +108,8 @@ std::string RunKey(const RunRecord& r) {
       {"seed", r.seed},
       {"config_json", r.config_json},
   };
+  // A label joined the key in schema version 4; runs without one keep the keys they had.
+  if (!r.label.empty()) key["label"] = r.label;
   return Sha256Hex(key.dump());
 }
 
@@ -163,8 +171,8 @@ RunHandle Store::FindOrCreateRun(const RunRecord& record) {
     Statement insert(db,
                      "INSERT OR IGNORE INTO runs (run_key, source, agent, model, prompt_pack, "
                      "prompt_pack_hash, mode, map, few_shot, envs, suite_hash, seed, config_json, "
-                     "git_commit, mujoco_version, created_at) "
-                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                     "git_commit, mujoco_version, created_at, label) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     insert.Bind(1, key)
         .Bind(2, record.source)
         .Bind(3, record.agent)
@@ -180,11 +188,12 @@ RunHandle Store::FindOrCreateRun(const RunRecord& record) {
         .Bind(13, record.config_json)
         .Bind(14, record.git_commit)
         .Bind(15, record.mujoco_version)
-        .Bind(16, UtcNow());
+        .Bind(16, UtcNow())
+        .Bind(17, record.label);
     insert.Run();
     handle.created = db.Changes() > 0;
   }
-  Statement select(db, std::string("SELECT ") + kRunColumns + " FROM runs WHERE run_key = ?");
+  Statement select(db, "SELECT " + RunColumns(impl_->version) + " FROM runs WHERE run_key = ?");
   select.Bind(1, key);
   HORTI_CHECK(select.Step(), "the run just inserted is missing");
   handle.run = ReadRun(select);
@@ -193,7 +202,7 @@ RunHandle Store::FindOrCreateRun(const RunRecord& record) {
 }
 
 std::vector<RunRow> Store::LoadRuns() const {
-  Statement s(impl_->db, std::string("SELECT ") + kRunColumns + " FROM runs ORDER BY id");
+  Statement s(impl_->db, "SELECT " + RunColumns(impl_->version) + " FROM runs ORDER BY id");
   std::vector<RunRow> runs;
   while (s.Step()) runs.push_back(ReadRun(s));
   return runs;
@@ -527,6 +536,7 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
           "e.success, e.completion, e.tool_calls, e.traveled_m, e.prompt_tokens, "
           "e.completion_tokens, e.total_tokens, e.wall_s, e.error, ") +
       (impl_->version >= 3 ? "e.shortest_m" : "NULL AS shortest_m") +
+      (impl_->version >= 4 ? ", r.label" : ", '' AS label") + ", e.suite_hash" +
       " FROM episodes e JOIN runs r ON r.id = e.run_id WHERE e.finished = 1";
   std::vector<std::string> text_binds;
   std::vector<int64_t> int_binds;
@@ -535,6 +545,12 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
   AddInClause(sql, "r.agent", f.agents, text_binds, int_binds);
   AddInClause(sql, "r.mode", f.modes, text_binds, int_binds);
   AddInClause(sql, "r.map", f.maps, text_binds, int_binds);
+  if (impl_->version >= 4) AddInClause(sql, "r.label", f.labels, text_binds, int_binds);
+  // Before version 4 no run has a label: only a filter that admits "" matches.
+  if (impl_->version < 4 && !f.labels.empty() &&
+      std::find(f.labels.begin(), f.labels.end(), "") == f.labels.end()) {
+    sql += " AND 0";
+  }
   if (f.few_shot) sql += *f.few_shot ? " AND r.few_shot = 1" : " AND r.few_shot = 0";
   sql += " ORDER BY e.id";
   Statement s(impl_->db, sql);
@@ -559,6 +575,8 @@ std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
     e.mode = s.Text("mode");
     e.map = s.Text("map");
     e.few_shot = s.Int("few_shot") != 0;
+    e.label = s.Text("label");
+    e.suite_hash = s.Text("suite_hash");
     e.termination = ParseTermination(s.Text("termination"), impl_->db.path(),
                                      "episodes[" + std::to_string(e.episode_id) + "].termination");
     e.success = s.Int("success") != 0;

@@ -28,7 +28,7 @@
 namespace horti::store {
 
 // The schema version this build writes (PRAGMA user_version and meta.schema_version).
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 // What defines a run, plus its provenance. Episodes of the same run share all of it.
 struct RunRecord {
@@ -46,6 +46,9 @@ struct RunRecord {
   std::string suite_hash;          // SHA-256 hex of the task suite
   uint64_t seed = 0;               // the run's base seed
   std::string config_json = "{}";  // the complete run configuration, canonical JSON
+  // The user's name for the variant (`run --label`), free text; part of the run's key, so the
+  // same configuration under two labels is two runs (an A/A comparison, say).
+  std::string label;
   // Provenance, recorded when the run is created and not part of its key.
   std::string git_commit;
   std::string mujoco_version;
@@ -188,6 +191,7 @@ struct EpisodeFilter {
   std::vector<std::string> agents;
   std::vector<std::string> modes;
   std::vector<std::string> maps;
+  std::vector<std::string> labels;
   std::optional<bool> few_shot;
 };
 
@@ -207,6 +211,8 @@ struct EpisodeRow {
   std::string mode;
   std::string map;
   bool few_shot = false;
+  std::string label;       // the run's label ("" when none, and in schema versions < 4)
+  std::string suite_hash;  // the episode's suite
   Termination termination = Termination::kSuccess;
   bool success = false;
   double completion = 0;  // 0..1

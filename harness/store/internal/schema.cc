@@ -156,6 +156,10 @@ CREATE INDEX retried_attempts_by_key ON retried_attempts(run_id, task_id, repeat
     R"sql(
 ALTER TABLE episodes ADD COLUMN shortest_m REAL;
 )sql",
+    // 3 -> 4: a run's label (`run --label`), free text naming the variant.
+    R"sql(
+ALTER TABLE runs ADD COLUMN label TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version");
 

@@ -385,14 +385,15 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
     fault.error = "timeout";
     store.FinishEpisode(id, fault);
   }
-  // Version 2 is version 1 plus retried_attempts, version 3 adds episodes.shortest_m: take both
-  // away to get a version 1 file.
+  // Version 2 is version 1 plus retried_attempts, version 3 adds episodes.shortest_m, version 4
+  // runs.label: take them away to get a version 1 file.
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
                            "DROP TABLE retried_attempts; ALTER TABLE episodes DROP COLUMN "
-                           "shortest_m; UPDATE meta SET value = '1' WHERE key = "
+                           "shortest_m; ALTER TABLE runs DROP COLUMN label; UPDATE meta SET value "
+                           "= '1' WHERE key = "
                            "'schema_version'; PRAGMA user_version = 1;",
                            nullptr, nullptr, nullptr),
               SQLITE_OK);
@@ -436,8 +437,9 @@ TEST_F(StoreTest, VersionTwoDatabaseGainsTheShortestPathColumn) {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
-                           "ALTER TABLE episodes DROP COLUMN shortest_m; UPDATE meta SET value = "
-                           "'2' WHERE key = 'schema_version'; PRAGMA user_version = 2;",
+                           "ALTER TABLE episodes DROP COLUMN shortest_m; ALTER TABLE runs DROP "
+                           "COLUMN label; UPDATE meta SET value = '2' WHERE key = "
+                           "'schema_version'; PRAGMA user_version = 2;",
                            nullptr, nullptr, nullptr),
               SQLITE_OK);
     sqlite3_close(db);
@@ -459,6 +461,58 @@ TEST_F(StoreTest, VersionTwoDatabaseGainsTheShortestPathColumn) {
   EXPECT_FALSE(rows[0].shortest_m);
   ASSERT_TRUE(rows[1].shortest_m);
   EXPECT_DOUBLE_EQ(*rows[1].shortest_m, 1.5);
+  EXPECT_EQ(store.IntegrityCheck(), "ok");
+}
+
+TEST_F(StoreTest, LabelsSeparateRunsAndVersionThreeDatabasesGainThem) {
+  int64_t unlabelled = 0;
+  std::string unlabelled_key;
+  {
+    Store store = Store::Open(path_);
+    const RunHandle run = store.FindOrCreateRun(ExampleRun());
+    unlabelled = run.run.id;
+    unlabelled_key = run.run.run_key;
+    store.FinishEpisode(store.BeginEpisode(ExampleEpisode(unlabelled, "t0", 0)), {});
+  }
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "ALTER TABLE runs DROP COLUMN label; UPDATE meta SET value = '3' "
+                           "WHERE key = 'schema_version'; PRAGMA user_version = 3;",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  {
+    const Store old = Store::OpenReadOnly(path_);
+    ASSERT_EQ(old.LoadRuns().size(), 1u);
+    EXPECT_EQ(old.LoadRuns()[0].record.label, "");
+    EXPECT_EQ(old.LoadEpisodes()[0].label, "");
+    EpisodeFilter by_label;
+    by_label.labels = {"baseline"};
+    EXPECT_TRUE(old.LoadEpisodes(by_label).empty());
+  }
+  Store store = Store::Open(path_);
+  // An unlabelled run keeps its key across the migration (--resume still finds it).
+  const RunHandle again = store.FindOrCreateRun(ExampleRun());
+  EXPECT_FALSE(again.created);
+  EXPECT_EQ(again.run.id, unlabelled);
+  EXPECT_EQ(RunKey(ExampleRun()), unlabelled_key);
+  // The same configuration under a label is another run.
+  RunRecord labelled = ExampleRun();
+  labelled.label = "baseline";
+  const RunHandle b = store.FindOrCreateRun(labelled);
+  EXPECT_TRUE(b.created);
+  EXPECT_NE(b.run.id, unlabelled);
+  EXPECT_EQ(b.run.record.label, "baseline");
+  store.FinishEpisode(store.BeginEpisode(ExampleEpisode(b.run.id, "t0", 0)), {});
+  EpisodeFilter by_label;
+  by_label.labels = {"baseline"};
+  const std::vector<EpisodeRow> rows = store.LoadEpisodes(by_label);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].run_id, b.run.id);
+  EXPECT_EQ(rows[0].label, "baseline");
   EXPECT_EQ(store.IntegrityCheck(), "ok");
 }
 
