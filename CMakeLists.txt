@@ -55,6 +55,9 @@ find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)  # the mock model server's threads (found by GoogleTest otherwise)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+# Cairo draws the comparison charts (`compare --chart`); a build without it has every other part
+# and says so when a chart is asked for.
+pkg_check_modules(CAIRO IMPORTED_TARGET cairo)
 find_package(octomap REQUIRED)
 find_package(fcl REQUIRED)
 add_library(octomap::octomap INTERFACE IMPORTED)

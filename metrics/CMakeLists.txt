@@ -7,7 +7,7 @@ add_custom_command(
 
 horti_library(NAME metrics
   SRCS aggregate.cc prices.cc spl.cc statistics.cc ${embedded_prices}
-  DEPS core store
+  DEPS core store tasks
   UNITY_BATCH_SIZE 0)
 
 horti_test(NAME metrics_test SRCS test/metrics_test.cc DEPS metrics)

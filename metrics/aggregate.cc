@@ -89,6 +89,7 @@ GroupStats ComputeGroupStats(const std::vector<store::EpisodeRow>& episodes,
   g.success_rate_pct = ComputeMeanStd(success).mean;
   g.completion_pct = ComputeMeanStd(completion);
   g.spl_pct = ComputeMeanStd(spl).mean;
+  g.spl_na = g.successes > 0 && g.spl_unreferenced == g.successes;
   g.tool_calls_successful = ComputeMeanStd(tool_calls_successful);
   g.tool_calls_all = ComputeMeanStd(tool_calls_all);
   g.total_tokens = ComputeMeanStd(tokens);
@@ -111,6 +112,7 @@ GroupStats AverageOverCategories(const std::vector<GroupStats>& categories) {
     out.trials += c.trials;
     out.successes += c.successes;
     out.spl_unreferenced += c.spl_unreferenced;
+    out.spl_na = out.spl_na || c.spl_na;
   }
   if (present.empty()) return out;
   const double count = static_cast<double>(present.size());

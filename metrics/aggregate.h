@@ -38,7 +38,10 @@ struct GroupStats {
   MeanStd completion_pct;    // TCR = 100 * (1/N) sum C_i, with its spread over episodes
   double spl_pct = 0;        // 100 * (1/N) sum S_i l_i / max(l_i, p_i)
   int spl_unreferenced = 0;  // successes without a usable reference path: their term counts 0
-  MeanStd total_tokens;      // per trial
+  // SPL cannot be told: the group has successes and none of them has a usable reference path
+  // (reports print "n/a", never 0). The category average is n/a when a category is.
+  bool spl_na = false;
+  MeanStd total_tokens;  // per trial
   // Mean model cost per trial (USD); nullopt when some trial's cost is unknown (see
   // EpisodeCostUsd) or no price table was given.
   std::optional<double> cost_usd;

@@ -27,10 +27,12 @@ std::optional<SplReferenceRule> ParseSplReferenceRule(const std::string& name) {
 }
 
 SplReference SplReference::Build(const std::vector<store::EpisodeRow>& candidates,
-                                 SplReferenceRule rule) {
+                                 SplReferenceRule rule,
+                                 const std::vector<ShippedReferences>& shipped) {
   SplReference reference;
   reference.rule_ = rule;
   if (rule == SplReferenceRule::kShortest) return reference;
+  if (rule == SplReferenceRule::kExpert) reference.shipped_ = shipped;
   const char* agent =
       ToString(rule == SplReferenceRule::kExpert ? AgentKind::kExpert : AgentKind::kHuman);
   for (const store::EpisodeRow& e : candidates) {
@@ -46,9 +48,28 @@ std::optional<double> SplReference::Find(const std::string& env, const std::stri
   return it->second;
 }
 
+const ShippedReferences* SplReference::ShippedFor(const store::EpisodeRow& episode) const {
+  for (const ShippedReferences& s : shipped_) {
+    if (s.env == episode.env && s.suite_hash == episode.suite_hash) return &s;
+  }
+  return nullptr;
+}
+
 std::optional<double> SplReference::For(const store::EpisodeRow& episode) const {
   if (rule_ == SplReferenceRule::kShortest) return episode.shortest_m;
-  return Find(episode.env, episode.task_id);
+  if (const std::optional<double> own = Find(episode.env, episode.task_id)) return own;
+  if (const ShippedReferences* s = ShippedFor(episode)) return s->Find(episode.task_id);
+  return std::nullopt;
+}
+
+ReferenceSource SplReference::SourceOf(const store::EpisodeRow& episode) const {
+  if (rule_ == SplReferenceRule::kShortest) {
+    return episode.shortest_m ? ReferenceSource::kEpisode : ReferenceSource::kNone;
+  }
+  if (Find(episode.env, episode.task_id)) return ReferenceSource::kDatabase;
+  const ShippedReferences* s = ShippedFor(episode);
+  if (s != nullptr && s->Find(episode.task_id)) return ReferenceSource::kShipped;
+  return ReferenceSource::kNone;
 }
 
 std::optional<double> SplTerm(const store::EpisodeRow& episode, const SplReference& reference) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "harness/store/store.h"
+#include "tasks/spl_references.h"
 
 namespace horti::metrics {
 
@@ -34,26 +35,44 @@ const char* SplReferenceRuleName(SplReferenceRule rule);  // "expert", "paper", 
 // The rule named `name`, nullopt for any other name.
 std::optional<SplReferenceRule> ParseSplReferenceRule(const std::string& name);
 
+// The expert's reference lengths shipped beside each default suite (tasks/spl_references.h).
+using ShippedReferences = tasks::SplReferences;
+
+// Where an episode's reference length came from.
+enum class ReferenceSource {
+  kNone,      // it has none
+  kDatabase,  // a reference agent's episode among the candidates
+  kShipped,   // the shipped references of its suite (kExpert only)
+  kEpisode,   // its own shortest_m (kShortest)
+};
+
 // Reference path lengths: per (env, task_id) under kExpert and kPaper, per episode under
 // kShortest.
 class SplReference {
  public:
   // kExpert, kPaper: the first successful episode of the rule's reference agent in `candidates`
-  // (in their order, which LoadEpisodes gives by episode id) for each (env, task_id). kShortest:
+  // (in their order, which LoadEpisodes gives by episode id) for each (env, task_id). kExpert
+  // falls back on `shipped`: the shipped references of an episode's env whose suite hash equals
+  // the episode's (a task of another suite with the same id is not the same task). kShortest:
   // needs no candidates.
-  static SplReference Build(const std::vector<store::EpisodeRow>& candidates,
-                            SplReferenceRule rule);
+  static SplReference Build(const std::vector<store::EpisodeRow>& candidates, SplReferenceRule rule,
+                            const std::vector<ShippedReferences>& shipped = {});
 
   SplReferenceRule rule() const { return rule_; }
   // The reference length for `episode`, nullopt when there is none.
   std::optional<double> For(const store::EpisodeRow& episode) const;
+  // Where For(episode) comes from.
+  ReferenceSource SourceOf(const store::EpisodeRow& episode) const;
   // kExpert and kPaper: the length for (env, task_id), nullopt when there is none.
   std::optional<double> Find(const std::string& env, const std::string& task_id) const;
   size_t size() const { return lengths_.size(); }
 
  private:
+  const ShippedReferences* ShippedFor(const store::EpisodeRow& episode) const;
+
   SplReferenceRule rule_ = SplReferenceRule::kExpert;
   std::map<std::pair<std::string, std::string>, double> lengths_;
+  std::vector<ShippedReferences> shipped_;
 };
 
 // One episode's SPL term S_i * l_i / max(l_i, p_i), or nullopt when the episode succeeded but has

@@ -92,6 +92,7 @@ std::vector<ColumnDef> Columns(const Table& table) {
                          return IntervalText(r, &metrics::GroupIntervals::completion_pct);
                        }});
     columns.push_back({"SPL 95% CI", "SPL 95\\% CI", [](const Row& r, const std::string&) {
+                         if (r.stats.spl_na) return std::string("n/a");
                          return IntervalText(r, &metrics::GroupIntervals::spl_pct);
                        }});
   }
@@ -214,7 +215,7 @@ std::string RenderCsv(const std::vector<Table>& tables) {
           Number(s.tool_calls_all.std),
           Number(s.completion_pct.mean),
           Number(s.completion_pct.std),
-          scored ? Number(s.spl_pct) : "",
+          scored && !s.spl_na ? Number(s.spl_pct) : "",
           std::to_string(s.spl_unreferenced),
           Number(s.total_tokens.mean),
           s.cost_usd ? Number(*s.cost_usd) : "",
@@ -222,8 +223,10 @@ std::string RenderCsv(const std::vector<Table>& tables) {
       for (auto member :
            {&metrics::GroupIntervals::success_rate_pct, &metrics::GroupIntervals::completion_pct,
             &metrics::GroupIntervals::spl_pct}) {
-        fields.push_back(s.intervals ? Number(((*s.intervals).*member).lo) : "");
-        fields.push_back(s.intervals ? Number(((*s.intervals).*member).hi) : "");
+        const bool shown =
+            s.intervals && !(s.spl_na && member == &metrics::GroupIntervals::spl_pct);
+        fields.push_back(shown ? Number(((*s.intervals).*member).lo) : "");
+        fields.push_back(shown ? Number(((*s.intervals).*member).hi) : "");
       }
       for (size_t i = 0; i < fields.size(); ++i) {
         out += (i == 0 ? "" : ",") + CsvField(fields[i]);

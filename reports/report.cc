@@ -135,16 +135,50 @@ Table BuildTable(const std::vector<EpisodeRow>& episodes, const metrics::SplRefe
                             metrics::ComputeGroupStats(all, reference, stats_options)});
     }
   }
-  AddStandardNotes(table, options);
+  AddStandardNotes(table, episodes, reference, options);
   return table;
 }
 
-void AddStandardNotes(Table& table, const ReportOptions& options) {
+// "N from this database, M from tasks/suites/mono.references.json": where the successful
+// episodes' references come from (kExpert).
+std::string ExpertReferenceSources(const std::vector<EpisodeRow>& episodes,
+                                   const metrics::SplReference& reference) {
+  int from_database = 0;
+  std::map<std::string, int> from_files;
+  for (const EpisodeRow& e : episodes) {
+    if (!e.success || !IsScored(e.termination)) continue;
+    switch (reference.SourceOf(e)) {
+      case metrics::ReferenceSource::kDatabase:
+        ++from_database;
+        break;
+      case metrics::ReferenceSource::kShipped:
+        ++from_files["tasks/suites/" + e.env + ".references.json"];
+        break;
+      default:
+        break;
+    }
+  }
+  if (from_files.empty()) return "";
+  std::string text =
+      " Successful episodes referenced from this database: " + std::to_string(from_database) +
+      "; from the expert's shipped references (ground-truth map), where the "
+      "database has no expert run of the task: ";
+  bool first = true;
+  for (const auto& [file, count] : from_files) {
+    text += (first ? "" : ", ") + file + " " + std::to_string(count);
+    first = false;
+  }
+  return text + ".";
+}
+
+void AddStandardNotes(Table& table, const std::vector<EpisodeRow>& episodes,
+                      const metrics::SplReference& reference, const ReportOptions& options) {
   switch (options.spl_reference) {
     case metrics::SplReferenceRule::kExpert:
       table.notes.push_back(
           "SPL reference (expert): the distance the expert agent drove in its first successful "
-          "run of the same task.");
+          "run of the same task." +
+          ExpertReferenceSources(episodes, reference));
       break;
     case metrics::SplReferenceRule::kPaper:
       table.notes.push_back(
@@ -165,9 +199,10 @@ void AddStandardNotes(Table& table, const ReportOptions& options) {
             "reference path and count 0: "
           : std::string("SPL: successful episodes without ") +
                 (options.spl_reference == metrics::SplReferenceRule::kExpert
-                     ? "the expert agent's"
-                     : "a human operator's") +
-                " successful run of the same task (or with one of length 0) have no reference "
+                     ? "the expert agent's successful run of the same task (in the database or "
+                       "its suite's shipped references)"
+                     : "a human operator's successful run of the same task") +
+                " (or with one of length 0) have no reference "
                 "path and count 0: ";
   std::string unreferenced;
   for (const Row& row : table.rows) {
@@ -177,6 +212,13 @@ void AddStandardNotes(Table& table, const ReportOptions& options) {
                     std::to_string(row.stats.spl_unreferenced);
   }
   if (!unreferenced.empty()) table.notes.push_back(without + unreferenced + ".");
+  for (const Row& row : table.rows) {
+    if (!row.stats.spl_na) continue;
+    table.notes.push_back(
+        "SPL n/a: no successful episode of the row has a reference path, so SPL cannot be told "
+        "(it is not 0).");
+    break;
+  }
   if (table.excluded) {
     table.notes.push_back(
         "Episodes that ended in infra_error, sim_error or cost_cap are not trials; Excluded counts "
@@ -217,8 +259,8 @@ std::vector<Table> BuildReport(const std::vector<EpisodeRow>& episodes,
   for (const auto& [value, rows] : by_value) scopes.emplace_back(value, &rows);
   if (by_value.size() != 1) scopes.emplace_back("", &episodes);
 
-  const metrics::SplReference expert_reference =
-      metrics::SplReference::Build(reference_pool, metrics::SplReferenceRule::kExpert);
+  const metrics::SplReference expert_reference = metrics::SplReference::Build(
+      reference_pool, metrics::SplReferenceRule::kExpert, options.shipped_references);
   std::vector<Table> tables;
   for (const auto& [value, rows] : scopes) {
     internal::TableSpec spec;
@@ -256,6 +298,7 @@ std::string FormatCell(const Row& row, Column column, const std::string& plus_mi
                     s.completion_pct.std);
       return text;
     case Column::kSpl:
+      if (s.spl_na) return "n/a";
       std::snprintf(text, sizeof(text), "%.2f", s.spl_pct);
       return text;
   }

@@ -54,6 +54,9 @@ struct ReportOptions {
   bool intervals = false;
   metrics::BootstrapOptions bootstrap;
   const metrics::PriceTable* prices = nullptr;  // for the cost column; none: no cost column
+  // Under SplReferenceRule::kExpert, the references of tasks the reference pool has no expert
+  // run of (the default suites' shipped files; see metrics::SplReference::Build).
+  std::vector<metrics::ShippedReferences> shipped_references;
 };
 
 // The general report: tables split by `options.split`, rows per category and operator, where an

@@ -1,5 +1,6 @@
 horti_library(NAME tasks
   SRCS task.cc plant_selection.cc judge_rules.cc judge.cc prompt_parser.cc generator.cc suite.cc seed_import.cc
+       spl_references.cc
   DEPS core scenes
   PRIVATE_DEPS nlohmann_json::nlohmann_json
   UNITY_BATCH_SIZE 0)

@@ -28,5 +28,6 @@ void RegisterToolsCommands(CLI::App& app);
 void RegisterNavCommands(CLI::App& app);
 void RegisterTaskCommands(CLI::App& app);
 void RegisterJudgeCommands(CLI::App& app);
+void RegisterCompareCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   horti::cli::RegisterBenchCommands(app);
   horti::cli::RegisterImportCommands(app);
   horti::cli::RegisterReportCommands(app);
+  horti::cli::RegisterCompareCommands(app);
   horti::cli::RegisterMockCommands(app);
   horti::cli::RegisterPromptCommands(app);
   try {

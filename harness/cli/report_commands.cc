@@ -1,12 +1,14 @@
 #include "harness/cli/report_commands.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
 #include "harness/cli/parse.h"
+#include "harness/episode/run.h"
 #include "harness/sim/image_io.h"
 #include "harness/store/store.h"
 #include "metrics/prices.h"
@@ -63,6 +65,7 @@ void Report(const ReportArgs& a, const CLI::App& cmd) {
   const metrics::PriceTable prices =
       a.prices.empty() ? metrics::DefaultPriceTable() : metrics::LoadPriceTable(a.prices);
   options.prices = &prices;
+  options.shipped_references = LoadShippedReferences();
 
   std::vector<reports::Table> tables;
   if (a.preset == "paper") {
@@ -90,6 +93,15 @@ void Report(const ReportArgs& a, const CLI::App& cmd) {
 }
 
 }  // namespace
+
+std::vector<metrics::ShippedReferences> LoadShippedReferences() {
+  std::vector<metrics::ShippedReferences> out;
+  for (const char* env : {"complex_poly", "mono", "simple_poly"}) {
+    const std::filesystem::path path = tasks::ShippedSplReferencesPath(episode::DataDir(), env);
+    if (std::filesystem::exists(path)) out.push_back(tasks::LoadSplReferences(path));
+  }
+  return out;
+}
 
 void RegisterReportCommands(CLI::App& app) {
   auto a = std::make_shared<ReportArgs>();

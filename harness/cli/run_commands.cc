@@ -12,6 +12,7 @@
 #include "agent/vlm/vlm_agent.h"
 #include "core/error.h"
 #include "core/vocabulary.h"
+#include "harness/cli/report_commands.h"
 #include "harness/episode/expert_factory.h"
 #include "harness/episode/model_call_store.h"
 #include "harness/episode/run.h"
@@ -238,6 +239,7 @@ void Run(RunArgs a) {
     filter.run_ids = {summary.run_id};
     const auto episodes = db.LoadEpisodes(filter);
     reports::ReportOptions options;
+    options.shipped_references = LoadShippedReferences();
     const auto tables = reports::BuildReport(episodes, db.LoadEpisodes({}), options);
     std::printf("\n%s", reports::Render(tables, reports::Format::kMarkdown).c_str());
   }

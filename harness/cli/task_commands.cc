@@ -1,15 +1,25 @@
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <set>
 
 #include "core/error.h"
+#include "core/file_io.h"
+#include "core/vocabulary.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/parse.h"
+#include "harness/episode/expert_factory.h"
+#include "harness/episode/run.h"
 #include "harness/sim/image_io.h"
+#include "harness/store/store.h"
 #include "scenes/builtin_scenes.h"
 #include "tasks/generator.h"
 #include "tasks/prompt_parser.h"
 #include "tasks/seed_import.h"
+#include "tasks/spl_references.h"
 #include "tasks/suite.h"
 
 namespace horti::cli {
@@ -120,6 +130,107 @@ void Rehash(const std::string& file) {
   std::printf("%s: content hash %s\n", file.c_str(), tasks::SuiteHash(s).c_str());
 }
 
+struct ReferenceArgs {
+  std::string env = "complex_poly";
+  int jobs = 1;
+  std::string db;
+  std::string out;
+  bool check = false;
+};
+
+// The distance of each successful episode of the expert's run of `suite` among `episodes` (the
+// ground-truth map, robot-centric mode, unlabelled); throws InputError naming `source` unless
+// every task of the suite has a scored episode.
+std::map<std::string, double> ExpertDistances(const std::vector<store::EpisodeRow>& episodes,
+                                              const tasks::Suite& suite,
+                                              const std::string& source) {
+  const std::string hash = tasks::StoredSuiteHash(suite);
+  std::map<std::string, double> completed;
+  std::set<std::string> scored;
+  for (const store::EpisodeRow& e : episodes) {
+    if (e.agent != ToString(AgentKind::kExpert) || e.env != suite.env || e.suite_hash != hash ||
+        e.map != ToString(MapKind::kGroundTruth) || e.mode != ToString(Mode::kRobotCentric) ||
+        e.repeat != 0 || !e.label.empty() || !IsScored(e.termination) || scored.count(e.task_id)) {
+      continue;
+    }
+    scored.insert(e.task_id);
+    if (e.success) completed[e.task_id] = e.traveled_m;
+  }
+  std::string missing;
+  int count = 0;
+  for (const tasks::Task& t : suite.tasks) {
+    if (scored.count(t.id)) continue;
+    if (++count <= 5) missing += (missing.empty() ? "" : ", ") + t.id;
+  }
+  if (count > 0) {
+    throw InputError(source, "",
+                     "has no scored expert episode (ground-truth map, robot_centric, no label) "
+                     "of " +
+                         std::to_string(count) + " tasks of suite " + suite.name + " (" + missing +
+                         (count > 5 ? ", ..." : "") + ")");
+  }
+  return completed;
+}
+
+// Runs the expert on every task of the suite (ground-truth map, robot-centric mode, seed 1) in a
+// scratch database and returns the distance of each successful episode.
+std::map<std::string, double> RunExpert(episode::RunSpec spec, const tasks::Suite& suite) {
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() / ("horti-references-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(scratch);
+  spec.db = (scratch / "references.sqlite").string();
+  try {
+    const episode::RunSummary summary = episode::ExecuteRun(
+        spec, [](int64_t) { return episode::MakeExpertFactory(); },
+        [](const episode::RunProgress& p) {
+          std::fprintf(stderr, "\rexpert %d/%d %-24s", p.done, p.total, p.task_id.c_str());
+        });
+    std::fprintf(stderr, "\n");
+    if (summary.unfinished > 0 || summary.failed_workers > 0) {
+      throw InternalError("the expert's run did not finish every episode");
+    }
+    auto completed = ExpertDistances(store::Store::OpenReadOnly(spec.db).LoadEpisodes(), suite,
+                                     "the expert's run");
+    std::filesystem::remove_all(scratch);
+    return completed;
+  } catch (...) {
+    std::filesystem::remove_all(scratch);
+    throw;
+  }
+}
+
+void References(const ReferenceArgs& a) {
+  CheckOutputPath("--out", a.out);
+  episode::RunSpec spec;
+  spec.env = a.env;
+  spec.jobs = a.jobs;
+  spec.map = ToString(MapKind::kGroundTruth);
+  spec.runner.mode = Mode::kRobotCentric;
+  spec.Validate();
+  const tasks::Suite suite = episode::LoadRunSuite(spec);
+  const std::map<std::string, double> completed =
+      a.db.empty() ? RunExpert(spec, suite)
+                   : ExpertDistances(store::Store::OpenReadOnly(a.db).LoadEpisodes(), suite, a.db);
+  const std::string text = tasks::SplReferencesToJson(tasks::MakeSplReferences(suite, completed));
+  const std::string out =
+      a.out.empty() ? tasks::ShippedSplReferencesPath(episode::DataDir(), a.env).string() : a.out;
+  if (a.check) {
+    const std::string shipped = ReadFileOrThrow(out, "SPL reference file");
+    if (shipped != text) {
+      throw InputError(out, "",
+                       "differs from the references regenerated now; run `horti-bench tasks "
+                       "references --env " +
+                           a.env + "` and review the diff");
+    }
+    std::printf("%s: regenerated byte for byte (%zu of %zu tasks referenced)\n", out.c_str(),
+                completed.size(), suite.tasks.size());
+    return;
+  }
+  sim::WriteFileAtomically(out, text);
+  std::printf("wrote %s: %zu of %zu tasks referenced (the expert failed %zu)\n", out.c_str(),
+              completed.size(), suite.tasks.size(), suite.tasks.size() - completed.size());
+}
+
 }  // namespace
 
 void RegisterTaskCommands(CLI::App& app) {
@@ -166,6 +277,22 @@ CLI::App* rehash = tasks_cmd->add_subcommand(
     "rehash", "accept a hand-edited suite: validate it and write its new content hash");
 rehash->add_option("file", *rehash_file, "suite file")->required();
 rehash->final_callback([rehash_file] { Rehash(*rehash_file); });
+
+auto ref = std::make_shared<ReferenceArgs>();
+CLI::App* references = tasks_cmd->add_subcommand(
+    "references",
+    "regenerate an env's shipped SPL references: the expert's path length on every task of the "
+    "default suite (tasks/suites/<env>.references.json)");
+references->add_option("--env", ref->env, "complex_poly | mono | simple_poly")
+    ->capture_default_str();
+references->add_option("--jobs", ref->jobs, "episodes in parallel")->capture_default_str();
+references->add_option("--db", ref->db,
+                       "take the expert's episodes from this results database (a `run --env ENV` "
+                       "of the expert with the defaults) instead of running them");
+references->add_option("--out", ref->out, "file to write (default: the shipped file)");
+references->add_flag("--check", ref->check,
+                     "write nothing; fail unless the file equals the regenerated references");
+references->final_callback([ref] { References(*ref); });
 }  // namespace horti::cli
 
 }  // namespace horti::cli

@@ -163,6 +163,57 @@ TEST(GroupStatsTest, HandComputedGroup) {
   EXPECT_LE(priced.intervals->spl_pct.hi, 100);
 }
 
+TEST(SplReferenceTest, ShippedReferencesServeTasksTheDatabaseHasNoExpertRunOf) {
+  ShippedReferences shipped;
+  shipped.env = "mono";
+  shipped.suite_hash = "suite-1";
+  shipped.lengths = {{"a", 9.0}, {"b", 2.0}};
+  // The database's own expert run of "a" wins over the shipped one.
+  const SplReference reference = SplReference::Build({Episode("expert", "a", true, 1, 4, 5.0)},
+                                                     SplReferenceRule::kExpert, {shipped});
+  EpisodeRow a = Episode("vlm", "a", true, 1, 8, 5.0);
+  EpisodeRow b = Episode("vlm", "b", true, 1, 8, 4.0);
+  EpisodeRow c = Episode("vlm", "c", true, 1, 8, 4.0);
+  for (EpisodeRow* e : {&a, &b, &c}) e->suite_hash = "suite-1";
+  EXPECT_EQ(reference.For(a), 5.0);
+  EXPECT_EQ(reference.SourceOf(a), ReferenceSource::kDatabase);
+  EXPECT_EQ(reference.For(b), 2.0);
+  EXPECT_EQ(reference.SourceOf(b), ReferenceSource::kShipped);
+  EXPECT_FALSE(reference.For(c));
+  EXPECT_EQ(reference.SourceOf(c), ReferenceSource::kNone);
+  // Another suite's task "b" is another task: no shipped reference.
+  EpisodeRow other = b;
+  other.suite_hash = "suite-2";
+  EXPECT_FALSE(reference.For(other));
+  other.env = "simple_poly";
+  other.suite_hash = "suite-1";
+  EXPECT_FALSE(reference.For(other));
+  // Other rules ignore shipped references.
+  EXPECT_FALSE(SplReference::Build({}, SplReferenceRule::kPaper, {shipped}).For(b));
+  const GroupStats g = ComputeGroupStats({a, b}, reference, {});
+  EXPECT_DOUBLE_EQ(g.spl_pct, 100 * (1.0 + 2.0 / 4.0) / 2);
+  EXPECT_FALSE(g.spl_na);
+}
+
+TEST(SplReferenceTest, SuccessesWithoutAnyReferenceMakeSplUnknownNotZero) {
+  const std::vector<EpisodeRow> rows = {Episode("vlm", "a", true, 1, 8, 5.0),
+                                        Episode("vlm", "b", false, 0.5, 8, 5.0)};
+  const GroupStats none = ComputeGroupStats(rows, SplReference(), {});
+  EXPECT_TRUE(none.spl_na);
+  EXPECT_EQ(none.spl_unreferenced, 1);
+  // Without successes SPL is 0 and known; with one referenced success it is known too.
+  EXPECT_FALSE(ComputeGroupStats({rows[1]}, SplReference(), {}).spl_na);
+  const SplReference partial =
+      SplReference::Build({Episode("expert", "a", true, 1, 4, 5.0)}, SplReferenceRule::kExpert);
+  EXPECT_FALSE(
+      ComputeGroupStats({rows[0], Episode("vlm", "c", true, 1, 8, 5.0)}, partial, {}).spl_na);
+  // The category average is n/a when a category is.
+  GroupStats known;
+  known.trials = 1;
+  EXPECT_TRUE(AverageOverCategories({known, none}).spl_na);
+  EXPECT_FALSE(AverageOverCategories({known, known}).spl_na);
+}
+
 TEST(GroupStatsTest, NoSuccessesMeansNoToolCallMean) {
   const GroupStats g = ComputeGroupStats(
       {Episode("vlm", "a", false, 0.25, 40, 9.0, Termination::kStepCap)}, SplReference(), {});

@@ -27,7 +27,9 @@ Table BuildTable(const std::vector<store::EpisodeRow>& episodes,
                  const metrics::SplReference& reference, const TableSpec& spec,
                  const ReportOptions& options);
 
-// Notes on unreferenced SPL terms, exclusions, intervals and cost.
-void AddStandardNotes(Table& table, const ReportOptions& options);
+// Notes on the SPL reference (where each successful episode's came from), unreferenced SPL
+// terms, exclusions, intervals and cost.
+void AddStandardNotes(Table& table, const std::vector<store::EpisodeRow>& episodes,
+                      const metrics::SplReference& reference, const ReportOptions& options);
 
 }  // namespace horti::reports::internal

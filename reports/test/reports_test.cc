@@ -108,6 +108,44 @@ TEST(ReportsTest, PaperSplReferenceComesFromHumans) {
   }
 }
 
+TEST(ReportsTest, VlmOnlyEpisodesTakeTheShippedReferencesAndSayWhere) {
+  std::vector<EpisodeRow> rows;
+  for (const EpisodeRow& e : Fixture()) {
+    if (e.agent == "vlm" && e.env == "mono") rows.push_back(e);
+  }
+  for (EpisodeRow& e : rows) e.suite_hash = "mono-suite";
+  // Without references: the successful row's SPL cannot be told.
+  ReportOptions options;
+  std::vector<Table> tables = BuildReport(rows, rows, options);
+  ASSERT_EQ(tables.size(), 1u);
+  const Row* c0 = nullptr;
+  for (const Row& row : tables[0].rows) {
+    if (row.kind == RowKind::kCategory && row.category == 0) c0 = &row;
+  }
+  ASSERT_NE(c0, nullptr);
+  EXPECT_EQ(FormatCell(*c0, Column::kSpl, " ± "), "n/a");
+  bool explained = false;
+  for (const std::string& note : tables[0].notes) {
+    explained = explained || note.rfind("SPL n/a:", 0) == 0;
+  }
+  EXPECT_TRUE(explained);
+  EXPECT_NE(Render(tables, Format::kMarkdown).find("| n/a |"), std::string::npos);
+  // With the suite's shipped references: real values, and the note names the file.
+  metrics::ShippedReferences shipped;
+  shipped.env = "mono";
+  shipped.suite_hash = "mono-suite";
+  shipped.lengths = {{"m0", 4.0}, {"m1", 5.0}};
+  options.shipped_references = {shipped};
+  tables = BuildReport(rows, rows, options);
+  for (const Row& row : tables[0].rows) {
+    if (row.kind == RowKind::kCategory && row.category == 0) {
+      EXPECT_EQ(FormatCell(row, Column::kSpl, " ± "), "50.00");  // 4 m / 8 m
+    }
+  }
+  EXPECT_NE(tables[0].notes[0].find("tasks/suites/mono.references.json 1"), std::string::npos)
+      << tables[0].notes[0];
+}
+
 TEST(ReportsTest, ShortestSplReferenceIsEachEpisodesOwnAndNamed) {
   std::vector<EpisodeRow> rows = Fixture();
   rows[3].shortest_m = 2.0;  // vlm on m0 drove 8 m: 2 / 8

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -14,6 +16,8 @@
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/scene.h"
+#include "harness/episode/run.h"
+#include "tasks/spl_references.h"
 #include "tasks/suite.h"
 
 namespace horti::episode {
@@ -207,10 +211,12 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
   double path_m = 0, agent_ms = 0, max_agent_ms = 0;
   int turns = 0;
   std::string failures;
+  std::map<std::string, double> completed;  // the shipped SPL references' distances
   for (const tasks::Task& task : env.suite.tasks) {
     Recorder rec;
     const EpisodeOutcome out = RunEpisode(task, env.bench, env.expert, {}, &rec);
     successes += out.success;
+    if (out.success) completed[task.id] = out.traveled_m;
     auto& c = calls_by_category[static_cast<int>(task.category)];
     ++c.first;
     c.second += out.tool_calls;
@@ -238,6 +244,20 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
   }
   if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
   EXPECT_GE(100 * successes, 95 * n) << "failures:\n" << failures;  // SR >= 95%, exactly
+  // The shipped SPL references are these episodes' distances, byte for byte.
+  const std::string shipped_path =
+      tasks::ShippedSplReferencesPath(DataDir(), GetParam()).string();
+  const std::string regenerated =
+      tasks::SplReferencesToJson(tasks::MakeSplReferences(env.suite, completed));
+  EXPECT_EQ(regenerated, tasks::SplReferencesToJson(tasks::LoadSplReferences(shipped_path)))
+      << shipped_path << " is stale: run `horti-bench tasks references --env " << GetParam()
+      << "` and commit it";
+  std::string shipped_bytes;
+  {
+    std::ifstream in(shipped_path, std::ios::binary);
+    shipped_bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_EQ(regenerated, shipped_bytes) << shipped_path << ": not in the writer's format";
 }
 
 INSTANTIATE_TEST_SUITE_P(Envs, ExpertSuiteTest,
