@@ -19,6 +19,9 @@ PACKAGES=(
   liboctomap-dev libompl-dev libfcl-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libcurl4-openssl-dev libcpp-httplib-dev libssl-dev
   libgtest-dev libgmock-dev
+  libboost-dev      # Boost.Math's distributions (metrics/paired.cc)
+  libbenchmark-dev  # build/metrics/paired_bench
+  python3-scipy     # paired_scipy_test (skipped without it)
   libsqlite3-dev libssl-dev sqlite3
   python3  # scripts/arm_pose.py, which a docs block (docs_test) runs
 )
