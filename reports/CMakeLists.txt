@@ -8,7 +8,8 @@ else()
 endif()
 
 horti_library(NAME reports
-  SRCS report.cc paper_preset.cc render.cc compare.cc compare_render.cc ${chart_source}
+  SRCS report.cc paper_preset.cc render.cc compare.cc compare_render.cc internal/text.cc
+       ${chart_source}
   DEPS core store metrics
   PRIVATE_DEPS ${reports_private_deps}
   UNITY_BATCH_SIZE 0)

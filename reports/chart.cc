@@ -100,6 +100,7 @@ void DrawPanel(cairo_t* cr, const Comparison& c, CompareMetric metric,
   const double plot_bottom = kTop + height;
   auto x_of = [&](double v) { return x0 + (v - lo) / (hi - lo) * kPanelWidth; };
 
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
   Text(cr, x0 + kPanelWidth / 2, kTop - 14,
        std::string(CompareMetricTitle(metric)) + ": candidate - baseline", 13, true, 0.5);
   // Frame, ticks and grid.
@@ -207,8 +208,8 @@ void Draw(cairo_t* cr, const Comparison& c, double width, double height) {
   for (const std::string& slice : slices) {
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
     const double block = kRowHeight * static_cast<double>(candidates);
-    Text(cr, kLeft - 10, y - kRowHeight / 2 + block / 2 + 4, SliceTitle(slice), 11,
-         slice == "all", 1);
+    Text(cr, kLeft - 10, y - kRowHeight / 2 + block / 2 + 4, SliceTitle(slice), 11, slice == "all",
+         1);
     y += block;
     cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
     cairo_set_line_width(cr, 0.8);

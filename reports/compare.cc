@@ -40,8 +40,8 @@ std::set<std::string> Values(const std::vector<EpisodeRow>& episodes,
 // comparison is about that dimension (gt against noisy, polar against robot_centric).
 KeyShape ShapeFor(const Variant& baseline, const Variant& candidate) {
   KeyShape shape;
-  for (auto [field, keep] : {std::pair{&EpisodeRow::map, &shape.map},
-                             std::pair{&EpisodeRow::mode, &shape.mode}}) {
+  for (auto [field, keep] :
+       {std::pair{&EpisodeRow::map, &shape.map}, std::pair{&EpisodeRow::mode, &shape.mode}}) {
     const std::set<std::string> a = Values(baseline.episodes, field);
     const std::set<std::string> b = Values(candidate.episodes, field);
     *keep = !(a.size() == 1 && b.size() == 1 && a != b);
@@ -94,8 +94,8 @@ Pairing PairUp(const Variant& baseline, const Variant& candidate, size_t index) 
       out.unpaired.unscored.push_back(key);
       continue;
     }
-    const auto [c, added] = clusters.emplace(std::make_pair(ea->env, ea->task_id),
-                                             static_cast<int>(clusters.size()));
+    const auto [c, added] =
+        clusters.emplace(std::make_pair(ea->env, ea->task_id), static_cast<int>(clusters.size()));
     out.pairs.push_back({ea, it->second, c->second});
   }
   for (const auto& [key, eb] : b) {
@@ -147,7 +147,7 @@ SliceComparison CompareSlice(const std::string& name, size_t candidate,
     MetricDifference d;
     d.metric = metric;
     std::vector<metrics::PairedValue> values;
-    bool any_tokens = false;
+    bool any_tokens = false, any_model = false;
     for (const Pair* p : pairs) {
       const auto a = Value(*p->a, metric, reference, options.prices);
       const auto b = Value(*p->b, metric, reference, options.prices);
@@ -156,15 +156,20 @@ SliceComparison CompareSlice(const std::string& name, size_t candidate,
         continue;
       }
       any_tokens = any_tokens || p->a->total_tokens > 0 || p->b->total_tokens > 0;
+      any_model = any_model || !p->a->model.empty() || !p->b->model.empty();
       values.push_back({p->cluster, *a, *b});
     }
     if (values.empty()) {
-      d.unavailable_reason = pairs.empty()                     ? "no pairs"
-                             : metric == CompareMetric::kSpl  ? "no successful pair has a reference path"
-                             : metric == CompareMetric::kCost ? "a model has no price, or only total tokens are recorded"
-                                                              : "no values";
+      d.unavailable_reason = pairs.empty() ? "no pairs"
+                             : metric == CompareMetric::kSpl
+                                 ? "no successful pair has a reference path"
+                             : metric == CompareMetric::kCost
+                                 ? "a model has no price, or only total tokens are recorded"
+                                 : "no values";
     } else if (metric == CompareMetric::kTokens && !any_tokens) {
       d.unavailable_reason = "neither side spends model tokens";
+    } else if (metric == CompareMetric::kCost && !any_model) {
+      d.unavailable_reason = "neither side calls a model";
     } else if (metric == CompareMetric::kCost && d.left_out > 0) {
       d.unavailable_reason = "a model has no price, or only total tokens are recorded";
     } else {
@@ -198,8 +203,8 @@ SliceComparison CompareSlice(const std::string& name, size_t candidate,
     if (d.mcnemar) {
       // Success is binary: McNemar's detectable difference goes with McNemar's test.
       d.paired.min_detectable =
-          100.0 * metrics::McNemarMinDetectable(d.paired.pairs, sr_discordant,
-                                                options.paired.alpha, options.paired.power);
+          100.0 * metrics::McNemarMinDetectable(d.paired.pairs, sr_discordant, options.paired.alpha,
+                                                options.paired.power);
     }
   }
   return out;
@@ -281,8 +286,8 @@ std::vector<std::string> Notes(const Comparison& c) {
   std::snprintf(text, sizeof(text),
                 "Pairs: episodes of the same env, task and repeat (and map and mode, unless each "
                 "side has one and they differ), both scored. Differences are candidate minus "
-                "baseline (%s). Intervals: %.0f%% paired percentile bootstrap, %d resamples of "
-                "tasks (a task's repeats stay together), seed %llu.",
+                "baseline (%s). Intervals: %.0f%% paired bootstrap over tasks (a task's repeats "
+                "stay together), expanded percentile, %d resamples, seed %llu.",
                 c.variants[0].name.c_str(), 100 * o.paired.level, o.paired.resamples,
                 static_cast<unsigned long long>(o.paired.seed));
   notes.push_back(text);
@@ -378,8 +383,8 @@ bool HigherIsBetter(CompareMetric metric) {
 Comparison Compare(const std::vector<Variant>& variants,
                    const std::vector<EpisodeRow>& reference_pool, const CompareOptions& options) {
   if (variants.size() < 2) {
-    throw InputError("compare", "", "needs at least two variants, got " +
-                                        std::to_string(variants.size()));
+    throw InputError("compare", "",
+                     "needs at least two variants, got " + std::to_string(variants.size()));
   }
   for (const Variant& v : variants) {
     if (v.episodes.empty()) throw InputError("variant " + v.name, "", "has no finished episodes");

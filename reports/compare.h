@@ -32,8 +32,8 @@ struct Variant {
 
 enum class CompareMetric { kSuccess, kCompletion, kSpl, kToolCalls, kTokens, kCost, kWallTime };
 inline constexpr CompareMetric kCompareMetrics[] = {
-    CompareMetric::kSuccess, CompareMetric::kCompletion, CompareMetric::kSpl,
-    CompareMetric::kToolCalls, CompareMetric::kTokens, CompareMetric::kCost,
+    CompareMetric::kSuccess,   CompareMetric::kCompletion, CompareMetric::kSpl,
+    CompareMetric::kToolCalls, CompareMetric::kTokens,     CompareMetric::kCost,
     CompareMetric::kWallTime};
 // "SR (%)", "TCR (%)", "SPL (%)", "Tool calls", "Tokens", "Cost (USD)", "Wall time (s)".
 const char* CompareMetricTitle(CompareMetric metric);
@@ -49,10 +49,10 @@ struct MetricDifference {
   // printed "n/a" with the reason.
   bool available = false;
   std::string unavailable_reason;
-  metrics::PairedResult paired;                  // difference = candidate - baseline
+  metrics::PairedResult paired;                   // difference = candidate - baseline
   std::optional<metrics::McNemarResult> mcnemar;  // success only
-  double p_value = 1;  // McNemar's for success, the paired test's otherwise
-  double p_holm = 1;   // Holm-adjusted over the candidates compared with the baseline
+  double p_value = 1;        // McNemar's for success, the paired test's otherwise
+  double p_holm = 1;         // Holm-adjusted over the candidates compared with the baseline
   bool significant = false;  // p_holm < alpha
   int left_out = 0;          // pairs without this metric (SPL: a success without a reference)
 };
@@ -68,9 +68,9 @@ struct SliceComparison {
 // What a comparison could not pair, listed and left out (never silently).
 struct Unpaired {
   size_t candidate = 0;
-  std::vector<std::string> only_baseline;   // "env/task_id#repeat[/map/mode]"
+  std::vector<std::string> only_baseline;  // "env/task_id#repeat[/map/mode]"
   std::vector<std::string> only_candidate;
-  std::vector<std::string> unscored;        // a side ended in infra_error, sim_error, cost_cap
+  std::vector<std::string> unscored;  // a side ended in infra_error, sim_error, cost_cap
 };
 
 // A variant's own figures over all its scored episodes (paired or not), with bootstrap intervals.
@@ -90,7 +90,7 @@ struct CompareOptions {
 };
 
 struct Comparison {
-  std::vector<Variant> variants;  // [0] is the baseline
+  std::vector<Variant> variants;            // [0] is the baseline
   std::vector<LeaderboardRow> leaderboard;  // best success rate first
   std::vector<SliceComparison> slices;      // by slice ("all" first), then candidate
   std::vector<Unpaired> unpaired;           // one per candidate

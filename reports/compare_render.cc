@@ -10,9 +10,15 @@
 #include "core/error.h"
 #include "reports/chart.h"
 #include "reports/compare.h"
+#include "reports/internal/text.h"
 
 namespace horti::reports {
 namespace {
+
+using internal::CsvField;
+using internal::EscapeLatex;
+using internal::Fixed;
+using internal::Number;
 
 int Decimals(CompareMetric metric) {
   switch (metric) {
@@ -23,13 +29,6 @@ int Decimals(CompareMetric metric) {
     default:
       return 2;
   }
-}
-
-std::string Fixed(double value, int decimals) {
-  if (std::isnan(value)) return "NA";
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.*f", decimals, value);
-  return text;
 }
 
 std::string Signed(double value, int decimals) {
@@ -87,11 +86,11 @@ std::vector<std::string> LeaderboardCells(const Comparison& c, const Leaderboard
 }
 
 const std::vector<std::string> kLeaderboardTitles = {
-    "Rank",    "Variant", "Episodes",   "SR (%)", "SR 95% CI",  "TCR (%)",
+    "Rank",       "Variant", "Episodes",   "SR (%)", "SR 95% CI",  "TCR (%)",
     "TCR 95% CI", "SPL (%)", "Tool calls", "Tokens", "Cost (USD)", "Wall time (s)"};
 const std::vector<std::string> kSliceTitles = {
-    "Candidate", "Metric", "Pairs", "Baseline", "Candidate value", "Difference",
-    "95% CI",    "p",      "p (Holm)", "Detectable"};
+    "Candidate",  "Metric", "Pairs", "Baseline", "Candidate value",
+    "Difference", "95% CI", "p",     "p (Holm)", "Detectable"};
 
 std::string MarkdownRow(const std::vector<std::string>& cells) {
   std::string out = "|";
@@ -135,28 +134,16 @@ std::string Markdown(const Comparison& c) {
   return out;
 }
 
-std::string LatexEscape(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    if (ch == '%' || ch == '&' || ch == '_' || ch == '#' || ch == '$' || ch == '{' || ch == '}') {
-      out += '\\';
-    }
-    out += ch;
-  }
-  return out;
-}
-
 std::string LatexRow(const std::vector<std::string>& cells) {
   std::string out;
-  for (size_t i = 0; i < cells.size(); ++i) out += (i ? " & " : "") + LatexEscape(cells[i]);
+  for (size_t i = 0; i < cells.size(); ++i) out += (i ? " & " : "") + EscapeLatex(cells[i]);
   return out + " \\\\\n";
 }
 
 std::string Latex(const Comparison& c) {
-  std::string out =
-      "\\begin{table}[t]\n\\centering\n\\caption{Leaderboard}\n\\begin{tabular}{rl" +
-      std::string(kLeaderboardTitles.size() - 2, 'r') + "}\n\\toprule\n" +
-      LatexRow(kLeaderboardTitles) + "\\midrule\n";
+  std::string out = "\\begin{table}[t]\n\\centering\n\\caption{Leaderboard}\n\\begin{tabular}{rl" +
+                    std::string(kLeaderboardTitles.size() - 2, 'r') + "}\n\\toprule\n" +
+                    LatexRow(kLeaderboardTitles) + "\\midrule\n";
   for (size_t i = 0; i < c.leaderboard.size(); ++i) {
     out += LatexRow(LeaderboardCells(c, c.leaderboard[i], i + 1));
   }
@@ -167,9 +154,9 @@ std::string Latex(const Comparison& c) {
       if (!current.empty()) out += "\\bottomrule\n\\end{tabular}\n\\end{table}\n";
       current = s.slice;
       out += "\n\\begin{table}[t]\n\\centering\n\\caption{Paired differences, " +
-             LatexEscape(s.slice) + "}\n\\begin{tabular}{ll" +
-             std::string(kSliceTitles.size() - 2, 'r') + "}\n\\toprule\n" +
-             LatexRow(kSliceTitles) + "\\midrule\n";
+             EscapeLatex(s.slice) + "}\n\\begin{tabular}{ll" +
+             std::string(kSliceTitles.size() - 2, 'r') + "}\n\\toprule\n" + LatexRow(kSliceTitles) +
+             "\\midrule\n";
     }
     for (const MetricDifference& d : s.metrics) {
       std::vector<std::string> cells = {c.variants[s.candidate].name, CompareMetricTitle(d.metric),
@@ -182,20 +169,6 @@ std::string Latex(const Comparison& c) {
   return out;
 }
 
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char ch : text) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
-std::string Number(double value) {
-  if (std::isnan(value)) return "";
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.10g", value);
-  return text;
-}
-
 std::string Csv(const Comparison& c) {
   std::string out =
       "slice,baseline,candidate,metric,available,pairs,clusters,baseline_value,candidate_value,"
@@ -204,25 +177,24 @@ std::string Csv(const Comparison& c) {
   for (const SliceComparison& s : c.slices) {
     for (const MetricDifference& d : s.metrics) {
       const metrics::PairedResult& r = d.paired;
-      const std::vector<std::string> fields = {
-          s.slice,
-          c.variants[0].name,
-          c.variants[s.candidate].name,
-          CompareMetricKey(d.metric),
-          d.available ? "1" : "0",
-          std::to_string(d.available ? r.pairs : 0),
-          std::to_string(d.available ? r.clusters : 0),
-          d.available ? Number(r.mean_a) : "",
-          d.available ? Number(r.mean_b) : "",
-          d.available ? Number(r.difference) : "",
-          d.available ? Number(r.interval.lo) : "",
-          d.available ? Number(r.interval.hi) : "",
-          d.available ? Number(d.p_value) : "",
-          d.available ? Number(d.p_holm) : "",
-          d.available ? (d.significant ? "1" : "0") : "",
-          d.available ? Number(r.min_detectable) : "",
-          d.mcnemar ? std::to_string(d.mcnemar->only_a) : "",
-          d.mcnemar ? std::to_string(d.mcnemar->only_b) : ""};
+      const std::vector<std::string> fields = {s.slice,
+                                               c.variants[0].name,
+                                               c.variants[s.candidate].name,
+                                               CompareMetricKey(d.metric),
+                                               d.available ? "1" : "0",
+                                               std::to_string(d.available ? r.pairs : 0),
+                                               std::to_string(d.available ? r.clusters : 0),
+                                               d.available ? Number(r.mean_a) : "",
+                                               d.available ? Number(r.mean_b) : "",
+                                               d.available ? Number(r.difference) : "",
+                                               d.available ? Number(r.interval.lo) : "",
+                                               d.available ? Number(r.interval.hi) : "",
+                                               d.available ? Number(d.p_value) : "",
+                                               d.available ? Number(d.p_holm) : "",
+                                               d.available ? (d.significant ? "1" : "0") : "",
+                                               d.available ? Number(r.min_detectable) : "",
+                                               d.mcnemar ? std::to_string(d.mcnemar->only_a) : "",
+                                               d.mcnemar ? std::to_string(d.mcnemar->only_b) : ""};
       for (size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + CsvField(fields[i]);
       out += "\n";
     }
@@ -277,9 +249,8 @@ std::string Json(const Comparison& c) {
          {"wall_s", JsonNumber(row.wall_s.mean)}});
   }
   for (const SliceComparison& s : c.slices) {
-    nlohmann::ordered_json slice = {{"slice", s.slice},
-                                    {"candidate", c.variants[s.candidate].name},
-                                    {"pairs", s.pairs}};
+    nlohmann::ordered_json slice = {
+        {"slice", s.slice}, {"candidate", c.variants[s.candidate].name}, {"pairs", s.pairs}};
     for (const MetricDifference& d : s.metrics) {
       nlohmann::ordered_json m = {{"available", d.available}};
       if (!d.available) {

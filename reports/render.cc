@@ -6,10 +6,16 @@
 
 #include "core/error.h"
 #include "core/text_format.h"
+#include "reports/internal/text.h"
 #include "reports/report.h"
 
 namespace horti::reports {
 namespace {
+
+using internal::CsvField;
+using internal::EscapeLatex;
+using internal::Fixed;
+using internal::Number;
 
 std::string CategoryLabel(const Row& row) {
   switch (row.kind) {
@@ -26,13 +32,6 @@ std::string CategoryLabel(const Row& row) {
 // Rows of one category label are printed as one block (the paper's \multirow).
 bool SameBlock(const Row& a, const Row& b) {
   return a.kind == b.kind && (a.kind != RowKind::kCategory || a.category == b.category);
-}
-
-std::string Fixed(double value, int decimals) {
-  if (std::isnan(value)) return "NA";
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.*f", decimals, value);
-  return text;
 }
 
 std::string IntervalText(const Row& row, metrics::Interval metrics::GroupIntervals::*member) {
@@ -108,23 +107,6 @@ std::string EscapeMarkdown(const std::string& text) {
   return out;
 }
 
-std::string EscapeLatex(const std::string& text) {
-  std::string out;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '_' || c == '%' || c == '&' || c == '#' || c == '$' || c == '{' || c == '}') {
-      out += '\\';
-      out += c;
-    } else if (text.compare(i, 2, "\xC2\xB1") == 0) {  // U+00B1, the plus-minus sign in UTF-8
-      out += "$\\pm$";
-      ++i;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 std::string RenderMarkdown(const Table& table) {
   const std::vector<ColumnDef> columns = Columns(table);
   std::string out = "### " + EscapeMarkdown(table.caption) + "\n\n| Task Category | Operator |";
@@ -178,18 +160,6 @@ std::string RenderLatex(const Table& table) {
   out += "\\label{" + table.label + "}\n\\end{table*}\n";
   return out;
 }
-
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string Number(double value) { return std::isnan(value) ? "" : FormatNumber(value, 6); }
 
 std::string RenderCsv(const std::vector<Table>& tables) {
   std::string out =

@@ -21,6 +21,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libboost-dev      # Boost.Math's distributions (metrics/paired.cc)
   libbenchmark-dev  # build/metrics/paired_bench
+  libcairo2-dev     # compare --chart (built without it, the rest works and --chart says so)
   python3-scipy     # paired_scipy_test (skipped without it)
   libsqlite3-dev libssl-dev sqlite3
   python3  # scripts/arm_pose.py, which a docs block (docs_test) runs

@@ -115,11 +115,13 @@ std::vector<reports::Variant> Variants(const CompareArgs& a,
     return out;
   }
   if (!a.baseline.empty()) {
-    throw InputError("--baseline", "", "goes with --by; otherwise the first variant is the baseline");
+    throw InputError("--baseline", "",
+                     "goes with --by; otherwise the first variant is the baseline");
   }
   if (a.variants.size() < 2) {
-    throw InputError("compare", "", "give two or more run ids or labels (the first is the "
-                                    "baseline), or --by DIMENSION");
+    throw InputError("compare", "",
+                     "give two or more run ids or labels (the first is the "
+                     "baseline), or --by DIMENSION");
   }
   std::set<std::string> labels;
   for (const auto& [id, run] : runs) labels.insert(run.record.label);
@@ -134,8 +136,9 @@ std::vector<reports::Variant> Variants(const CompareArgs& a,
       out.push_back(MakeVariant("run " + name, std::move(chosen), runs));
     } else {
       if (!labels.count(name)) {
-        throw InputError(a.db, "", "has no run labelled '" + name +
-                                       "' (give a run id, or a label from `run --label`)");
+        throw InputError(
+            a.db, "",
+            "has no run labelled '" + name + "' (give a run id, or a label from `run --label`)");
       }
       for (const store::EpisodeRow& e : episodes) {
         if (e.label == name) chosen.push_back(e);
@@ -184,8 +187,7 @@ void RunCompare(const CompareArgs& a) {
   const metrics::PriceTable prices =
       a.prices.empty() ? metrics::DefaultPriceTable() : metrics::LoadPriceTable(a.prices);
   options.prices = &prices;
-  const reports::Comparison comparison =
-      reports::Compare(variants, store.LoadEpisodes(), options);
+  const reports::Comparison comparison = reports::Compare(variants, store.LoadEpisodes(), options);
   const std::string text =
       reports::RenderComparison(comparison, *reports::ParseCompareFormat(a.format));
   if (a.out.empty()) {
@@ -208,8 +210,7 @@ void RegisterCompareCommands(CLI::App& app) {
       "compare",
       "paired comparison of variants on the same tasks: differences with bootstrap intervals, "
       "McNemar and Holm, the detectable difference, a leaderboard and a chart");
-  cmd->add_option("variants", a->variants,
-                  "run ids or labels (`run --label`), the baseline first");
+  cmd->add_option("variants", a->variants, "run ids or labels (`run --label`), the baseline first");
   cmd->add_option("--db", a->db, "results database (SQLite), read only")->required();
   cmd->add_option("--by", a->by,
                   "one variant per value of: model | prompt | label | agent | mode | map | "

@@ -43,9 +43,9 @@ Variant MakeVariant(const std::string& name, int64_t run, const std::function<bo
   Variant v;
   v.name = name;
   for (int i = 0; i < 60; ++i) {
-    EpisodeRow e = Episode(run * 1000 + i, i < 30 ? "mono" : "complex_poly",
-                           "t" + std::to_string(i), i % 4, success(i), 10 + extra_calls + i % 3,
-                           5.0);
+    EpisodeRow e =
+        Episode(run * 1000 + i, i < 30 ? "mono" : "complex_poly", "t" + std::to_string(i), i % 4,
+                success(i), 10 + extra_calls + i % 3, 5.0);
     e.run_id = run;
     v.episodes.push_back(e);
   }
@@ -70,8 +70,10 @@ CompareOptions FastOptions() {
 }
 
 TEST(CompareTest, PairsByTaskAndFindsARealDifference) {
-  const Variant good = MakeVariant("good", 1, [](int i) { return i % 20 != 0; }, 0);  // 95%
-  const Variant bad = MakeVariant("bad", 2, [](int i) { return i % 5 < 3; }, 4);      // 60%
+  const Variant good = MakeVariant(
+      "good", 1, [](int i) { return i % 20 != 0; }, 0);  // 95%
+  const Variant bad = MakeVariant(
+      "bad", 2, [](int i) { return i % 5 < 3; }, 4);  // 60%
   const Comparison c = Compare({good, bad}, {}, FastOptions());
   const MetricDifference& sr = Metric(c, "all", 1, CompareMetric::kSuccess);
   ASSERT_TRUE(sr.available);
@@ -100,7 +102,8 @@ TEST(CompareTest, PairsByTaskAndFindsARealDifference) {
 }
 
 TEST(CompareTest, TheSameVariantTwiceShowsNoDifference) {
-  const Variant a = MakeVariant("a", 1, [](int i) { return i % 3 != 0; }, 0);
+  const Variant a = MakeVariant(
+      "a", 1, [](int i) { return i % 3 != 0; }, 0);
   Variant b = a;
   b.name = "b";
   const Comparison c = Compare({a, b}, {}, FastOptions());
@@ -112,11 +115,13 @@ TEST(CompareTest, TheSameVariantTwiceShowsNoDifference) {
 }
 
 TEST(CompareTest, WhatCannotBePairedIsListedNotCounted) {
-  Variant a = MakeVariant("a", 1, [](int) { return true; }, 0);
-  Variant b = MakeVariant("b", 2, [](int) { return true; }, 0);
-  a.episodes.erase(a.episodes.begin());              // t0 only in b
-  b.episodes.pop_back();                             // t59 only in a
-  b.episodes[5].termination = Termination::kInfraError;  // t6: a harness fault on one side
+  Variant a = MakeVariant(
+      "a", 1, [](int) { return true; }, 0);
+  Variant b = MakeVariant(
+      "b", 2, [](int) { return true; }, 0);
+  a.episodes.erase(a.episodes.begin());                  // t0 only in b
+  b.episodes.pop_back();                                 // t59 only in a
+  b.episodes[6].termination = Termination::kInfraError;  // t6: a harness fault on one side
   const Comparison c = Compare({a, b}, {}, FastOptions());
   EXPECT_EQ(Metric(c, "all", 1, CompareMetric::kSuccess).paired.pairs, 57);
   ASSERT_EQ(c.unpaired.size(), 1u);
@@ -124,13 +129,16 @@ TEST(CompareTest, WhatCannotBePairedIsListedNotCounted) {
   EXPECT_EQ(c.unpaired[0].only_baseline, std::vector<std::string>{"complex_poly/t59#0/gt/polar"});
   EXPECT_EQ(c.unpaired[0].unscored, std::vector<std::string>{"mono/t6#0/gt/polar"});
   bool listed = false;
-  for (const std::string& note : c.notes) listed = listed || note.find("mono/t6#0") != std::string::npos;
+  for (const std::string& note : c.notes)
+    listed = listed || note.find("mono/t6#0") != std::string::npos;
   EXPECT_TRUE(listed);
 }
 
 TEST(CompareTest, AVariantOfOneMapPairsWithAnotherMapOnTheSameTasks) {
-  const Variant gt = MakeVariant("gt", 1, [](int) { return true; }, 0);
-  Variant noisy = MakeVariant("noisy", 2, [](int i) { return i % 2 == 0; }, 0);
+  const Variant gt = MakeVariant(
+      "gt", 1, [](int) { return true; }, 0);
+  Variant noisy = MakeVariant(
+      "noisy", 2, [](int i) { return i % 2 == 0; }, 0);
   for (EpisodeRow& e : noisy.episodes) e.map = "noisy";
   const Comparison c = Compare({gt, noisy}, {}, FastOptions());
   EXPECT_EQ(Metric(c, "all", 1, CompareMetric::kSuccess).paired.pairs, 60);
@@ -138,8 +146,10 @@ TEST(CompareTest, AVariantOfOneMapPairsWithAnotherMapOnTheSameTasks) {
 }
 
 TEST(CompareTest, TwoEpisodesOfOneKeyInAVariantAreAnError) {
-  Variant a = MakeVariant("a", 1, [](int) { return true; }, 0);
-  const Variant b = MakeVariant("b", 2, [](int) { return true; }, 0);
+  Variant a = MakeVariant(
+      "a", 1, [](int) { return true; }, 0);
+  const Variant b = MakeVariant(
+      "b", 2, [](int) { return true; }, 0);
   EpisodeRow twice = a.episodes[0];
   twice.run_id = 7;
   a.episodes.push_back(twice);
@@ -153,9 +163,12 @@ TEST(CompareTest, TwoEpisodesOfOneKeyInAVariantAreAnError) {
 }
 
 TEST(CompareTest, HolmCorrectsOverTheCandidatesOfOneTable) {
-  const Variant base = MakeVariant("base", 1, [](int i) { return i % 4 != 0; }, 0);
-  const Variant b = MakeVariant("b", 2, [](int i) { return i % 4 != 0 && i % 7 != 0; }, 0);
-  const Variant c3 = MakeVariant("c", 3, [](int i) { return i % 2 == 0; }, 0);
+  const Variant base = MakeVariant(
+      "base", 1, [](int i) { return i % 4 != 0; }, 0);
+  const Variant b = MakeVariant(
+      "b", 2, [](int i) { return i % 4 != 0 && i % 7 != 0; }, 0);
+  const Variant c3 = MakeVariant(
+      "c", 3, [](int i) { return i % 2 == 0; }, 0);
   const Comparison c = Compare({base, b, c3}, {}, FastOptions());
   const MetricDifference& sb = Metric(c, "all", 1, CompareMetric::kSuccess);
   const MetricDifference& sc = Metric(c, "all", 2, CompareMetric::kSuccess);
@@ -166,8 +179,10 @@ TEST(CompareTest, HolmCorrectsOverTheCandidatesOfOneTable) {
 }
 
 TEST(CompareTest, RendersEveryFormatTheSameWayTwice) {
-  const Variant good = MakeVariant("good", 1, [](int i) { return i % 20 != 0; }, 0);
-  const Variant bad = MakeVariant("bad", 2, [](int i) { return i % 5 < 3; }, 4);
+  const Variant good = MakeVariant(
+      "good", 1, [](int i) { return i % 20 != 0; }, 0);
+  const Variant bad = MakeVariant(
+      "bad", 2, [](int i) { return i % 5 < 3; }, 4);
   const Comparison c = Compare({good, bad}, {}, FastOptions());
   for (CompareFormat f : {CompareFormat::kMarkdown, CompareFormat::kLatex, CompareFormat::kCsv,
                           CompareFormat::kJson}) {
@@ -189,8 +204,10 @@ TEST(CompareTest, ChartsArePngOrSvg) {
   EXPECT_EQ(ChartFormatForPath("b.svg", "--chart"), ChartFormat::kSvg);
   EXPECT_THROW(ChartFormatForPath("b.jpg", "--chart"), InputError);
   if (!ChartsAvailable()) GTEST_SKIP() << "built without Cairo";
-  const Variant good = MakeVariant("good", 1, [](int i) { return i % 20 != 0; }, 0);
-  const Variant bad = MakeVariant("bad", 2, [](int i) { return i % 5 < 3; }, 4);
+  const Variant good = MakeVariant(
+      "good", 1, [](int i) { return i % 20 != 0; }, 0);
+  const Variant bad = MakeVariant(
+      "bad", 2, [](int i) { return i % 5 < 3; }, 4);
   const Comparison c = Compare({good, bad}, {}, FastOptions());
   const std::string png = ComparisonChart(c, ChartFormat::kPng);
   ASSERT_GT(png.size(), 1000u);
