@@ -126,6 +126,8 @@ std::optional<double> Value(const EpisodeRow& e, CompareMetric metric,
       if (prices == nullptr) return std::nullopt;
       return metrics::EpisodeCostUsd(e, *prices);
     case CompareMetric::kWallTime:
+      // Imported episodes record no wall time.
+      if (e.source != "horti-bench") return std::nullopt;
       return e.wall_s;
   }
   HORTI_UNREACHABLE("unknown CompareMetric");
@@ -160,12 +162,13 @@ SliceComparison CompareSlice(const std::string& name, size_t candidate,
       values.push_back({p->cluster, *a, *b});
     }
     if (values.empty()) {
-      d.unavailable_reason = pairs.empty() ? "no pairs"
-                             : metric == CompareMetric::kSpl
-                                 ? "no successful pair has a reference path"
-                             : metric == CompareMetric::kCost
-                                 ? "a model has no price, or only total tokens are recorded"
-                                 : "no values";
+      d.unavailable_reason =
+          pairs.empty()                   ? "no pairs"
+          : metric == CompareMetric::kSpl ? "no successful pair has a reference path"
+          : metric == CompareMetric::kCost
+              ? "a model has no price, or only total tokens are recorded"
+          : metric == CompareMetric::kWallTime ? "imported episodes record no wall time"
+                                               : "no values";
     } else if (metric == CompareMetric::kTokens && !any_tokens) {
       d.unavailable_reason = "neither side spends model tokens";
     } else if (metric == CompareMetric::kCost && !any_model) {

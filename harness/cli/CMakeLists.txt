@@ -39,3 +39,9 @@ if(HORTI_BUILD_TESTS)
   add_test(NAME docs_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/docs_test.sh $<TARGET_FILE:horti-bench>)
   set_tests_properties(docs_test PROPERTIES TIMEOUT 900 COST 300 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()
+
+if(HORTI_BUILD_TESTS)
+  add_test(NAME compare_cli_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/compare_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
+  set_tests_properties(compare_cli_test PROPERTIES TIMEOUT 900 COST 200 ENVIRONMENT "${HORTI_TEST_ENV}")
+endif()

@@ -103,6 +103,9 @@ sqlite3 "$TMP/expert.sqlite" "$QE" >"$TMP/expert.txt"
 sqlite3 "$TMP/vlm.sqlite" "$QE" >"$TMP/vlm.txt"
 same "vlm over HTTP equals the expert" "$TMP/expert.txt" "$TMP/vlm.txt"
 check "vlm SR >= 90% on category 0" 0 "^(1[89]|20)$" -- sqlite3 "$TMP/vlm.sqlite" "select sum(success) from episodes"
+# A database of VLM runs only: SPL from the expert's shipped references, never 0 for want of them.
+check "vlm-only report has real SPL" 0 "\| Single Plant - Single Target \| Zero-Shot VLM \| 20 \| [0-9.]+ \| [0-9.]+ ± [0-9.]+ \| [0-9.]+ ± [0-9.]+ \| (9[0-9]|100)\.[0-9]+ \|" -- "$BIN" report --db "$TMP/vlm.sqlite"
+check "vlm-only report names the references" 0 "from the expert's shipped references \(ground-truth map\), where the database has no expert run of the task: tasks/suites/complex_poly.references.json [0-9]+" -- "$BIN" report --db "$TMP/vlm.sqlite"
 check "model calls recorded" 0 "^[1-9][0-9]+$" -- sqlite3 "$TMP/vlm.sqlite" "select count(*) from model_calls"
 # Replay with the endpoint gone: the same episodes, bit for bit.
 check "replay offline" 0 "20 run now" -- "${VLM[@]}" --base-url "http://127.0.0.1:9/v1" --llm-mode replay
