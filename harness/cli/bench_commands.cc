@@ -319,6 +319,15 @@ void RegisterBenchCommands(CLI::App& app) {
                   "complex_poly map file whose octree the arm checks against (default: the "
                   "ground-truth map)");
   arm->final_callback([arm_trials, arm_map] { BenchArm(*arm_trials, *arm_map); });
+
+  auto c_episodes = std::make_shared<int>(10000);
+  auto c_resamples = std::make_shared<int>(10000);
+  CLI::App* compare = bench->add_subcommand(
+      "compare", "time of `compare` over a synthetic results database of N episodes");
+  compare->add_option("--episodes", *c_episodes, "episodes in the database (two variants)")
+      ->capture_default_str();
+  compare->add_option("--resamples", *c_resamples, "bootstrap resamples")->capture_default_str();
+  compare->final_callback([c_episodes, c_resamples] { BenchCompare(*c_episodes, *c_resamples); });
 }
 
 }  // namespace horti::cli

@@ -29,5 +29,7 @@ void RegisterNavCommands(CLI::App& app);
 void RegisterTaskCommands(CLI::App& app);
 void RegisterJudgeCommands(CLI::App& app);
 void RegisterCompareCommands(CLI::App& app);
+// `bench compare`: times `compare` over a synthetic database of `episodes` episodes.
+void BenchCompare(int episodes, int resamples);
 
 }  // namespace horti::cli

@@ -1,5 +1,8 @@
 // `horti-bench compare`: paired comparisons of runs, labels or the values of a dimension.
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -9,6 +12,8 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/rng.h"
+#include "core/vocabulary.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/parse.h"
 #include "harness/cli/report_commands.h"
@@ -202,7 +207,73 @@ void RunCompare(const CompareArgs& a) {
   }
 }
 
+// A database of `episodes` finished episodes, half run by variant "a" and half by "b", over three
+// envs and four categories, each task once; b succeeds a little less often.
+void WriteBenchDatabase(const std::string& path, int episodes) {
+  store::Store db = store::Store::Open(path);
+  Rng rng(7);
+  const char* envs[] = {"complex_poly", "mono", "simple_poly"};
+  for (const char* label : {"a", "b"}) {
+    store::RunRecord run;
+    run.agent = "vlm";
+    run.model = "bench-model";
+    run.mode = "robot_centric";
+    run.map = "gt";
+    run.envs = {envs[0], envs[1], envs[2]};
+    run.label = label;
+    const int64_t run_id = db.FindOrCreateRun(run).run.id;
+    const double p = label[0] == 'a' ? 0.7 : 0.65;
+    for (int i = 0; i < episodes / 2; ++i) {
+      store::EpisodeRecord e;
+      e.run_id = run_id;
+      e.env = envs[i % 3];
+      e.task_id = "t" + std::to_string(i);
+      e.category = (i / 3) % 4;
+      store::OutcomeRecord o;
+      o.success = rng.Bernoulli(p);
+      o.termination = o.success ? Termination::kSuccess : Termination::kStepCap;
+      o.completion = o.success ? 1.0 : rng.Uniform(0, 0.9);
+      o.tool_calls = rng.UniformInt(6, 30);
+      o.traveled_m = rng.Uniform(1, 8);
+      o.prompt_tokens = rng.UniformInt(20000, 90000);
+      o.completion_tokens = rng.UniformInt(500, 3000);
+      o.wall_s = rng.Uniform(20, 200);
+      db.FinishEpisode(db.BeginEpisode(e), o);
+    }
+  }
+}
+
 }  // namespace
+
+void BenchCompare(int episodes, int resamples) {
+  if (episodes < 100 || episodes % 2 != 0) {
+    throw InputError("--episodes", "",
+                     "must be an even number >= 100, got " + std::to_string(episodes));
+  }
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() /
+      ("horti-bench-compare-" + std::to_string(::getpid()) + ".sqlite");
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  WriteBenchDatabase(path.string(), episodes);
+  const auto t1 = Clock::now();
+  CompareArgs a;
+  a.db = path.string();
+  a.variants = {"a", "b"};
+  a.resamples = resamples;
+  a.out = (path.string() + ".md");
+  RunCompare(a);
+  const auto t2 = Clock::now();
+  for (const char* suffix : {"", "-wal", "-shm", ".md"}) {
+    std::filesystem::remove(path.string() + suffix);
+  }
+  const auto s = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  std::printf(
+      "compare of %d episodes (2 variants of %d tasks, 3 envs, 4 categories; 7 metrics, %d "
+      "resamples, 8 slices): %.2f s (open, load, pair, bootstrap, render); writing the database "
+      "took %.1f s\n",
+      episodes, episodes / 2, resamples, s(t2 - t1), s(t1 - t0));
+}
 
 void RegisterCompareCommands(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
