@@ -253,8 +253,11 @@ std::vector<Table> BuildReport(const std::vector<EpisodeRow>& episodes,
                                const std::vector<EpisodeRow>& reference_pool,
                                const ReportOptions& options) {
   std::map<std::string, std::vector<EpisodeRow>> by_value;
-  for (const EpisodeRow& e : episodes)
-    by_value[metrics::DimensionValue(e, options.split)].push_back(e);
+  for (const EpisodeRow& e : episodes) {
+    // An empty value (no label, no model) is a group of its own, not "all values".
+    const std::string value = metrics::DimensionValue(e, options.split);
+    by_value[value.empty() ? "(none)" : value].push_back(e);
+  }
   std::vector<std::pair<std::string, const std::vector<EpisodeRow>*>> scopes;
   for (const auto& [value, rows] : by_value) scopes.emplace_back(value, &rows);
   if (by_value.size() != 1) scopes.emplace_back("", &episodes);
