@@ -60,20 +60,28 @@ class ExpertAgent : public agent::Agent {
   }
 
   agent::Turn Next() override {
-    // Every decision starts from the episode's world as it is; trials move only the scratch copy.
-    workspace_->Resync();
-    if (view_.judge.AllAchieved()) return Done("every subgoal is achieved");
-    if (view_.judge.AllResolved()) return Done("nothing is left to do");
-    for (int guard = 0; guard < 12; ++guard) {
-      if (auto turn = Step()) return *turn;
-    }
-    return Done("no plan reaches the remaining subgoals");
+    const agent::Turn turn = Decide();
+    proposed_.reset();
+    if (turn.kind == agent::Turn::Kind::kToolCall) proposed_ = turn.call;
+    return turn;
   }
 
   void Observe(const agent::ToolCall& call, const agent::Observation& observation) override {
     workspace_->Resync();
     const bool ok = observation.status == StepStatus::kOk;
     frame_fresh_ = TipFrameFresh();
+    const bool own = proposed_ && proposed_->name == call.name &&
+                     proposed_->arguments_json == call.arguments_json;
+    proposed_.reset();
+    if (!own) {
+      // A call it did not propose (a client that overrides it, as the flawed mock models do): the
+      // bookkeeping of its plans describes a call that never ran, so it plans again from the
+      // world and the judge's state as they are now.
+      shot_.reset();
+      plan_.reset();
+      drive_.reset();
+      return;
+    }
     if (drive_ && call.name == "navigate_to_map_point") {
       ++drive_->nav_calls;
       // A drive that could not even start (blocked turning in place) would fail the same way
@@ -132,6 +140,17 @@ class ExpertAgent : public agent::Agent {
     int centers = 0, depth_moves = 0, captures = 0;
     bool depth_blocked = false, final_capture = false, retry = false;
   };
+
+  agent::Turn Decide() {
+    // Every decision starts from the episode's world as it is; trials move only the scratch copy.
+    workspace_->Resync();
+    if (view_.judge.AllAchieved()) return Done("every subgoal is achieved");
+    if (view_.judge.AllResolved()) return Done("nothing is left to do");
+    for (int guard = 0; guard < 12; ++guard) {
+      if (auto turn = Step()) return *turn;
+    }
+    return Done("no plan reaches the remaining subgoals");
+  }
 
   static agent::Turn Done(const std::string& message) {
     agent::Turn t;
@@ -829,6 +848,7 @@ class ExpertAgent : public agent::Agent {
   std::set<std::string> dry_excluded_;  // targets a feasibility dry run has already assigned
   std::set<int> given_up_;
   bool frame_fresh_ = false;
+  std::optional<agent::ToolCall> proposed_;  // the call of the last turn, until observed
 };
 
 }  // namespace

@@ -124,8 +124,11 @@ ExpertRoute PlanExpertRoute(const ExpertView& view, const perception::OccupancyG
 // have none, is replaced by the next best); stops are poses where the base can turn a full circle,
 // so it can always leave them. Planning and trial moves run on the workspace's scratch world only:
 // the episode's world, arm controller and warnings see only the calls the agent makes.
-// Deterministic. `view` must outlive the agent. `workspace` may be shared by the agents of
-// consecutive episodes of one worker (nullptr: the agent makes its own).
+// A call it observes that is not the one it proposed (a client that overrode it: the flawed mock
+// models of harness/episode/expert_flaws.h) drops the plans in progress, and it plans again from
+// the world and the judge's state as they are. Deterministic. `view` must outlive the agent.
+// `workspace` may be shared by the agents of consecutive episodes of one worker (nullptr: the
+// agent makes its own).
 std::unique_ptr<agent::Agent> MakeExpertAgent(const ExpertView& view, ExpertOptions options = {},
                                               std::shared_ptr<ExpertWorkspace> workspace = nullptr);
 

@@ -24,7 +24,16 @@ struct MockArgs {
   std::string host = "127.0.0.1";
   int port = 0;
   std::string model = "mock-vlm";
+  std::vector<std::string> flaws;  // --flaw, each KIND=P[,KIND=P...]
+  uint64_t seed = 1;
 };
+
+// Every --flaw given, as one list.
+std::string JoinedFlaws(const std::vector<std::string>& flaws) {
+  std::string out;
+  for (const std::string& f : flaws) out += (out.empty() ? "" : ",") + f;
+  return out;
+}
 
 void RunMock(const MockArgs& a) {
   if (a.port < 0 || a.port > 65535) {
@@ -33,12 +42,16 @@ void RunMock(const MockArgs& a) {
   if (a.script.empty() == a.policy.empty()) {
     throw InputError("--script", "", "give either --script FILE or --policy expert");
   }
+  if (!a.flaws.empty() && a.policy.empty()) {
+    throw InputError("--flaw", "", "needs --policy expert (a script plays no flaws)");
+  }
+  const episode::FlawOptions flaws = episode::ParseFlaws(JoinedFlaws(a.flaws), a.seed);
   std::unique_ptr<episode::ExpertPolicy> expert;
   std::vector<agent::vlm::MockReply> script;
   if (!a.policy.empty()) {
     const agent::vlm::PromptPack pack = agent::vlm::LoadPromptPack(a.prompt);
     expert = std::make_unique<episode::ExpertPolicy>(episode::LoadRunSuite(a.suite), a.suite.map,
-                                                     pack.completion_marker, a.model);
+                                                     pack.completion_marker, a.model, flaws);
   } else {
     script = agent::vlm::LoadMockScript(a.script);
   }
@@ -58,9 +71,13 @@ void RunMock(const MockArgs& a) {
   agent::vlm::MockServer& server = *server_ptr;
   std::printf("%d\n", server.port());
   std::fflush(stdout);
+  const std::string what = !expert       ? a.script
+                           : flaws.Any() ? "the expert on " + a.suite.env + " with flaws " +
+                                               episode::FlawsText(flaws) + ", seed " +
+                                               std::to_string(flaws.seed)
+                                         : "the expert on " + a.suite.env;
   std::fprintf(stderr, "mock-vlm: serving %s (%s) until SIGINT or SIGTERM\n",
-               server.base_url().c_str(),
-               expert ? ("the expert on " + a.suite.env).c_str() : a.script.c_str());
+               server.base_url().c_str(), what.c_str());
   int signal_number = 0;
   sigwait(&stop, &signal_number);
   server.Stop();
@@ -107,6 +124,19 @@ void RegisterMockCommands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--host", a->host, "address to listen on")->capture_default_str();
   cmd->add_option("--model", a->model, "model id listed by GET /v1/models")->capture_default_str();
+  cmd->add_option("--flaw", a->flaws,
+                  "KIND=P[,KIND=P...]: with --policy expert, a model of known skill: at each "
+                  "decision where it can apply, flaw KIND replaces the expert's call with "
+                  "probability P. Kinds: early_done (declare the task complete now), wrong_goal "
+                  "(navigate to a point that reaches no target plant), wrong_target (centre the "
+                  "tip camera on an object no inspection accepts, then photograph it), repeat "
+                  "(the previous call again), ignore_human (ask the operator, then act against "
+                  "the answer). Repeatable; docs/vlm.md")
+      ->type_name("KIND=P,...");
+  cmd->add_option("--seed", a->seed,
+                  "seed of the flaws' draws: each draw depends only on the seed, the task, the "
+                  "decision's index in the conversation and the kind")
+      ->capture_default_str();
   cmd->final_callback([a] { RunMock(*a); });
 }
 

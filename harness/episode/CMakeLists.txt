@@ -28,10 +28,12 @@ target_link_libraries(expert_run PRIVATE horti_expert_policy horti_expert horti_
 # Not a unity build: ExpertPolicy::Impl holds a type of expert_policy.cc's anonymous namespace,
 # which GCC rejects in a unity unit (-Wsubobject-linkage), and the two files compile in parallel.
 horti_library(NAME expert_policy
-  SRCS expert_policy.cc expert_factory.cc
+  SRCS expert_policy.cc expert_flaws.cc expert_factory.cc
   DEPS expert episode agent vlm_mock
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 horti_test(NAME expert_policy_test SRCS test/expert_policy_test.cc
   DEPS expert_policy expert episode perception scenes tasks nlohmann_json::nlohmann_json)
 horti_test(NAME expert_supervisor_test SRCS test/expert_supervisor_test.cc
   DEPS expert_policy expert episode perception scenes tasks)
+horti_test(NAME expert_flaws_test SRCS test/expert_flaws_test.cc
+  DEPS expert_policy expert episode agent vlm_mock perception scenes tasks nlohmann_json::nlohmann_json)

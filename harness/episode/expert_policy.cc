@@ -30,8 +30,8 @@ struct HistoryCall {
 class Session {
  public:
   Session(const tasks::Task& task, const scenes::Scene& scene, const perception::SemanticMap& map,
-          RunnerOptions options)
-      : task_(task), mode_(options.mode) {
+          RunnerOptions options, const FlawOptions& flaws, const std::string& marker)
+      : task_(task), mode_(options.mode), flaws_(flaws), marker_(marker) {
     thread_ = std::thread([this, &scene, &map, options] { Main(scene, map, options); });
   }
   ~Session() {
@@ -54,34 +54,38 @@ class Session {
     return std::equal(fed_.begin(), fed_.end(), history.begin());
   }
 
-  // Feeds the calls of `history` past those already fed and returns the expert's next turn
-  // (kDone once the episode is over). Throws what the episode thread failed with.
-  agent::Turn Advance(const std::vector<HistoryCall>& history) {
+  // Feeds the calls of `history` past those already fed and returns the next answer: the expert's
+  // turn or a flaw's (kDone once the episode is over). Throws what the episode thread failed with.
+  FlawPlayer::Answer Advance(const std::vector<HistoryCall>& history) {
     std::unique_lock<std::mutex> lock(mutex_);
     fed_ = history;
     changed_.notify_all();
     answered_.wait(lock, [&] { return finished_ || (paused_ && taken_ == fed_.size()); });
     if (!error_.empty()) throw InternalError(error_);
     if (finished_) {
-      agent::Turn done;
-      done.kind = agent::Turn::Kind::kDone;
+      FlawPlayer::Answer done;
+      done.turn.kind = agent::Turn::Kind::kDone;
       return done;
     }
     return answer_;
   }
 
  private:
-  // The episode's agent: the expert, fed the client's calls.
+  // The episode's agent: the expert, fed the client's calls. At every turn, replayed or new, the
+  // flaws decide what the answer would be, so that their state follows the calls executed.
   class Feeder : public agent::Agent {
    public:
-    Feeder(Session& s, std::unique_ptr<agent::Agent> expert) : s_(s), expert_(std::move(expert)) {}
+    Feeder(Session& s, std::unique_ptr<agent::Agent> expert, const EpisodeView& view)
+        : s_(s), expert_(std::move(expert)), flaws_(s.flaws_, view, s.marker_) {}
     void Begin(const agent::EpisodeStart& start) override { expert_->Begin(start); }
     agent::Turn Next() override {
       const agent::Turn own = expert_->Next();
+      // Only this thread changes taken_, so it may read it unlocked.
+      const FlawPlayer::Answer answer = flaws_.Decide(own, static_cast<int>(s_.taken_));
       std::unique_lock<std::mutex> lock(s_.mutex_);
       if (s_.taken_ == s_.fed_.size()) {
-        if (own.kind != agent::Turn::Kind::kToolCall) return own;  // the episode ends
-        s_.answer_ = own;
+        if (answer.turn.kind != agent::Turn::Kind::kToolCall) return answer.turn;  // the end
+        s_.answer_ = answer;
         s_.paused_ = true;
         s_.answered_.notify_all();
         s_.changed_.wait(lock, [&] { return s_.cancelled_ || s_.taken_ < s_.fed_.size(); });
@@ -100,12 +104,14 @@ class Session {
     }
     void Observe(const agent::ToolCall& call, const agent::Observation& o) override {
       expert_->Observe(call, o);
+      flaws_.Executed(call, o);
     }
     void Notify(const std::string& message) override { expert_->Notify(message); }
 
    private:
     Session& s_;
     std::unique_ptr<agent::Agent> expert_;
+    FlawPlayer flaws_;
   };
 
   void Main(const scenes::Scene& scene, const perception::SemanticMap& map,
@@ -118,7 +124,8 @@ class Session {
       RunEpisode(
           task_, bench,
           [&](const EpisodeView& view) {
-            return std::make_unique<Feeder>(*this, expert::MakeExpertAgent(ExpertViewOf(view)));
+            return std::make_unique<Feeder>(*this, expert::MakeExpertAgent(ExpertViewOf(view)),
+                                            view);
           },
           options, nullptr);
     } catch (const std::exception& e) {
@@ -132,13 +139,15 @@ class Session {
 
   const tasks::Task& task_;
   const Mode mode_;
+  const FlawOptions flaws_;
+  const std::string marker_;
   std::mutex mutex_;
   std::condition_variable changed_;   // fed_ grew or the session is cancelled
   std::condition_variable answered_;  // paused at a new turn, or finished
   std::vector<HistoryCall> fed_;      // the client's calls so far
   size_t taken_ = 0;                  // of fed_, handed to the runner
   bool paused_ = false, finished_ = false, cancelled_ = false;
-  agent::Turn answer_;
+  FlawPlayer::Answer answer_;
   std::string error_;
   std::thread thread_;
 };
@@ -168,13 +177,15 @@ struct ExpertPolicy::Impl {
   static constexpr size_t kMaxSessions = 4;
   tasks::Suite suite;
   std::string marker, model;
+  FlawOptions flaws;
   scenes::Scene scene;
   perception::SemanticMap map;
   std::list<std::unique_ptr<Session>> sessions;  // most recently used first
-  Impl(tasks::Suite s, const std::string& map_spec, std::string m, std::string mod)
+  Impl(tasks::Suite s, const std::string& map_spec, std::string m, std::string mod, FlawOptions f)
       : suite(std::move(s)),
         marker(std::move(m)),
         model(std::move(mod)),
+        flaws((f.Validate(), std::move(f))),
         scene(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env))),
         map(map_spec == "gt"
                 ? perception::BuildGroundTruthMap(scene)
@@ -185,9 +196,9 @@ struct ExpertPolicy::Impl {
 };
 
 ExpertPolicy::ExpertPolicy(tasks::Suite suite, std::string map, std::string completion_marker,
-                           std::string model)
+                           std::string model, FlawOptions flaws)
     : impl_(std::make_unique<Impl>(std::move(suite), map, std::move(completion_marker),
-                                   std::move(model))) {}
+                                   std::move(model), std::move(flaws))) {}
 ExpertPolicy::~ExpertPolicy() = default;
 
 agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
@@ -234,22 +245,19 @@ agent::vlm::MockReply ExpertPolicy::Respond(const std::string& request_body) {
   });
   if (live == sessions.end()) {
     if (sessions.size() >= Impl::kMaxSessions) sessions.pop_back();
-    sessions.push_front(std::make_unique<Session>(*task, impl_->scene, impl_->map, options));
+    sessions.push_front(std::make_unique<Session>(*task, impl_->scene, impl_->map, options,
+                                                  impl_->flaws, impl_->marker));
   } else {
     sessions.splice(sessions.begin(), sessions, live);
   }
-  const agent::Turn next = sessions.front()->Advance(history);
-  std::vector<agent::vlm::MockToolCall> calls;
-  std::string text;
-  if (next.kind == agent::Turn::Kind::kToolCall) {
-    calls.push_back(
-        {"call_" + std::to_string(history.size() + 1), next.call.name, next.call.arguments_json});
-    text = next.call.reasoning;
-  } else {
-    const std::string message = impl_->marker + ": every part of the task is done.";
-    calls.push_back({"call_" + std::to_string(history.size() + 1), "ask_or_notify_human",
-                     json{{"reasoning", "the task is complete"}, {"message", message}}.dump()});
-  }
+  const FlawPlayer::Answer next = sessions.front()->Advance(history);
+  const bool call = next.turn.kind == agent::Turn::Kind::kToolCall;
+  const agent::ToolCall answer = call ? next.turn.call : CompletionTurn(impl_->marker).call;
+  std::string text = call ? answer.reasoning : "";
+  // The flaw is named in the message text only: the client executes and scores the tool call.
+  if (next.flaw) text = std::string("[flaw ") + FlawName(*next.flaw) + "] " + text;
+  const std::vector<agent::vlm::MockToolCall> calls = {
+      {"call_" + std::to_string(history.size() + 1), answer.name, answer.arguments_json}};
   return agent::vlm::MakeChatReply(impl_->model, text, calls, "", true, 1000, 50);
 }
 

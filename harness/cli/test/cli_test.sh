@@ -97,6 +97,13 @@ check "polar examples leave the local map out" 1 "" -- bash -c "'$BIN' prompt --
 check "robot-centric examples use it" 0 "the local map puts it" -- "$BIN" prompt --prompt few_shot --mode robot_centric --map noisy
 check "prompt bad map" 2 "--map: unknown map kind 'fuzzy' \(known: gt, noisy\)" -- "$BIN" prompt --map fuzzy
 
+# Mock models of known skill: the flaws are read (and refused) before anything is loaded.
+check "mock help documents flaws" 0 "--flaw KIND=P" -- "$BIN" mock-vlm --help
+check "mock flaw unknown kind" 2 "--flaw: jump=0.1: unknown kind 'jump' \(known: early_done, wrong_goal" -- "$BIN" mock-vlm --policy expert --env mono --flaw repeat=0.1,jump=0.1
+check "mock flaw bad probability" 2 "--flaw: repeat=1.5: probability must be a number in \[0, 1\], got '1.5'" -- "$BIN" mock-vlm --policy expert --env mono --flaw repeat=1.5
+check "mock flaw twice" 2 "--flaw: repeat=0.3: repeat is given twice" -- "$BIN" mock-vlm --policy expert --env mono --flaw repeat=0.2 --flaw repeat=0.3
+check "mock flaw needs the expert" 2 "--flaw: needs --policy expert" -- "$BIN" mock-vlm --script "$TMP/none.yaml" --flaw repeat=0.1
+
 check "tool map" 0 "status: ok" -- "$BIN" tool --env complex_poly get_occupancy_map_with_objects '{"reasoning": "look"}' --out "$TMP/tool_map.png"
 check "tool image written" 0 "PNG image data" -- file "$TMP/tool_map.png"
 check "tool tip capture" 0 "Photo 1 taken" -- "$BIN" tool --env complex_poly --pose -2,-0.27,90 --arm scanning capture_tip_camera_image '{"reasoning": "photo"}'
