@@ -183,9 +183,14 @@ std::map<std::string, double> RunExpert(episode::RunSpec spec, const tasks::Suit
     const episode::RunSummary summary = episode::ExecuteRun(
         spec, [](int64_t) { return episode::MakeExpertFactory(); },
         [](const episode::RunProgress& p) {
-          std::fprintf(stderr, "\rexpert %d/%d %-24s", p.done, p.total, p.task_id.c_str());
+          // On a terminal, one line that counts up; otherwise a line every ten episodes.
+          if (isatty(fileno(stderr))) {
+            std::fprintf(stderr, "\rexpert %d/%d %-24s%s", p.done, p.total, p.task_id.c_str(),
+                         p.done == p.total ? "\n" : "");
+          } else if (p.done % 10 == 0 || p.done == p.total) {
+            std::fprintf(stderr, "expert %d/%d episodes\n", p.done, p.total);
+          }
         });
-    std::fprintf(stderr, "\n");
     if (summary.unfinished > 0 || summary.failed_workers > 0) {
       throw InternalError("the expert's run did not finish every episode");
     }

@@ -51,6 +51,34 @@ check "numeric label refused" 2 "--label: must not be a plain number" -- "$BIN" 
 check "expert again, same label, other seed" 0 "2 run now" -- "$BIN" run --env mono --episodes 2 --seed 7 --label expert-a --no-report --db "$DB"
 check "a label over two runs of one task" 2 "holds two episodes of mono/mono-c0-01#0/gt/robot_centric \(runs 1 and 3\)" -- "$BIN" compare --db "$DB" expert-a random
 
+# Mock models of known skill through the real VLM path: the expert behind the endpoint against
+# the same expert with a seeded flaw (it declares the task done too early), and that flawed model
+# against itself with another seed (an A/A comparison).
+start_mock() {  # start_mock PORTFILE ARGS...: prints the mock's pid
+  local portfile=$1
+  shift
+  "$BIN" mock-vlm --policy expert --env mono "$@" --port 0 >"$portfile" 2>>"$TMP/mock.err" &
+  local pid=$!
+  for _ in $(seq 1 600); do [[ -s $portfile ]] && break; sleep 0.1; done
+  echo "$pid"
+}
+MDB=$TMP/mock.sqlite
+VLM=(run --env mono --category 0 --jobs 2 --agent vlm --model mock-vlm --no-report --db "$MDB")
+m0=$(start_mock "$TMP/p0")
+check "expert mock" 0 "20 run now" -- "$BIN" "${VLM[@]}" --label expert-mock --base-url "http://127.0.0.1:$(head -1 "$TMP/p0")/v1"
+kill "$m0"; wait "$m0" 2>/dev/null
+m1=$(start_mock "$TMP/p1" --flaw early_done=0.15 --seed 1)
+check "flawed mock, seed 1" 0 "20 run now" -- "$BIN" "${VLM[@]}" --label flawed-1 --base-url "http://127.0.0.1:$(head -1 "$TMP/p1")/v1"
+kill "$m1"; wait "$m1" 2>/dev/null
+m2=$(start_mock "$TMP/p2" --flaw early_done=0.15 --seed 2)
+check "flawed mock, seed 2" 0 "20 run now" -- "$BIN" "${VLM[@]}" --label flawed-2 --base-url "http://127.0.0.1:$(head -1 "$TMP/p2")/v1"
+kill "$m2"; wait "$m2" 2>/dev/null
+"$BIN" compare --db "$MDB" expert-mock flawed-1 --format json --out "$TMP/true.json" 2>/dev/null
+"$BIN" compare --db "$MDB" flawed-1 flawed-2 --format json --out "$TMP/aa.json" 2>/dev/null
+SR='import json,sys; m=json.load(open(sys.argv[1]))["slices"][0]["metrics"]["sr"]; print(m["difference"] < 0, m["significant"], m["mcnemar"]["only_baseline"], m["mcnemar"]["only_candidate"])'
+check "a true difference is found, the right way" 0 "^True True [0-9]+ 0$" -- python3 -c "$SR" "$TMP/true.json"
+check "A/A: no difference flagged" 0 "^(True|False) False " -- python3 -c "$SR" "$TMP/aa.json"
+
 # The authors' released episodes as one side, paired by their task ids on the suite built from
 # their prompts, and labelled as measured in another simulator.
 SEED=$SHARED/seed/authors-release
