@@ -1,5 +1,6 @@
 #include "harness/episode/expert_flaws.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>

@@ -138,6 +138,71 @@ TEST(ExpertAgentTest, DecisionsLeaveTheEpisodesWorldAndPlansAlone) {
   EXPECT_GT(workspace->Arm().remembered_plans(), 0u);
 }
 
+// Plays the expert, but runs another call in place of its first call of each name in `replace`
+// (a client that overrides it, as the flawed mock models do); the expert sees the call that ran.
+class Overridden : public agent::Agent {
+ public:
+  Overridden(std::unique_ptr<agent::Agent> inner, std::map<std::string, agent::ToolCall> replace,
+             int* overridden)
+      : inner_(std::move(inner)), replace_(std::move(replace)), overridden_(overridden) {}
+  void Begin(const agent::EpisodeStart& start) override { inner_->Begin(start); }
+  agent::Turn Next() override {
+    agent::Turn t = inner_->Next();
+    if (t.kind != agent::Turn::Kind::kToolCall) return t;
+    if (auto it = replace_.find(t.call.name); it != replace_.end()) {
+      t.call = it->second;
+      replace_.erase(it);
+      ++*overridden_;
+    }
+    return t;
+  }
+  void Observe(const agent::ToolCall& c, const agent::Observation& o) override {
+    inner_->Observe(c, o);
+  }
+  void Notify(const std::string& m) override { inner_->Notify(m); }
+
+ private:
+  std::unique_ptr<agent::Agent> inner_;
+  std::map<std::string, agent::ToolCall> replace_;
+  int* overridden_;
+};
+
+agent::ToolCall CallOf(const std::string& name, const std::string& arguments) {
+  agent::ToolCall c;
+  c.name = name;
+  c.arguments_json = arguments;
+  return c;
+}
+
+TEST(ExpertAgentTest, CallsItDidNotProposeArePlannedAround) {
+  Env& env = EnvNamed("mono");
+  // Its first drive goes to an aisle elsewhere, its first centring becomes a tip move, and its
+  // first photo folds the arm: each leaves its plan in progress describing a call that never ran.
+  const std::map<std::string, agent::ToolCall> replace = {
+      {"navigate_to_map_point",
+       CallOf("navigate_to_map_point",
+              R"({"x": 0, "y": -1.25, "object_name": "", "reasoning": "elsewhere"})")},
+      {"center_tip_camera_on_target_point",
+       CallOf("move_tip_camera", R"({"direction": "up", "reasoning": "up"})")},
+      {"capture_tip_camera_image",
+       CallOf("set_joint_configuration",
+              R"({"configuration_mode": "home_position", "reasoning": "fold"})")}};
+  int overridden = 0;
+  AgentFactory factory = [&](const EpisodeView& view) -> std::unique_ptr<agent::Agent> {
+    return std::make_unique<Overridden>(env.expert(view), replace, &overridden);
+  };
+  for (const int index : {0, 21, 45}) {
+    const tasks::Task& task = env.suite.tasks.at(index);
+    overridden = 0;
+    const EpisodeOutcome plain = RunEpisode(task, env.bench, env.expert, {}, nullptr);
+    const EpisodeOutcome out = RunEpisode(task, env.bench, factory, {}, nullptr);
+    ASSERT_TRUE(plain.success) << task.id;
+    EXPECT_GE(overridden, 2) << task.id;
+    EXPECT_TRUE(out.success) << task.id << ": " << ToString(out.termination) << ", " << out.message;
+    EXPECT_GT(out.tool_calls, plain.tool_calls) << task.id;
+  }
+}
+
 TEST(ExpertAgentTest, AFailedTrialLeavesTheEpisodesWorldAsItWas) {
   Env& env = EnvNamed("complex_poly");
   // A multi-plant task: its route has dry runs at several stops.

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -507,8 +507,11 @@ TEST(ExpertFlawsTest, OverHttpAFlawedModelSucceedsLessOften) {
   };
   const int expert = success_rate({});
   const int flawed = success_rate(Flaws("early_done=0.1,wrong_target=0.5", 2));
+  RecordProperty("expert_successes", expert);
+  RecordProperty("flawed_successes", flawed);
   EXPECT_GE(expert, 3);
-  EXPECT_LE(flawed, expert - 2);
+  EXPECT_LE(flawed, expert - 2) << "of " << tasks.size() << ": expert " << expert << ", flawed "
+                                << flawed;
 }
 
 }  // namespace
