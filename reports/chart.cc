@@ -24,7 +24,7 @@ constexpr double kColours[][3] = {{0.00, 0.45, 0.70}, {0.84, 0.37, 0.00}, {0.00,
 constexpr CompareMetric kPanels[] = {CompareMetric::kSuccess, CompareMetric::kCompletion,
                                      CompareMetric::kSpl};
 
-constexpr double kPanelWidth = 330, kPanelGap = 30, kLeft = 170, kTop = 90, kRowHeight = 26;
+constexpr double kPanelWidth = 330, kPanelGap = 30, kLeft = 235, kTop = 90, kRowHeight = 26;
 constexpr double kBottom = 70;
 
 // The slices drawn, in order: "all", then the categories.
