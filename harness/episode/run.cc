@@ -1,16 +1,23 @@
 #include "harness/episode/run.h"
 
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 
 #include "core/error.h"
@@ -118,48 +125,102 @@ store::RunRecord MakeRunRecord(const RunSpec& spec, const RunMap& map, const tas
   return r;
 }
 
-// How workers share out a run's episodes (in shared memory when they are processes).
+// How workers share out the episodes (in shared memory when they are processes).
 struct Claims {
-  std::atomic<int> next{0};       // the next index of `todo` to claim
-  std::atomic<bool> stop{false};  // set when the run's spending cap is reached
+  std::atomic<int> next{0};       // the next index of the job list to claim
+  std::atomic<bool> stop{false};  // set when a spending cap is reached
 };
 
-// What a run's episodes are run with; the same in every worker.
+// What one run's episodes are run with; the same in every worker.
 struct RunPlan {
   const RunSpec& spec;
   const tasks::Suite& suite;
   std::string suite_hash;
   RunMap map;
+  const AgentFactoryMaker& make_factory;
   int64_t run_id = 0;
-  std::vector<Planned> todo;  // the episodes this invocation runs, in order
+  std::vector<Planned> todo;   // the episodes this invocation runs, in selection order
+  std::vector<int> positions;  // each one's position in the selection
 };
 
-// Receives each finished episode.
-using ReportFn = std::function<void(const Planned&, const EpisodeOutcome&)>;
+// One episode to run: plans[plan].todo[item].
+struct Job {
+  size_t plan = 0;
+  size_t item = 0;
+};
 
-// One worker: its own world, renderer, map and database connection; claims episodes from
-// `claims` until none is left or the run is stopped. Reports each finished episode through
-// `report`.
-void Work(const RunPlan& plan, Claims& claims, const AgentFactoryMaker& make_factory,
+// Receives each finished episode, by its index in the job list.
+using ReportFn = std::function<void(size_t job, const EpisodeOutcome&)>;
+
+// What a worker keeps across its episodes: one database connection, a world and renderer per env,
+// a map and workbench (with its arm controller) per env and map, an agent factory per plan, each
+// made when its first episode needs it.
+class WorkerState {
+ public:
+  explicit WorkerState(const std::vector<RunPlan>& plans)
+      : plans_(plans), db_(store::Store::Open(plans.front().spec.db)), factories_(plans.size()) {}
+
+  store::Store& db() { return db_; }
+
+  Workbench& BenchFor(const RunPlan& plan) {
+    const std::string env = plan.suite.env;
+    const std::string key = env + "\n" + ToString(plan.map.kind) + "\n" + plan.map.file;
+    auto it = benches_.find(key);
+    if (it != benches_.end()) return *it->second.bench;
+    auto world_it = envs_.find(env);
+    if (world_it == envs_.end()) {
+      EnvState state;
+      state.world = std::make_unique<sim::World>(scenes::BuildScene(scenes::LoadBuiltinScene(env)));
+      state.renderer = std::make_unique<sim::Renderer>(*state.world);
+      world_it = envs_.emplace(env, std::move(state)).first;
+    }
+    EnvState& e = world_it->second;
+    BenchState b;
+    b.map = std::make_unique<perception::SemanticMap>(
+        LoadRunMap(plan.spec, plan.map, e.world->scene()));
+    b.bench = std::make_unique<Workbench>(*e.world, *e.renderer, *b.map);
+    return *benches_.emplace(key, std::move(b)).first->second.bench;
+  }
+
+  const AgentFactory& FactoryFor(size_t plan) {
+    if (!factories_[plan]) factories_[plan] = plans_[plan].make_factory(plans_[plan].run_id);
+    return *factories_[plan];
+  }
+
+ private:
+  struct EnvState {
+    std::unique_ptr<sim::World> world;
+    std::unique_ptr<sim::Renderer> renderer;
+  };
+  struct BenchState {
+    std::unique_ptr<perception::SemanticMap> map;
+    std::unique_ptr<Workbench> bench;
+  };
+  const std::vector<RunPlan>& plans_;
+  store::Store db_;
+  std::map<std::string, EnvState> envs_;  // declared before the benches that refer to them
+  std::map<std::string, BenchState> benches_;
+  std::vector<std::optional<AgentFactory>> factories_;
+};
+
+// One worker: claims episodes from `claims` until none is left or the runs are stopped. Reports
+// each finished episode through `report`.
+void Work(const std::vector<RunPlan>& plans, const std::vector<Job>& jobs, Claims& claims,
           const ReportFn& report) {
-  const RunSpec& spec = plan.spec;
-  const tasks::Suite& suite = plan.suite;
-  const std::vector<Planned>& todo = plan.todo;
-  sim::World world(scenes::BuildScene(scenes::LoadBuiltinScene(suite.env)));
-  sim::Renderer renderer(world);
-  const perception::SemanticMap map = LoadRunMap(spec, plan.map, world.scene());
-  store::Store db = store::Store::Open(spec.db);
-  const AgentFactory factory = make_factory(plan.run_id);
-  Workbench bench{world, renderer, map};
+  WorkerState state(plans);
   while (!claims.stop.load()) {
     const int i = claims.next.fetch_add(1);
-    if (i >= static_cast<int>(todo.size())) return;
-    const tasks::Task& task = suite.tasks[todo[i].task];
-    const uint64_t seed = EpisodeSeed(spec.seed, task.id, todo[i].repeat);
-    StoreSink sink(db, plan.run_id, task, todo[i].repeat, seed, plan.suite_hash);
+    if (i >= static_cast<int>(jobs.size())) return;
+    const RunPlan& plan = plans[jobs[i].plan];
+    const Planned& planned = plan.todo[jobs[i].item];
+    const tasks::Task& task = plan.suite.tasks[planned.task];
+    Workbench& bench = state.BenchFor(plan);
+    const AgentFactory& factory = state.FactoryFor(jobs[i].plan);
+    const uint64_t seed = EpisodeSeed(plan.spec.seed, task.id, planned.repeat);
+    StoreSink sink(state.db(), plan.run_id, task, planned.repeat, seed, plan.suite_hash);
     EpisodeOutcome outcome;
     try {
-      outcome = RunEpisode(task, bench, factory, spec.runner, &sink, seed, todo[i].repeat);
+      outcome = RunEpisode(task, bench, factory, plan.spec.runner, &sink, seed, planned.repeat);
     } catch (const std::exception& e) {
       // A fault of the harness (a start pose it cannot take, a simulator error): recorded as such
       // and never scored; the run goes on.
@@ -168,8 +229,13 @@ void Work(const RunPlan& plan, Claims& claims, const AgentFactoryMaker& make_fac
       sink.OnFinish(outcome);
     }
     if (outcome.termination == Termination::kCostCap) claims.stop.store(true);
-    report(todo[i], outcome);
+    report(static_cast<size_t>(i), outcome);
   }
+}
+
+// Each task, `repeats` times, in order.
+void AddRepeats(size_t task, int repeats, std::vector<Planned>& out) {
+  for (int r = 0; r < repeats; ++r) out.push_back({task, r});
 }
 
 // The episodes `spec` selects from the suite, in order: --category, then the first --episodes
@@ -178,7 +244,7 @@ std::vector<Planned> SelectEpisodes(const RunSpec& spec, const tasks::Suite& sui
   std::vector<Planned> selected;
   for (size_t t = 0; t < suite.tasks.size(); ++t) {
     if (spec.category && static_cast<int>(suite.tasks[t].category) != *spec.category) continue;
-    for (int r = 0; r < spec.repeats; ++r) selected.push_back({t, r});
+    AddRepeats(t, spec.repeats, selected);
     if (spec.episodes > 0 && static_cast<int>(selected.size()) >= spec.episodes * spec.repeats) {
       break;
     }
@@ -187,17 +253,35 @@ std::vector<Planned> SelectEpisodes(const RunSpec& spec, const tasks::Suite& sui
   return selected;
 }
 
-// Finds or creates the run in the database and sets plan.run_id and plan.todo. The selection
-// (--category, --episodes, --repeats) is not part of the run: a selection with episodes the run
-// has not finished extends it. With --resume, plan.todo is the selected episodes that are not
-// finished with a scored outcome; without, the selected episodes the run has not finished at all
-// (an episode that ended without a scored outcome is run again only with --resume). Counts the
-// others in `summary`. Throws InputError when, without --resume, every selected episode is
-// already finished: the same selection again, which would run nothing.
-void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& summary) {
+// The tasks `ids` names, in that order, each --repeats times. Throws InputError for an id that is
+// not in the suite, or none.
+std::vector<Planned> SelectTasks(const std::vector<std::string>& ids, int repeats,
+                                 const tasks::Suite& suite) {
+  std::map<std::string, size_t> index;
+  for (size_t t = 0; t < suite.tasks.size(); ++t) index.emplace(suite.tasks[t].id, t);
+  std::vector<Planned> selected;
+  for (const std::string& id : ids) {
+    const auto it = index.find(id);
+    if (it == index.end()) {
+      throw InputError("task selection", "",
+                       "'" + id + "' is no task of suite '" + suite.name + "'");
+    }
+    AddRepeats(it->second, repeats, selected);
+  }
+  if (selected.empty()) throw InputError("task selection", "", "selects no task of the suite");
+  return selected;
+}
+
+// Finds or creates the run in the database and sets plan.run_id, plan.todo and plan.positions.
+// The selection (--category, --episodes, --repeats) is not part of the run: a selection with
+// episodes the run has not finished extends it. With --resume, plan.todo is the selected episodes
+// that are not finished with a scored outcome; without, the selected episodes the run has not
+// finished at all (an episode that ended without a scored outcome is run again only with
+// --resume). Counts the others in `summary`. Throws InputError when, without --resume, every
+// selected episode is already finished: the same selection again, which would run nothing.
+void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, store::Store& db,
+             RunSummary& summary) {
   const RunSpec& spec = plan.spec;
-  // The parent's connection is closed before any worker forks.
-  store::Store db = store::Store::Open(spec.db);
   const store::RunHandle run =
       db.FindOrCreateRun(MakeRunRecord(spec, plan.map, plan.suite, plan.suite_hash));
   plan.run_id = run.run.id;
@@ -212,13 +296,15 @@ void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& su
   if (spec.resume) {
     for (const store::EpisodeKey& key : unscored) done.erase(key);
   }
-  for (const Planned& p : selected) {
+  for (size_t i = 0; i < selected.size(); ++i) {
+    const Planned& p = selected[i];
     const store::EpisodeKey key{plan.suite.tasks[p.task].id, p.repeat};
     if (done.count(key)) {
       ++summary.already_done;
     } else {
       if (retry.count(key)) ++summary.retried;
       plan.todo.push_back(p);
+      plan.positions.push_back(static_cast<int>(i));
     }
   }
   if (plan.todo.empty() && !spec.resume) {
@@ -230,69 +316,53 @@ void PlanRun(RunPlan& plan, const std::vector<Planned>& selected, RunSummary& su
   }
 }
 
-// How many episodes were claimed when the spending cap stopped the run (all of them otherwise).
+// How many jobs were claimed when the spending cap stopped the runs (all of them otherwise).
 int Claimed(const Claims& claims, int total) {
   return claims.stop.load() ? std::min(claims.next.load(), total) : total;
 }
 
-// Runs the plan's episodes in this process. Returns how many were claimed.
-int RunHere(const RunPlan& plan, const AgentFactoryMaker& make_factory, const ReportFn& report) {
+// Runs the jobs in this process. Returns how many were claimed.
+int RunHere(const std::vector<RunPlan>& plans, const std::vector<Job>& jobs,
+            const ReportFn& report) {
   Claims claims;
-  Work(plan, claims, make_factory, report);
-  return Claimed(claims, static_cast<int>(plan.todo.size()));
+  Work(plans, jobs, claims, report);
+  return Claimed(claims, static_cast<int>(jobs.size()));
 }
 
-// Runs the plan's episodes in `jobs` worker processes and reports the finished ones as the
-// workers announce them. Counts the workers that failed in `failed_workers`. Returns how many
-// episodes were claimed.
-int RunInWorkers(const RunPlan& plan, int jobs, const AgentFactoryMaker& make_factory,
-                 const ReportFn& report, int& failed_workers) {
-  const std::vector<Planned>& todo = plan.todo;
-  // Workers are processes (OMPL's seed and MuJoCo's error hooks are process-wide; each needs its
-  // own GL context). They claim episodes through a counter in shared memory and report finished
-  // ones on a pipe as "<todo index> <termination> <tool calls>".
-  void* shared =
-      mmap(nullptr, sizeof(Claims), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-  if (shared == MAP_FAILED) throw InternalError("mmap failed for the work counter");
-  auto* claims = new (shared) Claims();
-  int fds[2];
-  if (pipe(fds) != 0) throw InternalError("pipe failed");
-  std::fflush(nullptr);
-  std::vector<pid_t> pids;
-  for (int w = 0; w < jobs; ++w) {
-    const pid_t pid = fork();
-    if (pid < 0) throw InternalError("fork failed");
-    if (pid == 0) {
-      close(fds[0]);
-      // One software-rendering thread per worker: the workers already fill the cores.
-      setenv("LP_NUM_THREADS", "1", 1);
-      int code = 0;
-      try {
-        Work(plan, *claims, make_factory, [&](const Planned& p, const EpisodeOutcome& o) {
-          size_t index = 0;
-          while (todo[index].task != p.task || todo[index].repeat != p.repeat) ++index;
-          const std::string line = std::to_string(index) + " " + ToString(o.termination) + " " +
-                                   std::to_string(o.tool_calls) + "\n";
-          if (write(fds[1], line.data(), line.size()) < 0) code = 3;
-        });
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "worker %d: %s\n", w, e.what());
-        code = 1;
-      }
-      close(fds[1]);
-      _exit(code);
-    }
-    pids.push_back(pid);
+// The body of worker process `w`: works, announcing each finished episode on `fd` as
+// "<job index> <termination> <tool calls>"; never returns.
+[[noreturn]] void WorkerMain(int w, pid_t parent, int fd, const std::vector<RunPlan>& plans,
+                             const std::vector<Job>& jobs, Claims& claims) {
+  // A worker dies with its parent (a killed run must not leave episodes running behind it: the
+  // resumed run would begin them again beside it).
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() != parent) _exit(1);
+  // One software-rendering thread per worker: the workers already fill the cores.
+  setenv("LP_NUM_THREADS", "1", 1);
+  int code = 0;
+  try {
+    Work(plans, jobs, claims, [&](size_t index, const EpisodeOutcome& o) {
+      const std::string line = std::to_string(index) + " " + ToString(o.termination) + " " +
+                               std::to_string(o.tool_calls) + "\n";
+      if (write(fd, line.data(), line.size()) < 0) code = 3;
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "worker %d: %s\n", w, e.what());
+    code = 1;
   }
-  close(fds[1]);
-  FILE* in = fdopen(fds[0], "r");
+  close(fd);
+  _exit(code);
+}
+
+// Reads the workers' announcements from `fd` until every worker has closed it, reporting each.
+void ReadReports(int fd, size_t jobs, const ReportFn& report) {
+  FILE* in = fdopen(fd, "r");
   char line[256];
   while (in && std::fgets(line, sizeof(line), in)) {
     size_t index = 0;
     char termination[64] = {0};
     int calls = 0;
-    if (std::sscanf(line, "%zu %63s %d", &index, termination, &calls) != 3 ||
-        index >= todo.size()) {
+    if (std::sscanf(line, "%zu %63s %d", &index, termination, &calls) != 3 || index >= jobs) {
       continue;
     }
     EpisodeOutcome o;
@@ -302,17 +372,56 @@ int RunInWorkers(const RunPlan& plan, int jobs, const AgentFactoryMaker& make_fa
       o.termination = Termination::kSimError;  // a garbled report: the worker is at fault
     }
     o.tool_calls = calls;
-    report(todo[index], o);
+    report(index, o);
   }
   if (in) std::fclose(in);
+}
+
+// Runs the jobs in `workers` worker processes and reports the finished ones as the workers
+// announce them. Counts the workers that failed in `failed_workers`. Returns how many jobs were
+// claimed.
+int RunInWorkers(const std::vector<RunPlan>& plans, const std::vector<Job>& jobs, int workers,
+                 const ReportFn& report, int& failed_workers) {
+  // Workers are processes (OMPL's seed and MuJoCo's error hooks are process-wide; each needs its
+  // own GL context). They claim jobs through a counter in shared memory and report finished ones
+  // on a pipe.
+  void* shared =
+      mmap(nullptr, sizeof(Claims), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (shared == MAP_FAILED) throw InternalError("mmap failed for the work counter");
+  auto* claims = new (shared) Claims();
+  int fds[2];
+  if (pipe(fds) != 0) throw InternalError("pipe failed");
+  std::fflush(nullptr);
+  const pid_t parent = getpid();
+  std::vector<pid_t> pids;
+  for (int w = 0; w < workers; ++w) {
+    const pid_t pid = fork();
+    if (pid < 0) throw InternalError("fork failed");
+    if (pid == 0) {
+      close(fds[0]);
+      WorkerMain(w, parent, fds[1], plans, jobs, *claims);
+    }
+    pids.push_back(pid);
+  }
+  close(fds[1]);
+  ReadReports(fds[0], jobs.size(), report);
   for (pid_t pid : pids) {
     int status = 0;
     waitpid(pid, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed_workers;
   }
-  const int claimed = Claimed(*claims, static_cast<int>(todo.size()));
+  const int claimed = Claimed(*claims, static_cast<int>(jobs.size()));
   munmap(shared, sizeof(Claims));
   return claimed;
+}
+
+// The plans' remaining episodes in InterleavedOrder.
+std::vector<Job> InterleaveJobs(const std::vector<RunPlan>& plans) {
+  std::vector<std::vector<int>> positions;
+  for (const RunPlan& plan : plans) positions.push_back(plan.positions);
+  std::vector<Job> jobs;
+  for (const auto& [plan, item] : InterleavedOrder(positions)) jobs.push_back({plan, item});
+  return jobs;
 }
 
 }  // namespace
@@ -386,47 +495,110 @@ tasks::Suite LoadRunSuite(const RunSpec& spec) {
   return tasks::LoadSuite(DataDir() + "/tasks/suites/" + spec.env + ".json");
 }
 
-RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory,
-                      const ProgressFn& progress) {
-  spec.Validate();
+std::vector<std::pair<size_t, size_t>> InterleavedOrder(
+    const std::vector<std::vector<int>>& positions) {
+  struct Entry {
+    int position;
+    size_t run, item;
+  };
+  std::vector<Entry> entries;
+  for (size_t run = 0; run < positions.size(); ++run) {
+    for (size_t item = 0; item < positions[run].size(); ++item) {
+      entries.push_back({positions[run][item], run, item});
+    }
+  }
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.position != b.position ? a.position < b.position : a.run < b.run;
+  });
+  std::vector<std::pair<size_t, size_t>> order;
+  order.reserve(entries.size());
+  for (const Entry& e : entries) order.emplace_back(e.run, e.item);
+  return order;
+}
+
+RunsSummary ExecuteRuns(const std::vector<RunPart>& parts, int jobs, const ProgressFn& progress) {
+  HORTI_CHECK(!parts.empty(), "ExecuteRuns needs a run");
+  if (jobs < 1 || jobs > 64) {
+    throw InputError("--jobs", "", "must be 1..64, got " + std::to_string(jobs));
+  }
+  for (const RunPart& part : parts) {
+    part.spec.Validate();
+    if (part.spec.db != parts.front().spec.db) {
+      throw InputError("--db", "", "the runs of one invocation share one database");
+    }
+  }
   const auto t0 = Clock::now();
-  const tasks::Suite suite = LoadRunSuite(spec);
-  const std::vector<Planned> selected = SelectEpisodes(spec, suite);
-  RunPlan plan{spec, suite, Sha256Hex(tasks::SuiteToJson(suite)), ResolveRunMap(spec)};
-  RunSummary summary;
-  summary.selected = static_cast<int>(selected.size());
-  PlanRun(plan, selected, summary);
-  const int total = static_cast<int>(plan.todo.size());
+  // Plans refer to their suites: a deque keeps them in place.
+  std::deque<tasks::Suite> suites;
+  std::vector<std::vector<Planned>> selected;
+  std::vector<RunPlan> plans;
+  RunsSummary summary;
+  summary.runs.resize(parts.size());
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const RunPart& part = parts[i];
+    const tasks::Suite& suite = suites.emplace_back(LoadRunSuite(part.spec));
+    selected.push_back(part.task_ids.empty()
+                           ? SelectEpisodes(part.spec, suite)
+                           : SelectTasks(part.task_ids, part.spec.repeats, suite));
+    plans.push_back(RunPlan{part.spec, suite, Sha256Hex(tasks::SuiteToJson(suite)),
+                            ResolveRunMap(part.spec), part.make_factory});
+    summary.runs[i].selected = static_cast<int>(selected.back().size());
+  }
+  {
+    // The parent's connection is closed before any worker forks.
+    store::Store db = store::Store::Open(parts.front().spec.db);
+    for (size_t i = 0; i < plans.size(); ++i) PlanRun(plans[i], selected[i], db, summary.runs[i]);
+  }
+  const std::vector<Job> order = InterleaveJobs(plans);
+  const int total = static_cast<int>(order.size());
   int reported = 0;
-  auto on_finished = [&](const Planned& p, const EpisodeOutcome& o) {
+  auto on_finished = [&](size_t index, const EpisodeOutcome& o) {
+    const Job& job = order[index];
+    RunSummary& run = summary.runs[job.plan];
     ++reported;
-    if (o.termination == Termination::kCostCap) ++summary.cost_capped;
+    ++run.ran;
+    if (o.termination == Termination::kCostCap) ++run.cost_capped;
     if (!progress) return;
+    const Planned& p = plans[job.plan].todo[job.item];
     RunProgress rp;
+    rp.run = job.plan;
     rp.done = reported;
     rp.total = total;
-    rp.task_id = suite.tasks[p.task].id;
+    rp.task_id = plans[job.plan].suite.tasks[p.task].id;
     rp.repeat = p.repeat;
     rp.termination = ToString(o.termination);
     rp.tool_calls = o.tool_calls;
     rp.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();
     progress(rp);
   };
-  const int jobs = std::min(spec.jobs, std::max(1, total));
-  int claimed = total;  // what was claimed when the spending cap stopped the run
-  if (total > 0 && jobs == 1) {
-    claimed = RunHere(plan, make_factory, on_finished);
+  const int workers = std::min(jobs, std::max(1, total));
+  int claimed = total;  // what was claimed when a spending cap stopped the runs
+  if (total > 0 && workers == 1) {
+    claimed = RunHere(plans, order, on_finished);
   } else if (total > 0) {
-    claimed = RunInWorkers(plan, jobs, make_factory, on_finished, summary.failed_workers);
+    claimed = RunInWorkers(plans, order, workers, on_finished, summary.failed_workers);
   }
-  summary.ran = reported;
-  summary.not_begun = total - claimed;
-  summary.unfinished = claimed - reported;
+  std::vector<int> claimed_by_run(plans.size(), 0);
+  for (int k = 0; k < claimed; ++k) ++claimed_by_run[order[k].plan];
   rusage usage{};
-  getrusage(jobs == 1 ? RUSAGE_SELF : RUSAGE_CHILDREN, &usage);
+  getrusage(workers == 1 ? RUSAGE_SELF : RUSAGE_CHILDREN, &usage);
   summary.peak_rss_mib = usage.ru_maxrss / 1024.0;  // Linux reports KiB
   summary.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  for (size_t i = 0; i < plans.size(); ++i) {
+    RunSummary& run = summary.runs[i];
+    run.not_begun = static_cast<int>(plans[i].todo.size()) - claimed_by_run[i];
+    run.unfinished = claimed_by_run[i] - run.ran;
+    run.failed_workers = summary.failed_workers;
+    run.wall_s = summary.wall_s;
+    run.peak_rss_mib = summary.peak_rss_mib;
+  }
   return summary;
+}
+
+RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory,
+                      const ProgressFn& progress) {
+  spec.Validate();
+  return ExecuteRuns({RunPart{spec, {}, make_factory}}, spec.jobs, progress).runs.front();
 }
 
 }  // namespace horti::episode

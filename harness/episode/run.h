@@ -1,9 +1,11 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "harness/episode/episode_runner.h"
@@ -55,7 +57,8 @@ tasks::Suite LoadRunSuite(const RunSpec& spec);
 
 // Progress of a run, for the caller to display.
 struct RunProgress {
-  int done = 0, total = 0;  // episodes of this invocation
+  size_t run = 0;           // which of ExecuteRuns' parts (0 for ExecuteRun)
+  int done = 0, total = 0;  // episodes of this invocation, all its runs together
   std::string task_id;
   int repeat = 0;
   std::string termination;
@@ -95,5 +98,44 @@ using AgentFactoryMaker = std::function<AgentFactory(int64_t run_id)>;
 // task_id/repeat), whatever the number of workers.
 RunSummary ExecuteRun(const RunSpec& spec, const AgentFactoryMaker& make_factory,
                       const ProgressFn& progress);
+
+// One of several runs that ExecuteRuns runs together (a sweep's cell).
+struct RunPart {
+  RunSpec spec;  // every part's `db` must be the same; ExecuteRuns' `jobs` replaces spec.jobs
+  // The tasks to run, by id and in this order, each spec.repeats times; empty: the spec's own
+  // selection (category, episodes).
+  std::vector<std::string> task_ids;
+  AgentFactoryMaker make_factory;
+};
+
+struct RunsSummary {
+  std::vector<RunSummary> runs;  // by part; their wall_s, peak_rss_mib and failed_workers are
+                                 // the invocation's
+  int failed_workers = 0;
+  double wall_s = 0;
+  double peak_rss_mib = 0;
+};
+
+// The order ExecuteRuns runs the episodes of several runs in. `positions[r]` holds, ascending,
+// the positions in run r's selection of the episodes it still has to run; the result lists them
+// as (r, index into positions[r]), ordered by position and then by run: the episode at position k
+// of every run comes before the one at position k + 1 of any, so that an invocation stopped at
+// any point (a spending cap, a kill) leaves every run with the same positions done, give or take
+// the episodes that were in flight.
+std::vector<std::pair<size_t, size_t>> InterleavedOrder(
+    const std::vector<std::vector<int>>& positions);
+
+// ExecuteRun for several runs at once, into one database: validates every part, then plans each
+// as ExecuteRun does (finds or creates its run; skips its finished episodes; with spec.resume runs
+// again those without a scored outcome and those a killed process left unfinished; without it,
+// a part whose every selected episode is finished is an InputError), then runs all the remaining
+// episodes from one list in InterleavedOrder: in this process when `jobs` is 1, else in `jobs`
+// worker processes that claim them one at a time. A worker builds a world and renderer per env,
+// a map (and arm controller) per env and map, and an agent factory per part (make_factory with
+// the part's run id) once, when its first episode needs them; it dies with the calling process.
+// An episode that ends as cost_cap stops every part: no worker begins another. Progress reports
+// count over all parts. Throws InputError for `jobs` outside 1..64 or parts with different
+// databases.
+RunsSummary ExecuteRuns(const std::vector<RunPart>& parts, int jobs, const ProgressFn& progress);
 
 }  // namespace horti::episode

@@ -527,6 +527,38 @@ std::optional<ModelCallRecord> Store::FindModelCall(const std::string& request_h
   return c;
 }
 
+std::optional<SweepRecord> Store::FindSweep(const std::string& name) const {
+  if (impl_->version < 5) return std::nullopt;  // version 5 added the sweeps table
+  Statement s(impl_->db,
+              "SELECT name, matrix_hash, matrix_json, created_at, updated_at FROM sweeps WHERE "
+              "name = ?");
+  s.Bind(1, name);
+  if (!s.Step()) return std::nullopt;
+  SweepRecord r;
+  r.name = s.Text("name");
+  r.matrix_hash = s.Text("matrix_hash");
+  r.matrix_json = s.Text("matrix_json");
+  r.created_at = s.Text("created_at");
+  r.updated_at = s.Text("updated_at");
+  return r;
+}
+
+void Store::PutSweep(const SweepRecord& sweep) {
+  impl_->RequireWritable();
+  const std::string now = UtcNow();
+  Statement s(impl_->db,
+              "INSERT INTO sweeps (name, matrix_hash, matrix_json, created_at, updated_at) "
+              "VALUES (?, ?, ?, ?, ?) ON CONFLICT (name) DO UPDATE SET "
+              "matrix_hash = excluded.matrix_hash, matrix_json = excluded.matrix_json, "
+              "updated_at = excluded.updated_at");
+  s.Bind(1, sweep.name)
+      .Bind(2, sweep.matrix_hash)
+      .Bind(3, sweep.matrix_json)
+      .Bind(4, now)
+      .Bind(5, now);
+  s.Run();
+}
+
 std::vector<EpisodeRow> Store::LoadEpisodes(const EpisodeFilter& f) const {
   // Version 3 added shortest_m; older databases are read as they are.
   std::string sql =

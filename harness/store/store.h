@@ -28,7 +28,7 @@
 namespace horti::store {
 
 // The schema version this build writes (PRAGMA user_version and meta.schema_version).
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 
 // What defines a run, plus its provenance. Episodes of the same run share all of it.
 struct RunRecord {
@@ -184,6 +184,15 @@ struct ModelCallRecord {
   std::string created_at;             // set by the store (UTC) when written
 };
 
+// The matrix of a sweep (`horti-bench sweep`) as it was last run. Key: name.
+struct SweepRecord {
+  std::string name;
+  std::string matrix_hash;  // SHA-256 hex of matrix_json
+  std::string matrix_json;  // the matrix's canonical JSON
+  std::string created_at;   // set by the store (UTC): when the sweep was first recorded
+  std::string updated_at;   // set by the store (UTC): when its matrix was last recorded
+};
+
 // Which finished episodes LoadEpisodes returns; an empty list matches everything.
 struct EpisodeFilter {
   std::vector<int64_t> run_ids;
@@ -296,6 +305,14 @@ class Store {
   // Records a model call; an existing (request_hash, repeat) is replaced.
   void PutModelCall(const ModelCallRecord& call);
   std::optional<ModelCallRecord> FindModelCall(const std::string& request_hash, int repeat) const;
+
+  // Sweeps --------------------------------------------------------------------------------------
+  // The sweep named `name`; nullopt when there is none (always in a database older than version
+  // 5, which is read as it is).
+  std::optional<SweepRecord> FindSweep(const std::string& name) const;
+  // Records the sweep's matrix (name, matrix_hash, matrix_json), replacing the one recorded under
+  // that name before; created_at is kept.
+  void PutSweep(const SweepRecord& sweep);
 
   // Reading -------------------------------------------------------------------------------------
   // Finished episodes matching `filter`, ordered by episode id (the order they were begun).

@@ -160,6 +160,16 @@ ALTER TABLE episodes ADD COLUMN shortest_m REAL;
     R"sql(
 ALTER TABLE runs ADD COLUMN label TEXT NOT NULL DEFAULT '';
 )sql",
+    // 4 -> 5: the matrices of `horti-bench sweep`, by sweep name.
+    R"sql(
+CREATE TABLE sweeps (
+  name        TEXT PRIMARY KEY,
+  matrix_hash TEXT NOT NULL,
+  matrix_json TEXT NOT NULL,
+  created_at  TEXT NOT NULL,
+  updated_at  TEXT NOT NULL
+);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version");
 

@@ -386,12 +386,13 @@ TEST_F(StoreTest, VersionOneDatabaseIsMigratedInPlace) {
     store.FinishEpisode(id, fault);
   }
   // Version 2 is version 1 plus retried_attempts, version 3 adds episodes.shortest_m, version 4
-  // runs.label: take them away to get a version 1 file.
+  // runs.label, version 5 sweeps: take them away to get a version 1 file.
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
-                           "DROP TABLE retried_attempts; ALTER TABLE episodes DROP COLUMN "
+                           "DROP TABLE sweeps; DROP TABLE retried_attempts; ALTER TABLE episodes "
+                           "DROP COLUMN "
                            "shortest_m; ALTER TABLE runs DROP COLUMN label; UPDATE meta SET value "
                            "= '1' WHERE key = "
                            "'schema_version'; PRAGMA user_version = 1;",
@@ -437,7 +438,8 @@ TEST_F(StoreTest, VersionTwoDatabaseGainsTheShortestPathColumn) {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
-                           "ALTER TABLE episodes DROP COLUMN shortest_m; ALTER TABLE runs DROP "
+                           "DROP TABLE sweeps; ALTER TABLE episodes DROP COLUMN shortest_m; "
+                           "ALTER TABLE runs DROP "
                            "COLUMN label; UPDATE meta SET value = '2' WHERE key = "
                            "'schema_version'; PRAGMA user_version = 2;",
                            nullptr, nullptr, nullptr),
@@ -478,7 +480,8 @@ TEST_F(StoreTest, LabelsSeparateRunsAndVersionThreeDatabasesGainThem) {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
-                           "ALTER TABLE runs DROP COLUMN label; UPDATE meta SET value = '3' "
+                           "DROP TABLE sweeps; ALTER TABLE runs DROP COLUMN label; UPDATE meta "
+                           "SET value = '3' "
                            "WHERE key = 'schema_version'; PRAGMA user_version = 3;",
                            nullptr, nullptr, nullptr),
               SQLITE_OK);
@@ -513,6 +516,45 @@ TEST_F(StoreTest, LabelsSeparateRunsAndVersionThreeDatabasesGainThem) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].run_id, b.run.id);
   EXPECT_EQ(rows[0].label, "baseline");
+  EXPECT_EQ(store.IntegrityCheck(), "ok");
+}
+
+TEST_F(StoreTest, SweepsKeepTheirLatestMatrixAndVersionFourDatabasesGainThem) {
+  {
+    Store store = Store::Open(path_);
+    store.FindOrCreateRun(ExampleRun());
+  }
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "DROP TABLE sweeps; UPDATE meta SET value = '4' WHERE key = "
+                           "'schema_version'; PRAGMA user_version = 4;",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  EXPECT_FALSE(Store::OpenReadOnly(path_).FindSweep("study")) << "read as it is";
+  Store store = Store::Open(path_);
+  EXPECT_FALSE(store.FindSweep("study"));
+  SweepRecord sweep;
+  sweep.name = "study";
+  sweep.matrix_hash = "aaa";
+  sweep.matrix_json = R"({"name":"study"})";
+  store.PutSweep(sweep);
+  const std::optional<SweepRecord> first = store.FindSweep("study");
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->matrix_hash, "aaa");
+  EXPECT_EQ(first->matrix_json, sweep.matrix_json);
+  EXPECT_FALSE(first->created_at.empty());
+  sweep.matrix_hash = "bbb";
+  store.PutSweep(sweep);
+  const std::optional<SweepRecord> second = store.FindSweep("study");
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->matrix_hash, "bbb");
+  EXPECT_EQ(second->created_at, first->created_at);
+  EXPECT_FALSE(store.FindSweep("other"));
+  EXPECT_THROW(Store::OpenReadOnly(path_).PutSweep(sweep), InputError);
   EXPECT_EQ(store.IntegrityCheck(), "ok");
 }
 
