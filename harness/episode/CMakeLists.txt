@@ -6,7 +6,8 @@ add_custom_target(horti_git_commit
   COMMENT "Recording the git commit")
 
 horti_library(NAME episode
-  SRCS episode_runner.cc supervisor.cc shortest_reference.cc store_sink.cc run.cc model_call_store.cc
+  SRCS episode_runner.cc supervisor.cc shortest_reference.cc store_sink.cc run.cc sweep.cc
+       model_call_store.cc
        ${git_commit_cc}
   DEPS core tasks tools tool_schema sim perception control store agent
   PRIVATE_DEPS nlohmann_json::nlohmann_json
@@ -18,6 +19,7 @@ target_compile_definitions(horti_episode PRIVATE HORTI_DATA_DIR_DEFAULT="${PROJE
 horti_test(NAME episode_runner_test SRCS test/episode_runner_test.cc DEPS episode)
 horti_test(NAME supervisor_test SRCS test/supervisor_test.cc DEPS episode)
 horti_test(NAME shortest_reference_test SRCS test/shortest_reference_test.cc DEPS episode)
+horti_test(NAME sweep_test SRCS test/sweep_test.cc DEPS episode)
 
 # The expert's development runner.
 add_executable(expert_run expert_run.cc)
