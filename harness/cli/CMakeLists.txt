@@ -1,6 +1,6 @@
 add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc view_commands.cc tools_commands.cc bench_commands.cc nav_commands.cc
   task_commands.cc judge_commands.cc import_commands.cc report_commands.cc mock_commands.cc run_commands.cc
-  compare_commands.cc)
+  compare_commands.cc agent_factory.cc sweep_commands.cc)
 target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
 # Every command file parses CLI11, nlohmann/json and most of our headers: compiled in two unity
 # batches (one per core of a 2-core machine) they are parsed twice, not fourteen times.

@@ -29,5 +29,7 @@ void RegisterNavCommands(CLI::App& app);
 void RegisterTaskCommands(CLI::App& app);
 void RegisterJudgeCommands(CLI::App& app);
 void RegisterCompareCommands(CLI::App& app);
+// `sweep`: an experiment matrix as interleaved, resumable runs, then their comparison.
+void RegisterSweepCommands(CLI::App& app);
 
 }  // namespace horti::cli

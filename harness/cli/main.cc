@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   horti::cli::RegisterImportCommands(app);
   horti::cli::RegisterReportCommands(app);
   horti::cli::RegisterCompareCommands(app);
+  horti::cli::RegisterSweepCommands(app);
   horti::cli::RegisterMockCommands(app);
   horti::cli::RegisterPromptCommands(app);
   try {

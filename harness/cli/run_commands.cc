@@ -8,13 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/human_agent.h"
-#include "agent/random_agent.h"
 #include "agent/vlm/vlm_agent.h"
 #include "core/error.h"
 #include "core/vocabulary.h"
+#include "harness/cli/agent_factory.h"
 #include "harness/cli/report_commands.h"
-#include "harness/episode/expert_factory.h"
-#include "harness/episode/model_call_store.h"
 #include "harness/episode/run.h"
 #include "metrics/prices.h"
 #include "reports/report.h"
@@ -49,35 +47,10 @@ void ApplySampling(RunArgs& a) {
   if (a.max_tokens > 0) a.vlm.sampling.max_tokens = a.max_tokens;
 }
 
-// The VLM options that change results go into the run's key.
-std::string VlmConfigJson(const agent::vlm::VlmAgentOptions& o, const std::string& base_url) {
-  nlohmann::ordered_json j;
-  j["base_url"] = base_url;
-  j["model"] = o.model;
-  j["prompt"] = o.prompt;
-  j["image_detail"] = o.image_detail;
-  j["image_format"] = ToString(o.image_format);
-  if (o.sampling.temperature) j["temperature"] = *o.sampling.temperature;
-  if (o.sampling.top_p) j["top_p"] = *o.sampling.top_p;
-  if (o.sampling.seed) j["seed"] = *o.sampling.seed;
-  if (o.sampling.max_tokens) j["max_tokens"] = *o.sampling.max_tokens;
-  j["episode_token_budget"] = o.episode_token_budget;
-  // A replay is a run of its own (its episodes are compared with the recording's).
-  j["llm_mode"] = agent::vlm::LlmModeName(o.llm_mode);
-  return j.dump();
-}
-
 episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
   const episode::RunSpec& spec = a.spec;
-  if (spec.agent == AgentKind::kExpert) {
-    return [](int64_t) { return episode::MakeExpertFactory(); };
-  }
-  if (spec.agent == AgentKind::kRandom) {
-    return [](int64_t) {
-      return episode::AgentFactory([](const episode::EpisodeView&) {
-        return std::unique_ptr<agent::Agent>(new agent::RandomAgent());
-      });
-    };
+  if (spec.agent == AgentKind::kExpert || spec.agent == AgentKind::kRandom) {
+    return MakeBaselineFactoryMaker(spec.agent);
   }
   if (spec.agent == AgentKind::kHuman) {
     const std::string dir = a.human_images;
@@ -89,65 +62,29 @@ episode::AgentFactoryMaker MakeAgentFactory(const RunArgs& a) {
       });
     };
   }
-  // The VLM: one database connection per worker holds its record/replay cache and the run's
-  // spending so far.
-  const agent::vlm::VlmAgentOptions vlm = a.vlm;
-  const std::string db = spec.db;
-  const double max_cost = a.max_cost_usd;
   const auto prices = std::make_shared<metrics::PriceTable>(
       a.prices.empty() ? metrics::DefaultPriceTable() : metrics::LoadPriceTable(a.prices));
-  if (max_cost > 0 && !prices->models.count(vlm.model)) {
+  const std::string model = a.vlm.model;
+  if (a.max_cost_usd > 0 && !prices->models.count(model)) {
     throw InputError("--max-cost-usd", "",
                      "the price table (" + (a.prices.empty() ? "built in" : a.prices) +
-                         ") has no price for model '" + vlm.model +
+                         ") has no price for model '" + model +
                          "'; give --prices FILE with its prices");
   }
-  return [vlm, db, max_cost, prices](int64_t run_id) {
-    auto store = std::make_shared<store::Store>(store::Store::Open(db));
-    auto cache = std::make_shared<episode::StoreModelCallCache>(*store);
-    return episode::AgentFactory([=](const episode::EpisodeView& view) {
-      agent::vlm::VlmAgentOptions o = vlm;
-      o.repeat_index = view.repeat;
-      agent::vlm::VlmAgentHooks hooks;
-      hooks.cache = cache.get();
-      // Record and replay modes keep their exchanges through the cache; a live run logs every
-      // call too, so that any run's requests and responses can be looked at afterwards.
-      if (o.llm_mode == agent::vlm::LlmMode::kLive) {
-        hooks.on_model_call = [=](const agent::vlm::ModelCallRecord& call) {
-          store::ModelCallRecord r;
-          r.request_hash = call.response.key;
-          r.model = o.model;
-          r.request_json = call.canonical_request_json;
-          r.response_json = call.response.raw_json;
-          r.http_status = call.response.http_status;
-          r.latency_ms = call.response.latency_s * 1000.0;
-          r.prompt_tokens = call.response.prompt_tokens;
-          r.completion_tokens = call.response.completion_tokens;
-          if (!r.request_hash.empty()) store->PutModelCall(r);
-        };
-      }
-      if (max_cost > 0) {
-        // The run's spend: its stored episodes and retried attempts. Episodes in flight, this
-        // one and other workers', count with the steps they have stored: every model call so
-        // far is in one (the step it answered is committed before the next call is asked).
-        hooks.budget_check = [=](const agent::Usage&) -> std::optional<std::string> {
-          const auto [prompt, completion] = store->RunTokens(run_id);
-          store::EpisodeRow spend;
-          spend.model = o.model;
-          spend.prompt_tokens = prompt;
-          spend.completion_tokens = completion;
-          const double spent = metrics::EpisodeCostUsd(spend, *prices).value_or(0);
-          if (spent < max_cost) return std::nullopt;
-          char text[256];
-          std::snprintf(text, sizeof(text),
-                        "the run's spend on %s reached $%.4f (--max-cost-usd %g)", o.model.c_str(),
-                        spent, max_cost);
-          return std::string(text);
-        };
-      }
-      return std::unique_ptr<agent::Agent>(agent::vlm::MakeVlmAgent(o, hooks).release());
-    });
+  SpendingCap cap;
+  cap.max_usd = a.max_cost_usd;
+  cap.what = "the run's spend on " + model;
+  cap.flag = "--max-cost-usd";
+  // The run's spend: its stored episodes and retried attempts.
+  cap.spent = [prices, model](const store::Store& db, int64_t run_id) {
+    const auto [prompt, completion] = db.RunTokens(run_id);
+    store::EpisodeRow spend;
+    spend.model = model;
+    spend.prompt_tokens = prompt;
+    spend.completion_tokens = completion;
+    return metrics::EpisodeCostUsd(spend, *prices).value_or(0);
   };
+  return MakeVlmFactoryMaker(a.vlm, spec.db, cap);
 }
 
 void PrintProgress(const episode::RunProgress& p) {

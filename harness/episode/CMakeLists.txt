@@ -30,7 +30,7 @@ target_link_libraries(expert_run PRIVATE horti_expert_policy horti_expert horti_
 # Not a unity build: ExpertPolicy::Impl holds a type of expert_policy.cc's anonymous namespace,
 # which GCC rejects in a unity unit (-Wsubobject-linkage), and the two files compile in parallel.
 horti_library(NAME expert_policy
-  SRCS expert_policy.cc expert_factory.cc
+  SRCS expert_policy.cc expert_factory.cc expert_mock_process.cc
   DEPS expert episode agent vlm_mock
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 horti_test(NAME expert_policy_test SRCS test/expert_policy_test.cc
