@@ -45,3 +45,8 @@ if(HORTI_BUILD_TESTS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/compare_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
   set_tests_properties(compare_cli_test PROPERTIES TIMEOUT 900 COST 200 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()
+
+if(HORTI_BUILD_TESTS)
+  add_test(NAME sweep_cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/sweep_cli_test.sh $<TARGET_FILE:horti-bench>)
+  set_tests_properties(sweep_cli_test PROPERTIES TIMEOUT 600 COST 180 ENVIRONMENT "${HORTI_TEST_ENV}")
+endif()

@@ -80,6 +80,12 @@ class AxisSource {
     }
     return top_.Find(key);
   }
+  // `key` of a pair of keys that go together (episodes, episodes_per_category): a study that
+  // gives either takes neither from the top level.
+  std::optional<YamlNode> FindOfPair(const std::string& key, const std::string& other) const {
+    if (study_ && (study_->Has(key) || study_->Has(other))) return study_->Find(key);
+    return top_.Find(key);
+  }
   // Throws "missing required key" at the study (or the top level).
   [[noreturn]] void Missing(const std::string& key) const {
     (study_ ? *study_ : top_)
@@ -230,8 +236,9 @@ SweepStudy ParseStudy(const AxisSource& axes, const std::string& base_dir) {
   s.envs = ParseEnvs(*envs);
   if (const auto n = axes.Find("suite")) s.suites = ParseSuites(*n, s.envs, base_dir);
   if (const auto n = axes.Find("categories")) s.categories = ParseCategories(*n);
-  const std::optional<YamlNode> episodes = axes.Find("episodes");
-  const std::optional<YamlNode> per_category = axes.Find("episodes_per_category");
+  const std::optional<YamlNode> episodes = axes.FindOfPair("episodes", "episodes_per_category");
+  const std::optional<YamlNode> per_category =
+      axes.FindOfPair("episodes_per_category", "episodes");
   if (episodes) s.episodes = episodes->AtLeast<int>(0);
   if (per_category) s.episodes_per_category = per_category->AtLeast<int>(0);
   if (s.episodes > 0 && s.episodes_per_category > 0) {
@@ -518,7 +525,9 @@ void DescribeListChange(const std::string& what, const nlohmann::json& a, const 
     for (const auto& [k, v] : new_items[name].items()) {
       if (!it->second.contains(k) || it->second[k] != v) keys.push_back(k);
     }
-    if (!keys.empty()) out.push_back(what + " '" + name + "': " + Joined(keys) + " changed");
+    if (keys.empty()) continue;
+    // A matrix without studies has one, unnamed.
+    out.push_back((name.empty() ? "" : what + " '" + name + "': ") + Joined(keys) + " changed");
   }
 }
 

@@ -191,7 +191,7 @@ TEST(SweepMatrixTest, CanonicalJsonIgnoresLayoutAndWhatMayChangeAndNamesWhatChan
   changed.replace(changed.find("episodes: 3"), 11, "episodes: 4");
   const std::string b = CanonicalSweepJson(ParseSweepMatrix(changed, "m.yaml", {}));
   EXPECT_NE(a, b);
-  EXPECT_EQ(DescribeSweepChange(a, b), "model 'b': sampling changed; study '': episodes changed");
+  EXPECT_EQ(DescribeSweepChange(a, b), "model 'b': sampling changed; episodes changed");
   EXPECT_EQ(DescribeSweepChange(a, a), "");
 }
 
