@@ -29,6 +29,8 @@ void RegisterNavCommands(CLI::App& app);
 void RegisterTaskCommands(CLI::App& app);
 void RegisterJudgeCommands(CLI::App& app);
 void RegisterCompareCommands(CLI::App& app);
+// `bench compare`: times `compare` over a synthetic database of `episodes` episodes.
+void BenchCompare(int episodes, int resamples);
 // `sweep`: an experiment matrix as interleaved, resumable runs, then their comparison.
 void RegisterSweepCommands(CLI::App& app);
 
