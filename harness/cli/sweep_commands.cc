@@ -151,6 +151,7 @@ class MockFleet {
     for (const std::string& key : order_) {
       Server& s = servers_.at(key);
       const episode::MockModelStats stats = s.process->Stop();
+      if (stats.requests == 0) continue;
       std::fprintf(stderr, "mock model %s: %lld requests, at most %d at once\n", s.what.c_str(),
                    static_cast<long long>(stats.requests), stats.max_in_flight);
     }
