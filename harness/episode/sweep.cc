@@ -229,6 +229,44 @@ std::map<std::string, std::string> ParseSuites(const YamlNode& node,
   return suites;
 }
 
+// The tasks a study selects from an env's suite, in suite order.
+std::vector<std::string> SelectStudyTasks(const SweepStudy& s, const tasks::Suite& suite) {
+  std::vector<std::string> ids;
+  std::map<int, int> per_category;
+  for (const tasks::Task& t : suite.tasks) {
+    const int category = static_cast<int>(t.category);
+    if (!s.categories.empty() &&
+        std::find(s.categories.begin(), s.categories.end(), category) == s.categories.end()) {
+      continue;
+    }
+    if (s.episodes_per_category > 0 && per_category[category]++ >= s.episodes_per_category) {
+      continue;
+    }
+    ids.push_back(t.id);
+    if (s.episodes > 0 && static_cast<int>(ids.size()) >= s.episodes) break;
+  }
+  return ids;
+}
+
+tasks::Suite LoadStudySuite(const SweepStudy& s, const std::string& env) {
+  RunSpec spec;
+  spec.env = env;
+  const auto it = s.suites.find(env);
+  if (it != s.suites.end()) spec.suite_file = it->second;
+  return LoadRunSuite(spec);
+}
+
+// Every env's selection must hold a task.
+void CheckSelections(const AxisSource& axes, const SweepStudy& s) {
+  for (const std::string& env : s.envs) {
+    const tasks::Suite suite = LoadStudySuite(s, env);
+    if (!SelectStudyTasks(s, suite).empty()) continue;
+    std::optional<YamlNode> at = axes.Find("categories");
+    if (!at) at = axes.Find("envs");
+    at->Fail("selects no task of " + env + "'s suite '" + suite.name + "'");
+  }
+}
+
 SweepStudy ParseStudy(const AxisSource& axes, const std::string& base_dir) {
   SweepStudy s;
   const std::optional<YamlNode> envs = axes.Find("envs");
@@ -237,8 +275,7 @@ SweepStudy ParseStudy(const AxisSource& axes, const std::string& base_dir) {
   if (const auto n = axes.Find("suite")) s.suites = ParseSuites(*n, s.envs, base_dir);
   if (const auto n = axes.Find("categories")) s.categories = ParseCategories(*n);
   const std::optional<YamlNode> episodes = axes.FindOfPair("episodes", "episodes_per_category");
-  const std::optional<YamlNode> per_category =
-      axes.FindOfPair("episodes_per_category", "episodes");
+  const std::optional<YamlNode> per_category = axes.FindOfPair("episodes_per_category", "episodes");
   if (episodes) s.episodes = episodes->AtLeast<int>(0);
   if (per_category) s.episodes_per_category = per_category->AtLeast<int>(0);
   if (s.episodes > 0 && s.episodes_per_category > 0) {
@@ -256,6 +293,7 @@ SweepStudy ParseStudy(const AxisSource& axes, const std::string& base_dir) {
   s.prompts = {};
   if (const auto n = axes.Find("prompts")) s.prompts = ParsePrompts(*n, base_dir);
   if (const auto n = axes.Find("baselines")) s.baselines = ParseBaselines(*n);
+  CheckSelections(axes, s);
   return s;
 }
 
@@ -422,33 +460,6 @@ void CheckStudiesRunSomething(const YamlNode& root, const SweepMatrix& matrix) {
   }
 }
 
-// The tasks a study selects from an env's suite, in suite order.
-std::vector<std::string> SelectStudyTasks(const SweepStudy& s, const tasks::Suite& suite) {
-  std::vector<std::string> ids;
-  std::map<int, int> per_category;
-  for (const tasks::Task& t : suite.tasks) {
-    const int category = static_cast<int>(t.category);
-    if (!s.categories.empty() &&
-        std::find(s.categories.begin(), s.categories.end(), category) == s.categories.end()) {
-      continue;
-    }
-    if (s.episodes_per_category > 0 && per_category[category]++ >= s.episodes_per_category) {
-      continue;
-    }
-    ids.push_back(t.id);
-    if (s.episodes > 0 && static_cast<int>(ids.size()) >= s.episodes) break;
-  }
-  return ids;
-}
-
-tasks::Suite LoadStudySuite(const SweepStudy& s, const std::string& env) {
-  RunSpec spec;
-  spec.env = env;
-  const auto it = s.suites.find(env);
-  if (it != s.suites.end()) spec.suite_file = it->second;
-  return LoadRunSuite(spec);
-}
-
 ordered_json SamplingJson(const agent::vlm::VlmAgentOptions& o) {
   ordered_json j = ordered_json::object();
   if (o.sampling.temperature) j["temperature"] = *o.sampling.temperature;
@@ -583,10 +594,6 @@ std::vector<SweepCell> ExpandSweep(const SweepMatrix& matrix) {
     for (const std::string& env : s.envs) {
       const tasks::Suite suite = LoadStudySuite(s, env);
       tasks_of[env] = SelectStudyTasks(s, suite);
-      if (tasks_of[env].empty()) {
-        throw InputError(matrix.source, s.name.empty() ? "categories" : "studies '" + s.name + "'",
-                         "selects no task of " + env + "'s suite '" + suite.name + "'");
-      }
     }
     auto add = [&](SweepCell cell) {
       cell.study = s.name;

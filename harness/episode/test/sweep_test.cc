@@ -1,7 +1,10 @@
 #include "harness/episode/sweep.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <regex>
@@ -11,6 +14,7 @@
 
 #include "core/error.h"
 #include "harness/episode/run.h"
+#include "tasks/suite.h"
 
 namespace horti::episode {
 namespace {
@@ -162,6 +166,35 @@ TEST(SweepMatrixTest, BadMatricesNameFileFieldAndLine) {
         << "matrix:\n"
         << c.text << "\nerror: " << error << "\nexpected /" << c.error << "/";
   }
+}
+
+TEST(SweepMatrixTest, SuiteFilesAreRelativeToTheMatrixAndEverySelectionHoldsATask) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sweep_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "sub");
+  tasks::Suite suite = tasks::LoadSuite(std::string(HORTI_SOURCE_DIR) + "/tasks/suites/mono.json");
+  suite.name = "mono_c0";
+  std::erase_if(suite.tasks,
+                [](const tasks::Task& t) { return static_cast<int>(t.category) != 0; });
+  {
+    std::ofstream out(dir / "sub" / "mono_c0.json");
+    out << tasks::SuiteToJson(suite);
+  }
+  const std::string matrix = (dir / "m.yaml").string();
+  const std::string text =
+      "name: s\nenvs: [mono]\nsuite: {mono: sub/mono_c0.json}\nbaselines: [expert]\n";
+  const std::vector<SweepCell> cells = ExpandSweep(ParseSweepMatrix(text, matrix, {}));
+  ASSERT_EQ(cells.size(), 1u);
+  EXPECT_EQ(cells[0].suite_file, (dir / "sub" / "mono_c0.json").string());
+  EXPECT_EQ(cells[0].task_ids.size(), suite.tasks.size());
+  try {
+    ParseSweepMatrix(text + "categories: [1, 2]\n", matrix, {});
+    ADD_FAILURE() << "a selection without tasks parsed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              matrix + ": categories: selects no task of mono's suite 'mono_c0' (line 5)");
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SweepMatrixTest, ADryRunWarnsOfAMissingKeyAndModelsCanBeReplaced) {
