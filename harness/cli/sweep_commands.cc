@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/sha256.h"
+#include "core/text_format.h"
 #include "core/vocabulary.h"
 #include "harness/cli/agent_factory.h"
 #include "harness/cli/commands.h"
@@ -340,49 +342,55 @@ void PrintSummary(const Sweep& s, const SweepArgs& a, const episode::RunsSummary
   }
 }
 
-// The comparison of the cells: one variant per label (its runs of this invocation, every env),
-// the first model cell's first.
-void PrintComparison(const Sweep& s, const SweepArgs& a, const episode::RunsSummary& summary) {
-  const store::Store db = store::Store::OpenReadOnly(a.db);
-  std::map<int64_t, store::RunRow> runs;
-  for (store::RunRow& run : db.LoadRuns()) runs.emplace(run.id, std::move(run));
+// One variant per label: the episodes of its cells' runs of this invocation (every env), the
+// labels in cell order. A label without finished episodes is left out and named in `empty`.
+std::vector<reports::Variant> CellVariants(const Sweep& s, const episode::RunsSummary& summary,
+                                           const store::Store& db,
+                                           std::vector<std::string>& empty) {
   std::vector<std::string> labels;
-  std::map<std::string, std::set<int64_t>> run_ids;
+  std::map<std::string, std::vector<int64_t>> run_ids;
   for (size_t i = 0; i < s.cells.size(); ++i) {
     if (!run_ids.count(s.cells[i].label)) labels.push_back(s.cells[i].label);
-    run_ids[s.cells[i].label].insert(summary.runs[i].run_id);
+    run_ids[s.cells[i].label].push_back(summary.runs[i].run_id);
   }
-  store::EpisodeFilter filter;
-  for (const auto& [label, ids] : run_ids)
-    filter.run_ids.insert(filter.run_ids.end(), ids.begin(), ids.end());
-  const std::vector<store::EpisodeRow> episodes = db.LoadEpisodes(filter);
   std::vector<reports::Variant> variants;
-  std::vector<std::string> empty;
   for (const std::string& label : labels) {
     reports::Variant v;
     v.name = label;
-    std::string envs;
-    for (const store::EpisodeRow& e : episodes) {
-      if (run_ids[label].count(e.run_id)) v.episodes.push_back(e);
-    }
-    for (int64_t id : run_ids[label]) {
-      const store::RunRecord& r = runs.at(id).record;
-      envs += (envs.empty() ? "" : " ") + r.envs.front() + " (run " + std::to_string(id) + ")";
+    store::EpisodeFilter filter;
+    filter.run_ids = run_ids[label];
+    v.episodes = db.LoadEpisodes(filter);
+    const SweepCell& first = *std::find_if(s.cells.begin(), s.cells.end(),
+                                           [&](const SweepCell& c) { return c.label == label; });
+    std::string where;
+    for (size_t i = 0; i < s.cells.size(); ++i) {
+      if (s.cells[i].label != label) continue;
+      where += (where.empty() ? "" : ", ") + s.cells[i].env + " (run " +
+               std::to_string(summary.runs[i].run_id) + ")";
     }
     v.description = std::to_string(v.episodes.size()) + " episodes; " +
-                    (runs.at(*run_ids[label].begin()).record.model.empty()
-                         ? runs.at(*run_ids[label].begin()).record.agent
-                         : runs.at(*run_ids[label].begin()).record.model) +
-                    " on " + envs;
+                    (first.agent == AgentKind::kVlm ? s.matrix.models[first.model].vlm.model
+                                                    : std::string(ToString(first.agent))) +
+                    " on " + where;
     if (v.episodes.empty()) {
       empty.push_back(label);
     } else {
       variants.push_back(std::move(v));
     }
   }
+  return variants;
+}
+
+// The comparison of the cells, the first model cell's label (the first with episodes) as the
+// baseline.
+void PrintComparison(const Sweep& s, const SweepArgs& a, const episode::RunsSummary& summary) {
+  const store::Store db = store::Store::OpenReadOnly(a.db);
+  std::vector<std::string> empty;
+  const std::vector<reports::Variant> variants = CellVariants(s, summary, db, empty);
   std::printf("\n");
-  for (const std::string& label : empty)
+  for (const std::string& label : empty) {
     std::printf("%s has no finished episode yet\n", label.c_str());
+  }
   if (variants.size() < 2) {
     std::printf("nothing to compare yet: fewer than two cells have finished episodes\n");
     return;
@@ -445,19 +453,62 @@ int FinishedOf(const SweepCell& cell, const std::vector<store::EpisodeRow>& hist
   return static_cast<int>(keys.size());
 }
 
-void DryRun(const Sweep& s, const SweepArgs& a) {
-  std::vector<store::EpisodeRow> history;
+// What the database already holds, for the estimate.
+struct History {
+  std::vector<store::EpisodeRow> episodes;
   std::map<int64_t, store::RunRow> runs;
-  std::optional<store::SweepRecord> stored;
-  if (std::filesystem::exists(a.db)) {
-    const store::Store db = store::Store::OpenReadOnly(a.db);
-    history = db.LoadEpisodes();
-    for (store::RunRow& run : db.LoadRuns()) runs.emplace(run.id, std::move(run));
-    stored = db.FindSweep(s.matrix.name);
+  std::optional<store::SweepRecord> sweep;
+};
+
+History LoadHistory(const std::string& path, const std::string& sweep) {
+  History h;
+  if (!std::filesystem::exists(path)) return h;
+  const store::Store db = store::Store::OpenReadOnly(path);
+  h.episodes = db.LoadEpisodes();
+  for (store::RunRow& run : db.LoadRuns()) h.runs.emplace(run.id, std::move(run));
+  h.sweep = db.FindSweep(sweep);
+  return h;
+}
+
+// A cell's line of the dry run.
+struct CellEstimate {
+  int finished = 0, to_run = 0;
+  double calls = 0, prompt_tokens = 0, completion_tokens = 0;
+  std::optional<double> cost_usd = 0;  // nullopt: the model has no price
+};
+
+CellEstimate Estimate(const Sweep& s, const SweepCell& c, const History& h,
+                      std::map<std::string, ModelRate>& rates) {
+  CellEstimate e;
+  e.finished = FinishedOf(c, h.episodes, h.runs);
+  e.to_run = std::max(0, c.episodes() - e.finished);
+  if (c.agent != AgentKind::kVlm) return e;
+  const std::string& model = s.matrix.models[c.model].vlm.model;
+  const ModelRate& rate = rates.emplace(model, RateOf(model, h.episodes)).first->second;
+  e.calls = e.to_run * rate.calls;
+  e.prompt_tokens = e.calls * rate.prompt;
+  e.completion_tokens = e.calls * rate.completion;
+  const auto price = s.prices.models.find(model);
+  if (price == s.prices.models.end()) {
+    e.cost_usd = std::nullopt;
+  } else {
+    e.cost_usd = (e.prompt_tokens * price->second.input_usd_per_mtok +
+                  e.completion_tokens * price->second.output_usd_per_mtok) /
+                 1e6;
   }
+  return e;
+}
+
+std::string Usd(double usd) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2f", usd);
+  return text;
+}
+
+void PrintDryRunHead(const Sweep& s, const SweepArgs& a, const History& h) {
   for (const std::string& w : s.matrix.warnings) std::printf("warning: %s\n", w.c_str());
   try {
-    CheckMatrixUnchanged(s, stored, a);
+    CheckMatrixUnchanged(s, h.sweep, a);
   } catch (const InputError& e) {
     std::printf("warning: a real run would be refused: %s\n", e.what());
   }
@@ -466,66 +517,56 @@ void DryRun(const Sweep& s, const SweepArgs& a) {
   std::printf("sweep %s (%s, matrix %s): %zu cells over %zu envs, %d at a time, into %s\n\n",
               s.matrix.name.c_str(), a.matrix.c_str(), s.hash.substr(0, 12).c_str(), s.cells.size(),
               envs.size(), s.matrix.jobs, a.db.c_str());
+}
+
+void DryRun(const Sweep& s, const SweepArgs& a) {
+  const History h = LoadHistory(a.db, s.matrix.name);
+  PrintDryRunHead(s, a, h);
   std::printf(
       "| cell | env | agent | episodes | finished | to run | model calls | tokens | cost (USD) "
-      "|\n");
-  std::printf("|:--|:--|:--|--:|--:|--:|--:|--:|--:|\n");
+      "|\n|:--|:--|:--|--:|--:|--:|--:|--:|--:|\n");
   std::map<std::string, ModelRate> rates;
-  double total_calls = 0, total_tokens = 0, total_cost = 0;
-  int total_episodes = 0, total_finished = 0;
-  bool cost_known = true;
+  CellEstimate total;
+  int episodes = 0;
+  double cost_usd = 0;
+  bool cost_known = true;  // every model cell's model is priced
   for (const SweepCell& c : s.cells) {
-    const int finished = FinishedOf(c, history, runs);
-    const int to_run = std::max(0, c.episodes() - finished);
-    total_episodes += c.episodes();
-    total_finished += finished;
-    std::string agent = ToString(c.agent), calls = "0", tokens = "0", cost = "0.00";
-    if (c.agent == AgentKind::kVlm) {
-      const episode::SweepModel& model = s.matrix.models[c.model];
-      agent = model.vlm.model + (model.mock ? " (mock)" : "");
-      const ModelRate& rate =
-          rates.emplace(model.vlm.model, RateOf(model.vlm.model, history)).first->second;
-      const double n_calls = to_run * rate.calls;
-      const double n_prompt = n_calls * rate.prompt, n_completion = n_calls * rate.completion;
-      calls = Thousands(n_calls);
-      tokens = Thousands(n_prompt + n_completion);
-      total_calls += n_calls;
-      total_tokens += n_prompt + n_completion;
-      const auto price = s.prices.models.find(model.vlm.model);
-      if (price != s.prices.models.end()) {
-        const double usd = (n_prompt * price->second.input_usd_per_mtok +
-                            n_completion * price->second.output_usd_per_mtok) /
-                           1e6;
-        total_cost += usd;
-        char text[32];
-        std::snprintf(text, sizeof(text), "%.2f", usd);
-        cost = text;
-      } else if (!model.mock) {
-        cost = "n/a";
-        cost_known = false;
-      }
-    }
+    const CellEstimate e = Estimate(s, c, h, rates);
+    episodes += c.episodes();
+    total.finished += e.finished;
+    total.to_run += e.to_run;
+    total.calls += e.calls;
+    total.prompt_tokens += e.prompt_tokens;
+    total.completion_tokens += e.completion_tokens;
+    cost_usd += e.cost_usd.value_or(0);
+    cost_known = cost_known && e.cost_usd.has_value();
+    const std::string agent =
+        c.agent != AgentKind::kVlm
+            ? ToString(c.agent)
+            : s.matrix.models[c.model].vlm.model + (s.matrix.models[c.model].mock ? " (mock)" : "");
     std::printf("| %s | %s | %s | %d | %d | %d | %s | %s | %s |\n", c.label.c_str(), c.env.c_str(),
-                agent.c_str(), c.episodes(), finished, to_run, calls.c_str(), tokens.c_str(),
-                cost.c_str());
+                agent.c_str(), c.episodes(), e.finished, e.to_run, Thousands(e.calls).c_str(),
+                Thousands(e.prompt_tokens + e.completion_tokens).c_str(),
+                e.cost_usd ? Usd(*e.cost_usd).c_str() : "n/a");
   }
-  std::printf("| total | | | %d | %d | %d | %s | %s | %s%.2f |\n\n", total_episodes, total_finished,
-              total_episodes - total_finished, Thousands(total_calls).c_str(),
-              Thousands(total_tokens).c_str(), cost_known ? "" : "≥ ", total_cost);
+  std::printf("| total | | | %d | %d | %d | %s | %s | %s |\n\n", episodes, total.finished,
+              total.to_run, Thousands(total.calls).c_str(),
+              Thousands(total.prompt_tokens + total.completion_tokens).c_str(),
+              cost_known ? Usd(cost_usd).c_str() : ("> " + Usd(cost_usd)).c_str());
   for (const auto& [model, rate] : rates) {
-    std::printf(
-        "%s: %.1f model calls per episode, %s + %s tokens per call (%s)\n", model.c_str(),
-        rate.calls, Thousands(rate.prompt).c_str(), Thousands(rate.completion).c_str(),
+    const std::string from =
         rate.episodes > 0
-            ? ("the mean of its " + std::to_string(rate.episodes) + " episodes in " + a.db).c_str()
-            : "the default: no episode of it in the database");
+            ? "the mean of its " + std::to_string(rate.episodes) + " episodes in " + a.db
+            : "the default: no episode of it in the database";
+    std::printf("%s: %.1f model calls per episode, %s + %s tokens per call (%s)\n", model.c_str(),
+                rate.calls, Thousands(rate.prompt).c_str(), Thousands(rate.completion).c_str(),
+                from.c_str());
   }
-  std::printf("prices: %s%s; cap: %s\n", s.prices_source.c_str(),
-              s.prices.as_of.empty() ? "" : (" as of " + s.prices.as_of).c_str(),
-              s.matrix.max_cost_usd > 0
-                  ? ("max_cost_usd " + Thousands(s.matrix.max_cost_usd)).c_str()
-                  : "none");
-  std::printf("nothing was run (--dry-run)\n");
+  const std::string as_of = s.prices.as_of.empty() ? "" : " as of " + s.prices.as_of;
+  const std::string cap =
+      s.matrix.max_cost_usd > 0 ? "max_cost_usd " + FormatNumber(s.matrix.max_cost_usd) : "none";
+  std::printf("prices: %s%s; cap: %s\nnothing was run (--dry-run)\n", s.prices_source.c_str(),
+              as_of.c_str(), cap.c_str());
 }
 
 void RunSweep(const SweepArgs& a) {
