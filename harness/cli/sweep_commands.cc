@@ -552,15 +552,16 @@ void DryRun(const Sweep& s, const SweepArgs& a) {
   std::printf("| total | | | %d | %d | %d | %s | %s | %s |\n\n", episodes, total.finished,
               total.to_run, Thousands(total.calls).c_str(),
               Thousands(total.prompt_tokens + total.completion_tokens).c_str(),
-              cost_known ? Usd(cost_usd).c_str() : ("> " + Usd(cost_usd)).c_str());
+              cost_known ? Usd(cost_usd).c_str() : "n/a");
   for (const auto& [model, rate] : rates) {
     const std::string from =
         rate.episodes > 0
             ? "the mean of its " + std::to_string(rate.episodes) + " episodes in " + a.db
             : "the default: no episode of it in the database";
-    std::printf("%s: %.1f model calls per episode, %s + %s tokens per call (%s)\n", model.c_str(),
+    std::printf("%s: %.1f model calls per episode, %s + %s tokens per call (%s)%s\n", model.c_str(),
                 rate.calls, Thousands(rate.prompt).c_str(), Thousands(rate.completion).c_str(),
-                from.c_str());
+                from.c_str(),
+                s.prices.models.count(model) ? "" : "; the price table has no price for it");
   }
   const std::string as_of = s.prices.as_of.empty() ? "" : " as of " + s.prices.as_of;
   const std::string cap =
