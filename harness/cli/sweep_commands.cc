@@ -24,6 +24,7 @@
 #include "harness/cli/agent_factory.h"
 #include "harness/cli/commands.h"
 #include "harness/cli/report_commands.h"
+#include "harness/episode/expert_flaws.h"
 #include "harness/episode/expert_mock_process.h"
 #include "harness/episode/run.h"
 #include "harness/episode/sweep.h"
@@ -71,9 +72,13 @@ Sweep LoadSweep(const SweepArgs& a) {
   s.prices_source = a.prices.empty() ? "the built-in price table" : a.prices;
   episode::SweepChecks checks;
   checks.priced = [&s](const std::string& model) { return s.prices.models.count(model) > 0; };
-  checks.check_flaws = [](const std::string& flaws, uint64_t) {
-    if (!flaws.empty()) {
-      throw InputError("flaws", "", "this build's mock models play no flaws yet");
+  checks.canonical_flaws = [](const std::string& flaws, uint64_t seed) {
+    try {
+      return episode::FlawsText(episode::ParseFlaws(flaws, seed));
+    } catch (const InputError& e) {
+      // ParseFlaws names the mock-vlm flag; the matrix names its own field.
+      const std::string flag = "--flaw: ", message = e.what();
+      throw InputError(message.rfind(flag, 0) == 0 ? message.substr(flag.size()) : message);
     }
   };
   checks.require_api_keys = !a.dry_run;
@@ -138,9 +143,14 @@ class MockFleet {
       suite.env = cell.env;
       suite.suite_file = cell.suite_file;
       episode::MockModelSpec spec{episode::LoadRunSuite(suite), cell.map.spec,
-                                  cell.prompt.completion_marker, model.vlm.model};
+                                  cell.prompt.completion_marker, model.vlm.model,
+                                  episode::ParseFlaws(model.mock->flaws, model.mock->seed)};
+      const std::string flaws =
+          model.mock->flaws.empty()
+              ? ""
+              : ", flaws " + model.mock->flaws + " seed " + std::to_string(model.mock->seed);
       Server server{model.label + " (" + model.vlm.model + " on " + cell.env + ", map " +
-                        cell.map.label + ")",
+                        cell.map.label + flaws + ")",
                     std::make_unique<episode::MockModelProcess>(spec)};
       it = servers_.emplace(key, std::move(server)).first;
       order_.push_back(key);

@@ -39,7 +39,7 @@ void RaiseTo(std::atomic<int>& max, int value) {
   pthread_sigmask(SIG_BLOCK, &stop, nullptr);
   int code = 0;
   try {
-    ExpertPolicy policy(spec.suite, spec.map, spec.completion_marker, spec.model);
+    ExpertPolicy policy(spec.suite, spec.map, spec.completion_marker, spec.model, spec.flaws);
     std::atomic<int> in_flight{0}, max_in_flight{0};
     std::atomic<int64_t> requests{0};
     agent::vlm::MockServer server(

@@ -7,16 +7,18 @@
 #include <optional>
 #include <string>
 
+#include "harness/episode/expert_flaws.h"
 #include "tasks/suite.h"
 
 namespace horti::episode {
 
-// What an expert mock model plays (ExpertPolicy's arguments).
+// What an expert mock model plays (ExpertPolicy's arguments, `mock-vlm --policy expert --flaw`).
 struct MockModelSpec {
   tasks::Suite suite;
   std::string map = "gt";  // "gt", "noisy" or a map file, as for `run --map`
   std::string completion_marker;
   std::string model = "mock-vlm";  // the model id it answers as
+  FlawOptions flaws;               // none by default: the expert itself
 };
 
 // What a mock model served, as its process reports it when stopped.

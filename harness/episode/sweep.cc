@@ -322,9 +322,9 @@ SweepMock ParseMock(const YamlNode& node, const SweepChecks& checks) {
   if (const auto n = node.Find("seed")) m.seed = n->As<uint64_t>();
   if (const auto n = node.Find("flaws")) {
     m.flaws = n->As<std::string>();
-    if (checks.check_flaws) {
+    if (checks.canonical_flaws) {
       try {
-        checks.check_flaws(m.flaws, m.seed);
+        m.flaws = checks.canonical_flaws(m.flaws, m.seed);
       } catch (const InputError& e) {
         n->Fail(e.what());
       }
@@ -375,7 +375,9 @@ SweepModel ParseModel(const YamlNode& entry, const SweepChecks& checks, bool cos
       if (entry.Has(key)) entry.At(key).Fail("a mock model has no " + std::string(key));
     }
     m.mock = ParseMock(*mock, checks);
-    m.vlm.model = entry.Get<std::string>("model", "mock-vlm");
+    // Mocks are told apart by model name too (in `compare --by model`, the price table, the
+    // model-call log).
+    m.vlm.model = entry.Get<std::string>("model", "mock-" + m.label);
     return m;
   }
   const YamlNode model = entry.At("model");

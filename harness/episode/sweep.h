@@ -20,7 +20,7 @@ namespace horti::episode {
 // A mock model the sweep serves itself on the loopback interface (`mock-vlm --policy expert`).
 struct SweepMock {
   std::string policy = "expert";
-  std::string flaws;  // `mock-vlm --flaw` text, "" for none
+  std::string flaws;  // `mock-vlm --flaw` text (canonical, see SweepChecks), "" for none
   uint64_t seed = 1;  // of the flaws' draws
 };
 
@@ -84,8 +84,10 @@ struct SweepChecks {
   // Whether the price table prices `model`: asked, under a cost cap, for every model that is not
   // a mock (a mock costs 0 unless priced). Unset: every model is priced.
   std::function<bool(const std::string& model)> priced;
-  // Throws InputError for `mock.flaws` text it cannot play (ParseFlaws); unset: any text.
-  std::function<void(const std::string& flaws, uint64_t seed)> check_flaws;
+  // The canonical text of a mock's `flaws` (what FlawsText(ParseFlaws(text, seed)) gives: kinds
+  // in a fixed order, none at 0), so that the same flaws written two ways are the same runs;
+  // throws InputError for text a mock cannot play. Unset: the text as written.
+  std::function<std::string(const std::string& flaws, uint64_t seed)> canonical_flaws;
   std::function<const char*(const char*)> getenv;  // unset: std::getenv
   // A missing API key variable is an error; false (a dry run): a warning in `warnings`.
   bool require_api_keys = true;

@@ -44,15 +44,16 @@ check "missing API key variable" 2 "bad.yaml: models\[0\].api_key_env: the varia
 absent "no database after bad matrices" bad.sqlite
 
 # The shipped matrices' dry runs: cells, episode counts, estimates; nothing run or written.
-check "example dry run" 0 "example/expert/zero_shot/robot_centric/gt \| mono \| mock-vlm \(mock\) \| 2 \| 0 \| 2 " -- "$BIN" sweep "$SRC/sweeps/example.yaml" --dry-run --db dry.sqlite
+check "example dry run" 0 "example/expert/zero_shot/robot_centric/gt \| mono \| mock-expert \(mock\) \| 2 \| 0 \| 2 " -- "$BIN" sweep "$SRC/sweeps/example.yaml" --dry-run --db dry.sqlite
 check "paper dry run" 0 "\| total \| \| \| 528 \| 0 \| 528 \| 7,884 \| 35,478,000 \| 80.42 \|" -- env -u OPENAI_API_KEY "$BIN" sweep "$SRC/sweeps/paper.yaml" --dry-run --db dry.sqlite
 check "paper dry run warns of the key" 0 "warning: .*paper.yaml: models\[0\].api_key_env: the variable OPENAI_API_KEY is not set" -- env -u OPENAI_API_KEY "$BIN" sweep "$SRC/sweeps/paper.yaml" --dry-run --db dry.sqlite
 check "paper with another model" 0 "paper/qwen/few_shot/polar/noisy \| complex_poly \| Qwen/Qwen2.5-VL-7B-Instruct \| 28 " -- "$BIN" sweep "$SRC/sweeps/paper.yaml" --dry-run --db dry.sqlite --prices /dev/stdin --models '[{label: qwen, model: Qwen/Qwen2.5-VL-7B-Instruct, base_url: "http://127.0.0.1:9/v1"}]' <<<$'version: 1\nmodels:\n  Qwen/Qwen2.5-VL-7B-Instruct: {input_per_mtok: 0, output_per_mtok: 0}'
 absent "a dry run writes no database" dry.sqlite
 
-# A small sweep: the expert behind a mock endpoint (at most one request in flight) x two prompt
-# packs, and the random agent, on mono's first three single-target tasks, two at a time. Killed
-# with SIGKILL while episodes run, then run again: it resumes.
+# A small sweep: the expert behind a mock endpoint (at most one request in flight) and a flawed
+# mock that declares the task complete at half its decisions, x two prompt packs, on mono's first
+# three single-target tasks, two at a time. Killed with SIGKILL while episodes run, then run
+# again: it resumes.
 cat >small.yaml <<'EOF'
 name: small
 envs: [mono]
@@ -61,7 +62,7 @@ episodes: 3
 prompts: [zero_shot, few_shot]
 models:
   - {label: expert, mock: {policy: expert}, max_concurrency: 1}
-baselines: [random]
+  - {label: flawed, mock: {policy: expert, flaws: "early_done=0.5", seed: 1}}
 jobs: 2
 EOF
 "$BIN" sweep small.yaml --db small.sqlite >/dev/null 2>&1 &
@@ -70,28 +71,30 @@ finished=0
 for _ in $(seq 1 1200); do
   finished=$(sqlite3 small.sqlite "select count(*) from episodes where finished = 1" 2>/dev/null || echo 0)
   running=$(sqlite3 small.sqlite "select count(*) from episodes where finished = 0" 2>/dev/null || echo 0)
-  [[ ${finished:-0} -ge 3 && ${running:-0} -ge 1 ]] && break
+  [[ ${finished:-0} -ge 4 && ${running:-0} -ge 1 ]] && break
   sleep 0.05
 done
 kill -9 "$sweep_pid"
 wait "$sweep_pid" 2>/dev/null
 sweep_pid=
 check "killed mid-way" 0 "^[1-9]" -- sqlite3 small.sqlite "select count(*) from episodes where finished = 0"
-check "killed before the end" 0 "^[3-8]$" -- sqlite3 small.sqlite "select count(*) from episodes where finished = 1"
+check "killed before the end" 0 "^([4-9]|1[01])$" -- sqlite3 small.sqlite "select count(*) from episodes where finished = 1"
 "$BIN" sweep small.yaml --db small.sqlite --no-report >resumed.out 2>&1
-check "resumed" 0 "sweep small in small.sqlite: 3 cells, 9 episodes selected, [3-8] already finished, [1-6] run now" -- cat resumed.out
-check "the endpoint's limit holds across cells" 0 "mock model expert \(mock-vlm on mono, map gt\): [1-9][0-9]* requests, at most 1 at once" -- cat resumed.out
-check "every cell has its three tasks once" 0 "^3$" -- sqlite3 small.sqlite "select count(*) from (select run_id from episodes group by run_id having count(*) = 3 and count(distinct task_id) = 3 and sum(finished) = 3)"
+check "resumed" 0 "sweep small in small.sqlite: 4 cells, 12 episodes selected, ([4-9]|1[01]) already finished, [1-8] run now" -- cat resumed.out
+check "the endpoint's limit holds across cells" 0 "mock model expert \(mock-expert on mono, map gt\): [1-9][0-9]* requests, at most 1 at once" -- cat resumed.out
+check "every cell has its three tasks once" 0 "^4$" -- sqlite3 small.sqlite "select count(*) from (select run_id from episodes group by run_id having count(*) = 3 and count(distinct task_id) = 3 and sum(finished) = 3)"
 check "the same tasks in every cell" 0 "^1$" -- sqlite3 small.sqlite "select count(distinct tasks) from (select group_concat(task_id) as tasks from (select run_id, task_id from episodes order by run_id, task_id) group by run_id)"
 check "the killed attempts are kept" 0 "^[1-9]" -- sqlite3 small.sqlite "select count(*) from retried_attempts where termination = 'unfinished'"
-check "cells are labelled runs" 0 "^small/expert/few_shot/robot_centric/gt,small/expert/zero_shot/robot_centric/gt,small/random/robot_centric/gt$" -- sqlite3 small.sqlite "select group_concat(label) from (select label from runs order by label)"
-check "run again: nothing left" 0 "9 already finished, 0 run now" -- "$BIN" sweep small.yaml --db small.sqlite --no-report
-check "the comparison at the end" 0 "small/random/robot_centric/gt \| SR \(%\) \| 3 \| 100.00 \| 0.00 \| -100.00" -- "$BIN" sweep small.yaml --db small.sqlite
-check "compare two labels" 0 "Paired differences" -- "$BIN" compare --db small.sqlite small/expert/zero_shot/robot_centric/gt small/random/robot_centric/gt
+check "cells are labelled runs" 0 "^small/expert/few_shot/robot_centric/gt,small/expert/zero_shot/robot_centric/gt,small/flawed/few_shot/robot_centric/gt,small/flawed/zero_shot/robot_centric/gt$" -- sqlite3 small.sqlite "select group_concat(label) from (select label from runs order by label)"
+check "run again: nothing left" 0 "12 already finished, 0 run now" -- "$BIN" sweep small.yaml --db small.sqlite --no-report
+"$BIN" sweep small.yaml --db small.sqlite >report.md 2>&1
+check "the comparison at the end" 0 "\*\*small/expert/zero_shot/robot_centric/gt\*\* \(baseline\)" -- cat report.md
+check "the flawed mock is worse" 0 "small/flawed/zero_shot/robot_centric/gt \| SR \(%\) \| 3 \| 100.00 \| [0-9.]+ \| -[1-9][0-9.]* \|" -- cat report.md
+check "compare two labels" 0 "small/flawed/few_shot/robot_centric/gt \| SR \(%\) \| 3 \| 100.00 \| [0-9.]+ \| -[1-9]" -- "$BIN" compare --db small.sqlite small/expert/few_shot/robot_centric/gt small/flawed/few_shot/robot_centric/gt
 check "compare by label" 0 "\*\*small/expert/few_shot/robot_centric/gt\*\* \(baseline\)" -- "$BIN" compare --db small.sqlite --by label
 sed 's/episodes: 3/episodes: 4/' small.yaml >changed.yaml
 check "a changed matrix is refused" 2 "changed.yaml: small.sqlite holds sweep 'small' run with another matrix \(changed: episodes changed\)" -- "$BIN" sweep changed.yaml --db small.sqlite --no-report
-check "--allow-changed goes on" 0 "12 episodes selected, 9 already finished, 3 run now" -- "$BIN" sweep changed.yaml --db small.sqlite --no-report --allow-changed
+check "--allow-changed goes on" 0 "16 episodes selected, 12 already finished, 4 run now" -- "$BIN" sweep changed.yaml --db small.sqlite --no-report --allow-changed
 
 # The paper's protocol in miniature (one task per study, env and category 0, the expert behind
 # the mock endpoint as the model): `report --preset paper` prints every simulation table.

@@ -47,7 +47,7 @@ baselines: [expert]
 TEST(SweepMatrixTest, ExpandsModelAndBaselineCellsOverOneTaskSelectionPerEnv) {
   const SweepMatrix m = ParseSweepMatrix(kStudy, "m.yaml", {});
   ASSERT_EQ(m.models.size(), 2u);
-  EXPECT_EQ(m.models[0].vlm.model, "mock-vlm");
+  EXPECT_EQ(m.models[0].vlm.model, "mock-a") << "a mock is named after its label";
   EXPECT_TRUE(m.models[0].mock);
   EXPECT_EQ(m.models[1].vlm.base_url, "http://127.0.0.1:9/v1");
   EXPECT_EQ(*m.models[1].vlm.sampling.temperature, 0);
@@ -213,6 +213,24 @@ TEST(SweepMatrixTest, ADryRunWarnsOfAMissingKeyAndModelsCanBeReplaced) {
   EXPECT_EQ(replaced.models[0].label, "local");
   EXPECT_TRUE(replaced.warnings.empty());
   EXPECT_NE(ParseError(text, checks, "[{label: x}]").find("--models: [0]"), std::string::npos);
+}
+
+TEST(SweepMatrixTest, FlawsAreCanonicalAndTheirErrorsNameTheField) {
+  SweepChecks checks;
+  checks.canonical_flaws = [](const std::string& text, uint64_t seed) -> std::string {
+    if (text.find("bad") != std::string::npos) throw InputError("bad: unknown kind 'bad'");
+    return text == "b=1,a=1" ? "a=1,b=1 seed " + std::to_string(seed) : text;
+  };
+  const std::string head = "name: s\nenvs: [mono]\nprompts: [zero_shot]\nmodels:\n";
+  const SweepMatrix m =
+      ParseSweepMatrix(head + "  - {label: f, model: custom, mock: {flaws: 'b=1,a=1', seed: 7}}\n",
+                       "m.yaml", checks);
+  ASSERT_TRUE(m.models[0].mock);
+  EXPECT_EQ(m.models[0].mock->flaws, "a=1,b=1 seed 7");
+  EXPECT_EQ(m.models[0].mock->seed, 7u);
+  EXPECT_EQ(m.models[0].vlm.model, "custom");
+  EXPECT_EQ(ParseError(head + "  - {label: f, mock: {flaws: 'bad=1'}}\n", checks),
+            "m.yaml: models[0].mock.flaws: bad: unknown kind 'bad' (line 5)");
 }
 
 TEST(SweepMatrixTest, CanonicalJsonIgnoresLayoutAndWhatMayChangeAndNamesWhatChanged) {
