@@ -524,9 +524,9 @@ void PrintDryRunHead(const Sweep& s, const SweepArgs& a, const History& h) {
   }
   std::set<std::string> envs;
   for (const SweepCell& c : s.cells) envs.insert(c.env);
-  std::printf("sweep %s (%s, matrix %s): %zu cells over %zu envs, %d at a time, into %s\n\n",
+  std::printf("sweep %s (%s, matrix %s): %zu cells over %zu env%s, %d at a time, into %s\n\n",
               s.matrix.name.c_str(), a.matrix.c_str(), s.hash.substr(0, 12).c_str(), s.cells.size(),
-              envs.size(), s.matrix.jobs, a.db.c_str());
+              envs.size(), envs.size() == 1 ? "" : "s", s.matrix.jobs, a.db.c_str());
 }
 
 void DryRun(const Sweep& s, const SweepArgs& a) {
