@@ -20,6 +20,7 @@ horti_test(NAME episode_runner_test SRCS test/episode_runner_test.cc DEPS episod
 horti_test(NAME supervisor_test SRCS test/supervisor_test.cc DEPS episode)
 horti_test(NAME shortest_reference_test SRCS test/shortest_reference_test.cc DEPS episode)
 horti_test(NAME sweep_test SRCS test/sweep_test.cc DEPS episode)
+horti_test(NAME run_test SRCS test/run_test.cc DEPS episode store)
 
 # The expert's development runner.
 add_executable(expert_run expert_run.cc)

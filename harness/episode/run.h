@@ -134,8 +134,9 @@ std::vector<std::pair<size_t, size_t>> InterleavedOrder(
 // a map (and arm controller) per env and map, and an agent factory per part (make_factory with
 // the part's run id) once, when its first episode needs them; it dies with the calling process.
 // An episode that ends as cost_cap stops every part: no worker begins another. Progress reports
-// count over all parts. Throws InputError for `jobs` outside 1..64 or parts with different
-// databases.
+// count over all parts. Workers are forks: a process that has run episodes itself (jobs 1) holds
+// renderer threads its forks lack, so run with workers before that, or from another process. Throws
+// InputError for `jobs` outside 1..64 or parts with different databases.
 RunsSummary ExecuteRuns(const std::vector<RunPart>& parts, int jobs, const ProgressFn& progress);
 
 }  // namespace horti::episode
