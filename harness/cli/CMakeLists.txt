@@ -1,6 +1,6 @@
 add_executable(horti-bench main.cc parse.cc scene_commands.cc map_commands.cc view_commands.cc tools_commands.cc bench_commands.cc nav_commands.cc
   task_commands.cc judge_commands.cc import_commands.cc report_commands.cc mock_commands.cc run_commands.cc
-  compare_commands.cc)
+  compare_commands.cc agent_factory.cc sweep_commands.cc)
 target_compile_options(horti-bench PRIVATE ${HORTI_WARNINGS})
 # Every command file parses CLI11, nlohmann/json and most of our headers: compiled in two unity
 # batches (one per core of a 2-core machine) they are parsed twice, not fourteen times.
@@ -44,4 +44,9 @@ if(HORTI_BUILD_TESTS)
   add_test(NAME compare_cli_test
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/compare_cli_test.sh $<TARGET_FILE:horti-bench> ${PROJECT_SOURCE_DIR}/../shared)
   set_tests_properties(compare_cli_test PROPERTIES TIMEOUT 900 COST 200 ENVIRONMENT "${HORTI_TEST_ENV}")
+endif()
+
+if(HORTI_BUILD_TESTS)
+  add_test(NAME sweep_cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/sweep_cli_test.sh $<TARGET_FILE:horti-bench>)
+  set_tests_properties(sweep_cli_test PROPERTIES TIMEOUT 600 COST 180 ENVIRONMENT "${HORTI_TEST_ENV}")
 endif()

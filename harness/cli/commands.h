@@ -31,5 +31,7 @@ void RegisterJudgeCommands(CLI::App& app);
 void RegisterCompareCommands(CLI::App& app);
 // `bench compare`: times `compare` over a synthetic database of `episodes` episodes.
 void BenchCompare(int episodes, int resamples);
+// `sweep`: an experiment matrix as interleaved, resumable runs, then their comparison.
+void RegisterSweepCommands(CLI::App& app);
 
 }  // namespace horti::cli

@@ -6,7 +6,8 @@ add_custom_target(horti_git_commit
   COMMENT "Recording the git commit")
 
 horti_library(NAME episode
-  SRCS episode_runner.cc supervisor.cc shortest_reference.cc store_sink.cc run.cc model_call_store.cc
+  SRCS episode_runner.cc supervisor.cc shortest_reference.cc store_sink.cc run.cc sweep.cc
+       model_call_store.cc
        ${git_commit_cc}
   DEPS core tasks tools tool_schema sim perception control store agent
   PRIVATE_DEPS nlohmann_json::nlohmann_json
@@ -18,6 +19,8 @@ target_compile_definitions(horti_episode PRIVATE HORTI_DATA_DIR_DEFAULT="${PROJE
 horti_test(NAME episode_runner_test SRCS test/episode_runner_test.cc DEPS episode)
 horti_test(NAME supervisor_test SRCS test/supervisor_test.cc DEPS episode)
 horti_test(NAME shortest_reference_test SRCS test/shortest_reference_test.cc DEPS episode)
+horti_test(NAME sweep_test SRCS test/sweep_test.cc DEPS episode)
+horti_test(NAME run_test SRCS test/run_test.cc DEPS episode store)
 
 # The expert's development runner.
 add_executable(expert_run expert_run.cc)
@@ -28,7 +31,7 @@ target_link_libraries(expert_run PRIVATE horti_expert_policy horti_expert horti_
 # Not a unity build: ExpertPolicy::Impl holds a type of expert_policy.cc's anonymous namespace,
 # which GCC rejects in a unity unit (-Wsubobject-linkage), and the two files compile in parallel.
 horti_library(NAME expert_policy
-  SRCS expert_policy.cc expert_flaws.cc expert_factory.cc
+  SRCS expert_policy.cc expert_flaws.cc expert_factory.cc expert_mock_process.cc
   DEPS expert episode agent vlm_mock
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 horti_test(NAME expert_policy_test SRCS test/expert_policy_test.cc
