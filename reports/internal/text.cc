@@ -14,7 +14,12 @@ std::string Fixed(double value, int decimals) {
   return text;
 }
 
-std::string Number(double value) { return std::isnan(value) ? "" : FormatNumber(value, 6); }
+std::string Number(double value) {
+  if (std::isnan(value)) return "";
+  // An interval the data cannot bound (a comparison of 3 tasks or fewer) reaches infinity.
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return FormatNumber(value, 6);
+}
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -197,6 +198,22 @@ TEST(CompareTest, RendersEveryFormatTheSameWayTwice) {
   const std::string csv = RenderComparison(c, CompareFormat::kCsv);
   EXPECT_EQ(csv.substr(0, csv.find(',')), "slice");
   EXPECT_NE(csv.find("all,good,bad,sr,1,60,"), std::string::npos) << csv;
+}
+
+TEST(CompareTest, TooFewTasksGiveUnboundedIntervalsInEveryFormat) {
+  Variant a = MakeVariant(
+      "a", 1, [](int) { return true; }, 0);
+  Variant b = MakeVariant(
+      "b", 2, [](int i) { return i % 2 == 0; }, 1);
+  a.episodes.resize(2);
+  b.episodes.resize(2);
+  const Comparison c = Compare({a, b}, {}, FastOptions());
+  const MetricDifference& calls = Metric(c, "all", 1, CompareMetric::kToolCalls);
+  EXPECT_TRUE(std::isinf(calls.paired.interval.lo));
+  EXPECT_NE(RenderComparison(c, CompareFormat::kCsv).find(",-inf,inf,"), std::string::npos);
+  EXPECT_NE(RenderComparison(c, CompareFormat::kMarkdown).find("[-inf, +inf]"), std::string::npos);
+  EXPECT_NO_THROW(nlohmann::json::parse(RenderComparison(c, CompareFormat::kJson)));
+  EXPECT_NE(RenderComparison(c, CompareFormat::kLatex).find("inf"), std::string::npos);
 }
 
 TEST(CompareTest, ChartsArePngOrSvg) {
