@@ -1,5 +1,6 @@
 // The paper's simulation tables (Tables II-VII of the paper's text), recomputed from the database.
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <string>
@@ -194,9 +195,24 @@ std::vector<Table> BuildPaperReport(const std::vector<EpisodeRow>& episodes,
     spec.category_average = t.category_average;
     spec.pooled = false;
     spec.extra_columns = false;
+    // The paper's reference operator is a person. A table without human runs (a sweep's, where
+    // the expert stands in for the operators) takes the expert's run of the task instead, from
+    // the table or the suite's shipped references, and says so.
+    const bool human = std::any_of(rows.begin(), rows.end(), [](const EpisodeRow& e) {
+      return e.agent == ToString(AgentKind::kHuman);
+    });
+    ReportOptions table_options = paper_options;
+    if (!human) table_options.spl_reference = metrics::SplReferenceRule::kExpert;
     const metrics::SplReference reference =
-        metrics::SplReference::Build(rows, metrics::SplReferenceRule::kPaper);
-    Table table = internal::BuildTable(rows, reference, spec, paper_options);
+        human ? metrics::SplReference::Build(rows, metrics::SplReferenceRule::kPaper)
+              : metrics::SplReference::Build(rows, metrics::SplReferenceRule::kExpert,
+                                             options.shipped_references);
+    Table table = internal::BuildTable(rows, reference, spec, table_options);
+    if (!human && !rows.empty()) {
+      table.notes.push_back(
+          "No human run in this table: SPL's reference operator is the expert (the paper's is a "
+          "person).");
+    }
     AddDeviationNotes(table);
     tables.push_back(std::move(table));
   }

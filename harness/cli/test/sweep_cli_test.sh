@@ -110,5 +110,7 @@ for table in "Main Results Across All Environments" "Main Results Complex Polycu
 done
 check "the noisy tables hold the few-shot cells" 0 "Few-Shot VLM \| 1 \| 100.00" -- cat preset.md
 check "no episode outside the tables" 1 "" -- grep "in none of these tables" preset.md
+check "the preset's SPL takes the expert's runs" 0 "No human run in this table: SPL's reference operator is the expert" -- cat preset.md
+check "and is a number" 0 "\| Zero-Shot VLM \| 1 \| 100.00 \| [0-9.]+ ± [0-9.]+ \| [0-9.]+ ± [0-9.]+ \| [0-9]+\.[0-9]+ \|" -- cat preset.md
 
 finish
