@@ -13,10 +13,10 @@
 
 #include "harness/control/planning_grid.h"
 #include "harness/episode/expert_factory.h"
+#include "harness/episode/run.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "scenes/scene.h"
-#include "harness/episode/run.h"
 #include "tasks/spl_references.h"
 #include "tasks/suite.h"
 
@@ -310,8 +310,7 @@ TEST_P(ExpertSuiteTest, SucceedsOnTheCommittedSuite) {
   if (!failures.empty()) std::printf("failures:\n%s", failures.c_str());
   EXPECT_GE(100 * successes, 95 * n) << "failures:\n" << failures;  // SR >= 95%, exactly
   // The shipped SPL references are these episodes' distances, byte for byte.
-  const std::string shipped_path =
-      tasks::ShippedSplReferencesPath(DataDir(), GetParam()).string();
+  const std::string shipped_path = tasks::ShippedSplReferencesPath(DataDir(), GetParam()).string();
   const std::string regenerated =
       tasks::SplReferencesToJson(tasks::MakeSplReferences(env.suite, completed));
   EXPECT_EQ(regenerated, tasks::SplReferencesToJson(tasks::LoadSplReferences(shipped_path)))
