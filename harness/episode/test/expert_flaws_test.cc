@@ -12,6 +12,7 @@
 #include "agent/vlm/vlm_agent.h"
 #include "core/error.h"
 #include "harness/episode/expert_policy.h"
+#include "harness/episode/test/mock_request.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "tasks/suite.h"
@@ -20,6 +21,8 @@ namespace horti::episode {
 namespace {
 
 using nlohmann::json;
+using test::Call;
+using test::Request;
 
 // --- parsing ------------------------------------------------------------------------------------
 
@@ -208,30 +211,6 @@ bool IsCompletion(const Step& s) {
 }
 
 const char* kMarker = "TASK COMPLETE";
-
-struct Call {
-  std::string name, arguments;
-  bool operator==(const Call& o) const { return name == o.name && arguments == o.arguments; }
-};
-
-// A request as the VLM agent sends it, for the calls executed so far.
-std::string Request(const tasks::Task& task, const std::vector<Call>& history) {
-  json messages = json::array();
-  messages.push_back({{"role", "system"}, {"content", "You drive a greenhouse robot."}});
-  messages.push_back({{"role", "user"}, {"content", "Task: " + task.prompt}});
-  for (size_t i = 0; i < history.size(); ++i) {
-    const std::string id = "call_" + std::to_string(i + 1);
-    messages.push_back(
-        {{"role", "assistant"},
-         {"tool_calls",
-          json::array({{{"id", id},
-                        {"type", "function"},
-                        {"function",
-                         {{"name", history[i].name}, {"arguments", history[i].arguments}}}}})}});
-    messages.push_back({{"role", "tool"}, {"tool_call_id", id}, {"content", "done"}});
-  }
-  return json{{"model", "mock"}, {"messages", messages}}.dump();
-}
 
 Call CallOf(const std::string& body) {
   const json f = json::parse(body)["choices"][0]["message"]["tool_calls"][0]["function"];

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "harness/episode/expert_factory.h"
+#include "harness/episode/test/mock_request.h"
 #include "harness/perception/map_builder.h"
 #include "scenes/builtin_scenes.h"
 #include "tasks/suite.h"
@@ -15,11 +16,8 @@ namespace horti::episode {
 namespace {
 
 using nlohmann::json;
-
-struct Call {
-  std::string name, arguments;
-  bool operator==(const Call& o) const { return name == o.name && arguments == o.arguments; }
-};
+using test::Call;
+using test::Request;
 
 tasks::Suite ComplexSuite() {
   return tasks::LoadSuite(std::string(HORTI_SOURCE_DIR) + "/tasks/suites/complex_poly.json");
@@ -48,26 +46,6 @@ std::vector<Call> DirectCalls(const tasks::Task& task) {
   Workbench bench{world, renderer, map};
   RunEpisode(task, bench, MakeExpertFactory(), RunnerOptions{}, &sink);
   return sink.calls;
-}
-
-// A chat-completions request as the VLM agent sends it: the task in the first user message and
-// the executed calls as assistant turns (each followed by its tool result).
-std::string Request(const tasks::Task& task, const std::vector<Call>& history) {
-  json messages = json::array();
-  messages.push_back({{"role", "system"}, {"content", "You drive a greenhouse robot."}});
-  messages.push_back({{"role", "user"}, {"content", "Task: " + task.prompt}});
-  for (size_t i = 0; i < history.size(); ++i) {
-    const std::string id = "call_" + std::to_string(i + 1);
-    messages.push_back(
-        {{"role", "assistant"},
-         {"tool_calls",
-          json::array({{{"id", id},
-                        {"type", "function"},
-                        {"function",
-                         {{"name", history[i].name}, {"arguments", history[i].arguments}}}}})}});
-    messages.push_back({{"role", "tool"}, {"tool_call_id", id}, {"content", "done"}});
-  }
-  return json{{"model", "mock"}, {"messages", messages}}.dump();
 }
 
 Call Answer(ExpertPolicy& policy, const tasks::Task& task, const std::vector<Call>& history) {
