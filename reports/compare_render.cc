@@ -104,8 +104,6 @@ std::string MarkdownHeader(const std::vector<std::string>& titles, size_t left_c
   return out + "\n";
 }
 
-int PairsOf(const SliceComparison& s) { return s.pairs; }
-
 std::string Markdown(const Comparison& c) {
   std::string out = "## Comparison\n\n";
   for (size_t v = 0; v < c.variants.size(); ++v) {
@@ -124,7 +122,7 @@ std::string Markdown(const Comparison& c) {
     }
     for (const MetricDifference& d : s.metrics) {
       std::vector<std::string> cells = {c.variants[s.candidate].name, CompareMetricTitle(d.metric),
-                                        std::to_string(PairsOf(s) - d.left_out)};
+                                        std::to_string(s.pairs - d.left_out)};
       for (std::string& cell : MetricCells(d, "-")) cells.push_back(std::move(cell));
       out += MarkdownRow(cells);
     }
@@ -160,7 +158,7 @@ std::string Latex(const Comparison& c) {
     }
     for (const MetricDifference& d : s.metrics) {
       std::vector<std::string> cells = {c.variants[s.candidate].name, CompareMetricTitle(d.metric),
-                                        std::to_string(PairsOf(s) - d.left_out)};
+                                        std::to_string(s.pairs - d.left_out)};
       for (std::string& cell : MetricCells(d, "--")) cells.push_back(std::move(cell));
       out += LatexRow(cells);
     }

@@ -13,6 +13,7 @@
 #include "harness/store/store.h"
 #include "metrics/prices.h"
 #include "reports/report.h"
+#include "scenes/builtin_scenes.h"
 
 namespace horti::cli {
 namespace {
@@ -96,7 +97,7 @@ void Report(const ReportArgs& a, const CLI::App& cmd) {
 
 std::vector<metrics::ShippedReferences> LoadShippedReferences() {
   std::vector<metrics::ShippedReferences> out;
-  for (const char* env : {"complex_poly", "mono", "simple_poly"}) {
+  for (const std::string& env : scenes::BuiltinSceneNames()) {
     const std::filesystem::path path = tasks::ShippedSplReferencesPath(episode::DataDir(), env);
     if (std::filesystem::exists(path)) out.push_back(tasks::LoadSplReferences(path));
   }
